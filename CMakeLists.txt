@@ -1,0 +1,42 @@
+cmake_minimum_required(VERSION 3.25)
+project(procam VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 23)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(PROCAM_WERROR "Treat compiler warnings as errors" OFF)
+set(PROCAM_SANITIZE "" CACHE STRING "Comma-separated -fsanitize= list (empty: none)")
+set(PROCAM_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH
+    "The shared folder beside the checkout (datasets/ for tests labelled data)")
+
+add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
+if(PROCAM_WERROR)
+  add_compile_options(-Werror)
+endif()
+if(PROCAM_SANITIZE)
+  add_compile_options(-fsanitize=${PROCAM_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${PROCAM_SANITIZE})
+endif()
+
+find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+find_package(yaml-cpp REQUIRED)
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_SOURCE_DIR}/cmake")
+include(ProcamTest)
+
+# Headers are included by their path from the repository root ("sched/clock.hpp").
+include_directories(${CMAKE_SOURCE_DIR})
+
+enable_testing()
+add_subdirectory(sched)
+add_subdirectory(vision)
+add_subdirectory(drivers)
+add_subdirectory(render)
+add_subdirectory(hw)
+add_subdirectory(firmware_host)
+add_subdirectory(tests)

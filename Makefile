@@ -1,0 +1,38 @@
+# Thin wrapper over CMake presets; README.md documents the two set-up commands.
+PRESET ?= default
+BUILD  := build/$(PRESET)
+JOBS   ?= $(shell nproc)
+
+.PHONY: deps build demo check release asan bench format clean
+
+deps:
+	scripts/install-deps
+
+build: deps
+	cmake --preset $(PRESET)
+	cmake --build --preset $(PRESET) -j $(JOBS)
+
+# The main job on the simulated default unit (no hardware needed).
+demo: build
+	$(BUILD)/firmware_host/procam plan --unit hw/units/default.yaml
+	$(BUILD)/firmware_host/procamd --unit hw/units/default.yaml --simulate --duration 10s
+
+# The test suite (everything but benchmarks; hardware tests skip without devices).
+check: build
+	ctest --preset $(PRESET) -j $(JOBS)
+
+asan:
+	$(MAKE) check PRESET=asan
+
+release: deps
+	cmake --preset release
+	cmake --build --preset release -j $(JOBS)
+
+bench: release
+	ctest --preset release -L bench -V
+
+format:
+	git ls-files '*.cpp' '*.hpp' | xargs clang-format -i
+
+clean:
+	rm -rf build

@@ -1,0 +1,1 @@
+# Benchmarks live beside their tests (label bench).

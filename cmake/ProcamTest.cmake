@@ -1,0 +1,47 @@
+# procam_add_test(NAME <name> LABEL <unit|sim|data|hw|bench> SOURCES <...> [LIBS <...>])
+#
+# One GoogleTest executable registered as one CTest test carrying its label. Exit code 77 means
+# "skipped" (a hardware test without its device, a data test without ../shared). Benchmarks use
+# Google Benchmark's main instead of GoogleTest's and are excluded from the test command by label.
+function(procam_add_test)
+  cmake_parse_arguments(T "" "NAME;LABEL;TIMEOUT" "SOURCES;LIBS" ${ARGN})
+  if(NOT T_NAME OR NOT T_LABEL OR NOT T_SOURCES)
+    message(FATAL_ERROR "procam_add_test needs NAME, LABEL and SOURCES")
+  endif()
+  if(NOT T_LABEL MATCHES "^(unit|sim|data|hw|bench)$")
+    message(FATAL_ERROR "procam_add_test(${T_NAME}): unknown label '${T_LABEL}'")
+  endif()
+  add_executable(${T_NAME} ${T_SOURCES})
+  if(T_LABEL STREQUAL "bench")
+    target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} benchmark::benchmark_main)
+  else()
+    target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} procam_test_support GTest::gtest GTest::gmock)
+  endif()
+  add_test(NAME ${T_NAME} COMMAND ${T_NAME})
+  if(NOT T_TIMEOUT)
+    set(T_TIMEOUT 600)
+  endif()
+  set_tests_properties(${T_NAME} PROPERTIES
+    LABELS ${T_LABEL}
+    SKIP_RETURN_CODE 77
+    TIMEOUT ${T_TIMEOUT}
+    ENVIRONMENT "PROCAM_SHARED=${PROCAM_SHARED_DIR};PROCAM_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+endfunction()
+
+# procam_add_library(<target> <folder> [RECURSE])
+# A library from every .cpp in <folder>; an INTERFACE library while the folder has none yet.
+function(procam_add_library target folder)
+  cmake_parse_arguments(L "RECURSE" "" "" ${ARGN})
+  if(L_RECURSE)
+    file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${folder}/*.cpp)
+  else()
+    file(GLOB srcs CONFIGURE_DEPENDS ${folder}/*.cpp)
+  endif()
+  if(srcs)
+    add_library(${target} STATIC ${srcs})
+    set(PROCAM_LIB_SCOPE PUBLIC PARENT_SCOPE)
+  else()
+    add_library(${target} INTERFACE)
+    set(PROCAM_LIB_SCOPE INTERFACE PARENT_SCOPE)
+  endif()
+endfunction()

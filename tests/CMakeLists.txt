@@ -1,0 +1,9 @@
+add_library(procam_test_support STATIC support/test_main.cpp support/test_paths.cpp)
+target_link_libraries(procam_test_support PUBLIC GTest::gtest)
+
+add_subdirectory(sched)
+add_subdirectory(vision)
+add_subdirectory(drivers)
+add_subdirectory(render)
+add_subdirectory(hw)
+add_subdirectory(firmware_host)

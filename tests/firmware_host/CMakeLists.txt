@@ -1,0 +1,1 @@
+# Tests for firmware_host/ (see cmake/ProcamTest.cmake for procam_add_test).

@@ -1,0 +1,1 @@
+# Tests for hw/ (see cmake/ProcamTest.cmake for procam_add_test).

@@ -1,0 +1,1 @@
+# Tests for render/ (see cmake/ProcamTest.cmake for procam_add_test).

@@ -1,0 +1,1 @@
+# Tests for sched/ (see cmake/ProcamTest.cmake for procam_add_test).

@@ -1,0 +1,1 @@
+# Tests for vision/ (see cmake/ProcamTest.cmake for procam_add_test).
