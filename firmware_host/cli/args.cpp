@@ -10,8 +10,8 @@ ArgParser::ArgParser(std::string program, std::string summary)
   flag("--help", "show this help and exit");
 }
 
-ArgParser& ArgParser::option(std::string name, std::string metavar, std::string help,
-                             bool required, std::optional<std::string> default_value) {
+ArgParser& ArgParser::option(std::string name, std::string metavar, std::string help, bool required,
+                             std::optional<std::string> default_value) {
   Spec s;
   s.name = std::move(name);
   s.metavar = std::move(metavar);
@@ -67,7 +67,8 @@ std::string ArgParser::usage() const {
     if (s.required) out << " (required)";
     out << "\n";
   }
-  if (!positional_metavar_.empty()) out << "  " << positional_metavar_ << "  " << positional_help_ << "\n";
+  if (!positional_metavar_.empty())
+    out << "  " << positional_metavar_ << "  " << positional_help_ << "\n";
   return out.str();
 }
 

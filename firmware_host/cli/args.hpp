@@ -9,7 +9,8 @@ namespace procam::cli {
 
 // Exit codes shared by all programs.
 inline constexpr int kExitOk = 0;
-inline constexpr int kExitFailure = 1;  // the job ran and found problems (violations, failed checks)
+inline constexpr int kExitFailure =
+    1;  // the job ran and found problems (violations, failed checks)
 inline constexpr int kExitBadInput = 2;  // usage errors and malformed input files
 
 class ArgParser {

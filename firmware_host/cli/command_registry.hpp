@@ -21,6 +21,6 @@ bool registerCommand(Command command);
 #define PROCAM_CONCAT_INNER(a, b) a##b
 #define PROCAM_CONCAT(a, b) PROCAM_CONCAT_INNER(a, b)
 // Registers `fn` as `procam <name>` at static-initialisation time.
-#define PROCAM_COMMAND(name, summary, fn)                                             \
+#define PROCAM_COMMAND(name, summary, fn)                                                  \
   static const bool PROCAM_CONCAT(procam_command_registered_, __LINE__) [[maybe_unused]] = \
       ::procam::cli::registerCommand({name, summary, fn})

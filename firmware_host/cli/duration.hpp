@@ -1,0 +1,13 @@
+#pragma once
+// Durations on the command line carry their unit: "694us", "16.7ms", "10s", "500000ns".
+#include <expected>
+#include <string>
+
+#include "sched/time.hpp"
+
+namespace procam::cli {
+
+std::expected<sched::Nanos, std::string> parseDuration(const std::string& option,
+                                                       const std::string& text);
+
+}  // namespace procam::cli

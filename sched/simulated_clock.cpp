@@ -1,0 +1,193 @@
+#include "sched/simulated_clock.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+
+#include "sched/wake_latency.hpp"
+
+namespace procam::sched {
+
+struct SimulatedClock::Participant {
+  TimePoint wake_at = TimePoint::max();  // max: waiting for a signal with no deadline
+  std::uint64_t order = 0;               // when it began waiting: breaks ties deterministically
+  WakeLatency* latency = nullptr;
+  std::condition_variable cv;
+  bool entered = false;
+};
+
+namespace {
+
+// The participant of the calling thread, per clock. A thread sits on at most one simulated clock.
+thread_local SimulatedClock* tl_clock = nullptr;
+thread_local SimulatedClock::Participant* tl_participant = nullptr;
+
+}  // namespace
+
+class SimSeat final : public Seat {
+ public:
+  SimSeat(SimulatedClock& clock, WakeLatency* latency) : clock_(clock) {
+    participant_.latency = latency;
+    std::lock_guard lock(clock_.mu_);
+    clock_.attach(&participant_);
+  }
+  ~SimSeat() override {
+    std::lock_guard lock(clock_.mu_);
+    clock_.detach(&participant_);
+    if (tl_participant == &participant_) {
+      tl_participant = nullptr;
+      tl_clock = nullptr;
+    }
+  }
+  void enter() override {
+    std::unique_lock lock(clock_.mu_);
+    if (tl_clock != nullptr && tl_clock != &clock_) {
+      std::fprintf(stderr, "SimulatedClock: a thread may sit on one simulated clock only\n");
+      std::abort();
+    }
+    tl_clock = &clock_;
+    tl_participant = &participant_;
+    participant_.entered = true;
+    if (clock_.holder_ == nullptr) clock_.passBaton();
+    clock_.awaitBaton(lock, &participant_);
+  }
+
+ private:
+  SimulatedClock& clock_;
+  SimulatedClock::Participant participant_;
+};
+
+class SimSignal final : public Signal {
+ public:
+  explicit SimSignal(SimulatedClock& clock) : clock_(clock) {}
+
+  void notify() override {
+    std::lock_guard lock(clock_.mu_);
+    notified_ = true;
+    if (waiter_ != nullptr) clock_.markRunnable(waiter_, clock_.now());
+    // A notifier outside the lockstep (a device thread) may find every participant idle.
+    if (clock_.holder_ == nullptr) clock_.passBaton();
+  }
+
+  bool waitUntil(TimePoint deadline) override {
+    SimulatedClock::Participant* p = clock_.current();
+    if (p == nullptr) return transientWait(deadline);
+    std::unique_lock lock(clock_.mu_);
+    if (!notified_) {
+      waiter_ = p;
+      p->wake_at = deadline;
+      p->order = clock_.order_++;
+      clock_.passBaton();
+      clock_.awaitBaton(lock, p);
+      waiter_ = nullptr;
+    }
+    const bool got = notified_;
+    notified_ = false;
+    return got;
+  }
+
+  void wait() override { waitUntil(TimePoint::max()); }
+
+ private:
+  bool transientWait(TimePoint deadline) {
+    SimSeat seat(clock_, nullptr);
+    seat.enter();
+    return waitUntil(deadline);
+  }
+
+  SimulatedClock& clock_;
+  SimulatedClock::Participant* waiter_ = nullptr;
+  bool notified_ = false;
+};
+
+SimulatedClock::SimulatedClock(TimePoint start) : now_ns_(toNanos(start)) {}
+
+SimulatedClock::~SimulatedClock() {
+  std::lock_guard lock(mu_);
+  if (!participants_.empty()) {
+    std::fprintf(stderr, "SimulatedClock destroyed with %zu threads still seated\n",
+                 participants_.size());
+    std::abort();
+  }
+}
+
+SimulatedClock::Participant* SimulatedClock::current() const {
+  return tl_clock == this ? tl_participant : nullptr;
+}
+
+void SimulatedClock::attach(Participant* p) {
+  p->wake_at = now();
+  p->order = order_++;
+  participants_.push_back(p);
+}
+
+void SimulatedClock::detach(Participant* p) {
+  participants_.erase(std::remove(participants_.begin(), participants_.end(), p),
+                      participants_.end());
+  if (holder_ == p) {
+    holder_ = nullptr;
+    passBaton();
+  }
+}
+
+void SimulatedClock::markRunnable(Participant* p, TimePoint at) {
+  if (at < p->wake_at) {
+    p->wake_at = at;
+    p->order = order_++;
+  }
+}
+
+void SimulatedClock::passBaton() {
+  Participant* next = nullptr;
+  for (Participant* p : participants_) {
+    if (p == holder_) continue;  // the caller has already set its own wake time
+    if (next == nullptr || p->wake_at < next->wake_at ||
+        (p->wake_at == next->wake_at && p->order < next->order))
+      next = p;
+  }
+  if (holder_ != nullptr && (next == nullptr || holder_->wake_at < next->wake_at ||
+                             (holder_->wake_at == next->wake_at && holder_->order < next->order)))
+    next = holder_;
+  if (next == nullptr || next->wake_at == TimePoint::max()) {
+    holder_ = nullptr;  // everyone waits for a signal: time stands still until one comes
+    return;
+  }
+  if (toNanos(next->wake_at) > now_ns_.load(std::memory_order_relaxed))
+    now_ns_.store(toNanos(next->wake_at), std::memory_order_release);
+  holder_ = next;
+  next->wake_at = TimePoint::max();
+  if (next->entered) next->cv.notify_one();
+}
+
+void SimulatedClock::awaitBaton(std::unique_lock<std::mutex>& lock, Participant* p) {
+  p->cv.wait(lock, [&] { return holder_ == p; });
+}
+
+TimePoint SimulatedClock::sleepUntil(TimePoint deadline) {
+  Participant* p = current();
+  if (p == nullptr) {
+    // A thread that never took a seat sits for this one wait only.
+    SimSeat seat(*this, nullptr);
+    seat.enter();
+    return sleepUntil(deadline);
+  }
+  std::unique_lock lock(mu_);
+  waits_.fetch_add(1, std::memory_order_relaxed);
+  // Like clock_nanosleep with an absolute deadline already past: back at once, no latency.
+  if (deadline <= now()) return now();
+  p->wake_at = p->latency ? deadline + p->latency->next() : deadline;
+  p->order = order_++;
+  passBaton();
+  awaitBaton(lock, p);
+  return now();
+}
+
+std::unique_ptr<Signal> SimulatedClock::makeSignal() {
+  return std::make_unique<SimSignal>(*this);
+}
+
+std::unique_ptr<Seat> SimulatedClock::reserveSeat(WakeLatency* latency) {
+  return std::make_unique<SimSeat>(*this, latency);
+}
+
+}  // namespace procam::sched
