@@ -1,4 +1,5 @@
-add_library(procam_test_support STATIC support/test_main.cpp support/test_paths.cpp)
+add_library(procam_test_support STATIC support/test_main.cpp support/test_paths.cpp
+            support/run_command.cpp)
 target_link_libraries(procam_test_support PUBLIC GTest::gtest)
 
 add_subdirectory(sched)
