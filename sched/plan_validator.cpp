@@ -237,11 +237,13 @@ class Checker {
             "plane exposure " + us(exposure) + " is below the controller's minimum " +
                 us(pj.min_plane_exposure));
       if (pj.plane_exposure.count() != 0) {
-        if (pj.plane_exposure > min_slot)
+        // Slots differ by up to 1 ns (I1's floor), so "equal to the period" allows that much.
+        const bool equal = std::abs((pj.plane_exposure - min_slot).count()) <= 1;
+        if (!equal && pj.plane_exposure > min_slot)
           add("I5", -1, -1, pi, -1,
               "plane exposure " + us(pj.plane_exposure) + " is longer than the slot " +
                   us(min_slot));
-        else if (pj.plane_exposure != min_slot && min_slot - pj.plane_exposure < pj.min_dark_gap)
+        else if (!equal && min_slot - pj.plane_exposure < pj.min_dark_gap)
           add("I5", -1, -1, pi, -1,
               "plane exposure " + us(pj.plane_exposure) + " with period " + us(min_slot) +
                   ": expected equal to the period or at least " + us(pj.min_dark_gap) + " shorter");

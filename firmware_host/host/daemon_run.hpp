@@ -1,0 +1,23 @@
+#pragma once
+// The body of procamd, callable from tests: load the unit, build and validate its plan, run the
+// executive for a duration and print the timing statistics.
+#include <cstdint>
+#include <string>
+
+#include "sched/time.hpp"
+
+namespace procam::host {
+
+struct DaemonOptions {
+  std::string unit_file;
+  bool simulate = false;
+  sched::Nanos duration{10'000'000'000};
+  std::string latency_histogram;  // simulation only
+  std::uint64_t seed = 1;
+  bool progress = false;  // a progress line on stderr while a long simulation runs
+};
+
+// Returns the process exit code: 0 ran, 1 the plan violates the unit's limits, 2 bad input.
+int runDaemon(const DaemonOptions& options);
+
+}  // namespace procam::host

@@ -1,0 +1,55 @@
+// procam plan: builds a unit's slot plan, prints it and checks it against the unit (I1-I7).
+#include <cstdio>
+#include <string>
+
+#include "firmware_host/cli/args.hpp"
+#include "firmware_host/cli/command_registry.hpp"
+#include "firmware_host/host/plan_table.hpp"
+#include "hw/unit_description.hpp"
+#include "sched/plan_builder.hpp"
+#include "sched/plan_validator.hpp"
+
+namespace {
+
+int runPlan(int argc, char** argv) {
+  procam::cli::ArgParser args(
+      argv[0],
+      "Builds the slot plan of a unit, prints it as a table with a summary line and checks it\n"
+      "against the unit's limits (invariants I1-I7). Exit 0: valid; 1: every violation listed;\n"
+      "2: bad arguments or unit file.");
+  args.option("--unit", "FILE", "unit description (YAML, docs/unit_description.md)", true);
+  args.option(
+      "--kind", "KIND",
+      "plan to build: display, hidden, fast or calibration (default: the unit's plan.kind)");
+  if (auto rc = args.parse(argc, argv)) return *rc;
+
+  const std::string file = *args.get("--unit");
+  auto unit = procam::hw::loadUnitFile(file);
+  if (!unit) {
+    std::fprintf(stderr, "%s\n", unit.error().c_str());
+    return procam::cli::kExitBadInput;
+  }
+  procam::sched::PlanRequest request = unit->plan;
+  if (auto kind = args.get("--kind")) {
+    auto chosen = procam::sched::parsePlanKind(*kind, request);
+    if (!chosen) {
+      std::fprintf(stderr, "%s: --kind: %s\n", args.program().c_str(), chosen.error().c_str());
+      return procam::cli::kExitBadInput;
+    }
+    request = *chosen;
+  }
+  auto plan = procam::sched::buildPlan(request, unit->timing);
+  if (!plan) {
+    std::fprintf(stderr, "%s: %s\n", file.c_str(), plan.error().c_str());
+    return procam::cli::kExitBadInput;
+  }
+  std::fputs(procam::host::formatPlanTable(*plan, unit->timing).c_str(), stdout);
+  std::fputs(procam::host::formatPlanSummary(*plan, unit->timing).c_str(), stdout);
+  const auto violations = procam::sched::validatePlan(*plan, unit->timing);
+  std::fputs(procam::host::formatViolations(violations).c_str(), stdout);
+  return violations.empty() ? procam::cli::kExitOk : procam::cli::kExitFailure;
+}
+
+}  // namespace
+
+PROCAM_COMMAND("plan", "print a unit's slot plan and check it (I1-I7)", runPlan);

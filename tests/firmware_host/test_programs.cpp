@@ -1,0 +1,84 @@
+// The programs as a user runs them: --help everywhere, exit codes, and the main job on the
+// simulated default unit.
+#include <gtest/gtest.h>
+
+#include <sstream>
+
+#include "tests/support/run_command.hpp"
+#include "tests/support/test_paths.hpp"
+
+namespace procam::test {
+namespace {
+
+const std::string kProcam = PROCAM_BIN;
+const std::string kProcamd = PROCAMD_BIN;
+
+TEST(Programs, HelpOnEveryProgramAndSubcommand) {
+  auto top = runCommand(kProcam + " --help");
+  EXPECT_EQ(top.exit_code, 0);
+  EXPECT_NE(top.out.find("timing"), std::string::npos);
+  // Every subcommand the top-level help lists answers --help with exit 0 and a usage line.
+  std::size_t pos = top.out.find("commands:");
+  ASSERT_NE(pos, std::string::npos);
+  std::istringstream lines(top.out.substr(pos));
+  std::string line;
+  std::getline(lines, line);
+  int checked = 0;
+  while (std::getline(lines, line)) {
+    std::istringstream words(line);
+    std::string name;
+    if (!(words >> name)) continue;
+    auto sub = runCommand(kProcam + " " + name + " --help");
+    EXPECT_EQ(sub.exit_code, 0) << name << ": " << sub.out;
+    EXPECT_NE(sub.out.find("usage: procam " + name), std::string::npos) << sub.out;
+    ++checked;
+  }
+  EXPECT_GE(checked, 1);
+  auto daemon = runCommand(kProcamd + " --help");
+  EXPECT_EQ(daemon.exit_code, 0);
+  EXPECT_NE(daemon.out.find("--simulate"), std::string::npos);
+}
+
+TEST(Programs, UsageErrorsExitTwoWithOneClearLine) {
+  auto unknown = runCommand(kProcam + " frobnicate");
+  EXPECT_EQ(unknown.exit_code, 2);
+  EXPECT_NE(unknown.out.find("unknown command 'frobnicate'"), std::string::npos);
+  auto bad_period = runCommand(kProcam + " timing --period 5parsecs");
+  EXPECT_EQ(bad_period.exit_code, 2);
+  EXPECT_NE(bad_period.out.find("--period '5parsecs': expected a positive duration"),
+            std::string::npos)
+      << bad_period.out;
+  auto bad_count = runCommand(kProcam + " timing --count -3");
+  EXPECT_EQ(bad_count.exit_code, 2);
+  auto missing = runCommand(kProcamd + " --simulate");
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_NE(missing.out.find("missing required option --unit"), std::string::npos);
+  auto no_file = runCommand(kProcamd + " --unit /nonexistent/unit.yaml --simulate");
+  EXPECT_EQ(no_file.exit_code, 2);
+  EXPECT_NE(no_file.out.find("/nonexistent/unit.yaml"), std::string::npos) << no_file.out;
+}
+
+TEST(Programs, TimingRunsTheWakeLoopOnTheMonotonicClock) {
+  auto r = runCommand(kProcam + " timing --period 1ms --count 50");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("wakes: 50"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("Avg:"), std::string::npos);
+  EXPECT_NE(r.out.find("slots missed:"), std::string::npos);
+}
+
+TEST(Programs, DaemonRunsTenSimulatedSecondsOnTheDefaultUnit) {
+  const std::string unit = (sourceDir() / "hw/units/default.yaml").string();
+  auto r = runCommand(kProcamd + " --unit " + unit + " --simulate --duration 10s");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("running 600 frames"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("frames 600 (skipped 0)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("wake latency:"), std::string::npos);
+  EXPECT_NE(r.out.find("event trace hash"), std::string::npos);
+  // Same config, same seed: the same trace (I9), through the whole program.
+  auto again = runCommand(kProcamd + " --unit " + unit + " --simulate --duration 10s");
+  auto hash = [](const std::string& out) { return out.substr(out.find("event trace hash")); };
+  EXPECT_EQ(hash(r.out), hash(again.out));
+}
+
+}  // namespace
+}  // namespace procam::test

@@ -1,0 +1,10 @@
+# Bad unit file: a key the root does not have.
+# expect: 10 | key 'camera_count' | one of name, description, timing
+name: bad
+plan:
+  kind: hidden
+projectors:
+  - {name: lc4500, width: 912, height: 1140, controller: dlpc350}
+cameras:
+  - {name: cam0, width: 1280, height: 1024, backend: sim, max_fps: 150, exposure_us: 500}
+camera_count: 1

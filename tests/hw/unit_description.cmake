@@ -1,0 +1,7 @@
+# Unit descriptions (hw/unit_description): the shipped units, the bad-file corpus in bad_units/,
+# and the plan rules I4-I7 reached through unit files.
+procam_add_test(NAME hw_unit_description_tests LABEL unit
+  SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_unit_description.cpp
+          ${CMAKE_CURRENT_LIST_DIR}/test_bad_units.cpp
+          ${CMAKE_CURRENT_LIST_DIR}/test_unit_plan_rules.cpp
+  LIBS procam_hw)
