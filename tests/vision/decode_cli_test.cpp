@@ -1,0 +1,139 @@
+// procam patterns / procam decode run as a user runs them: outputs, exit codes, and that a failed
+// run names the problem and writes nothing.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "vision/code_pattern.hpp"
+#include "vision/map_io.hpp"
+
+namespace procam::vision {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Outcome {
+  int code = -1;
+  std::string output;  // stdout and stderr
+};
+
+Outcome run(const std::string& args) {
+  const std::string cmd = std::string(PROCAM_EXECUTABLE) + " " + args + " 2>&1";
+  Outcome r;
+  FILE* pipe = ::popen(cmd.c_str(), "r");
+  if (!pipe) return r;
+  char buf[4096];
+  while (std::fgets(buf, sizeof buf, pipe)) r.output += buf;
+  const int status = ::pclose(pipe);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+class CliTest : public testing::Test {
+ protected:
+  void SetUp() override {
+    root_ = fs::temp_directory_path() / ("procam_cli_" + std::to_string(::getpid()));
+    fs::remove_all(root_);
+    fs::create_directories(root_);
+    const Outcome p = run("patterns --proj 64x32 --layout refs-pairs --out " + dir("pat"));
+    ASSERT_EQ(p.code, 0) << p.output;
+  }
+  void TearDown() override { fs::remove_all(root_); }
+  std::string dir(const std::string& name) const { return (root_ / name).string(); }
+  // A copy of the generated patterns to damage.
+  std::string copyOfPatterns(const std::string& name) const {
+    fs::copy(root_ / "pat", root_ / name);
+    fs::remove(root_ / name / "sequence.yaml");
+    return dir(name);
+  }
+  void expectNothingWritten(const std::string& out) const {
+    EXPECT_FALSE(fs::exists(out) && !fs::is_empty(out)) << out << " has files";
+  }
+  fs::path root_;
+};
+
+TEST_F(CliTest, HelpWorks) {
+  for (const char* cmd : {"patterns --help", "decode --help"}) {
+    const Outcome r = run(cmd);
+    EXPECT_EQ(r.code, 0) << cmd;
+    EXPECT_NE(r.output.find("usage:"), std::string::npos) << r.output;
+  }
+}
+
+TEST_F(CliTest, PatternsThenDecodeRoundTrip) {
+  EXPECT_TRUE(fs::exists(root_ / "pat" / "pattern_00.png"));
+  EXPECT_TRUE(fs::exists(root_ / "pat" / "sequence.yaml"));
+  const std::string out = dir("maps");
+  const Outcome r = run("decode --images " + dir("pat") + " --layout " + dir("pat") +
+                        "/sequence.yaml --out " + out);
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("valid: 100.00%"), std::string::npos) << r.output;
+  for (const char* f : {"col.tiff", "row.tiff", "mask.png", "confidence.tiff"})
+    EXPECT_TRUE(fs::exists(fs::path(out) / f)) << f;
+  auto col = readMap(fs::path(out) / "col.tiff");
+  auto row = readMap(fs::path(out) / "row.tiff");
+  ASSERT_TRUE(col && row);
+  for (int y = 0; y < 32; ++y)
+    for (int x = 0; x < 64; ++x) {
+      ASSERT_EQ(col->at<float>(y, x), static_cast<float>(x));
+      ASSERT_EQ(row->at<float>(y, x), static_cast<float>(y));
+    }
+  // Same result from the preset and explicit code options.
+  const Outcome again = run("decode --images " + dir("pat") +
+                            " --layout refs-pairs --proj 64x32 --subpixel --out " + dir("maps2"));
+  EXPECT_EQ(again.code, 0) << again.output;
+}
+
+TEST_F(CliTest, BadInputNamesTheProblemAndWritesNothing) {
+  struct Case {
+    std::string what, args, expect;
+  };
+  const std::string missing = copyOfPatterns("missing");
+  fs::remove(fs::path(missing) / "pattern_07.png");
+  const std::string mixed = copyOfPatterns("mixed");
+  cv::imwrite(mixed + "/pattern_03.png", cv::Mat(33, 64, CV_8U, cv::Scalar(0)));
+  const std::string depth = copyOfPatterns("depth");
+  fs::remove(fs::path(depth) / "pattern_05.png");
+  cv::imwrite(depth + "/pattern_05.tiff", cv::Mat(32, 64, CV_32F, cv::Scalar(0.5)));
+  const std::string truncated = copyOfPatterns("truncated");
+  fs::resize_file(fs::path(truncated) / "pattern_09.png", 40);
+  const std::string extra = copyOfPatterns("extra");
+  fs::copy_file(fs::path(extra) / "pattern_01.png", fs::path(extra) / "pattern_99.png");
+
+  const std::string code = " --layout refs-pairs --proj 64x32 --out ";
+  const Case cases[] = {
+      {"missing frame", "decode --images " + missing + code + dir("o1"), "23 images, expected 24"},
+      {"extra frame", "decode --images " + extra + code + dir("o2"), "25 images, expected 24"},
+      {"mixed sizes", "decode --images " + mixed + code + dir("o3"), "pattern_03.png: 64x33"},
+      {"unsupported depth", "decode --images " + depth + code + dir("o4"), "32-bit float"},
+      {"truncated file", "decode --images " + truncated + code + dir("o5"), "pattern_09.png"},
+      {"no such folder", "decode --images " + dir("nope") + code + dir("o6"), "not a folder"},
+      {"bad size",
+       "decode --images " + dir("pat") + " --layout opencv --proj 64by32 --out " + dir("o7"),
+       "WIDTHxHEIGHT"},
+      {"bad layout",
+       "decode --images " + dir("pat") + " --layout cols,sideways --proj 64x32 --out " + dir("o8"),
+       "sideways"},
+      {"no projector", "decode --images " + dir("pat") + " --layout opencv --out " + dir("o9"),
+       "--proj"},
+      {"bad patterns step", "patterns --proj 64x32 --step 0 --out " + dir("o10"), "--step"},
+  };
+  for (const Case& c : cases) {
+    const Outcome r = run(c.args);
+    EXPECT_EQ(r.code, 2) << c.what << ": " << r.output;
+    EXPECT_NE(r.output.find(c.expect), std::string::npos) << c.what << ": " << r.output;
+    const auto out = c.args.substr(c.args.rfind(' ') + 1);
+    expectNothingWritten(out);
+  }
+}
+
+}  // namespace
+}  // namespace procam::vision
