@@ -1,0 +1,199 @@
+// procam scan: decodes one folder of structured-light captures and triangulates every decoded
+// camera pixel with a calibration, through the per-pixel triangulation table. Writes a binary PLY
+// (grey from the white frame, ray gap per point) and optionally the organised point map and the
+// depth as 32-bit float TIFF.
+#include <unistd.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "firmware_host/cli/args.hpp"
+#include "firmware_host/cli/command_registry.hpp"
+#include "sched/monotonic_clock.hpp"
+#include "vision/calib_io.hpp"
+#include "vision/code_pattern.hpp"
+#include "vision/decoder.hpp"
+#include "vision/map_io.hpp"
+#include "vision/sequence_layout.hpp"
+#include "vision/triangulation_io.hpp"
+#include "vision/triangulation_table.hpp"
+
+namespace procam {
+namespace {
+
+namespace fs = std::filesystem;
+
+double secondsSince(const sched::MonotonicClock& clock, sched::TimePoint start) {
+  return static_cast<double>(sched::toNanos(clock.now()) - sched::toNanos(start)) * 1e-9;
+}
+
+std::expected<vision::CodeSpec, std::string> specFromArgs(const cli::ArgParser& args,
+                                                          std::string& layout) {
+  layout = *args.get("--layout");
+  vision::CodeParams params;
+  std::error_code ec;
+  if (fs::is_regular_file(layout, ec)) {
+    auto file = vision::readSequenceFile(layout);
+    if (!file) return std::unexpected(file.error());
+    layout = file->layout;
+    if (file->code) params = *file->code;
+  }
+  if (args.has("--proj")) {
+    auto size = vision::parseSize("--proj", *args.get("--proj"));
+    if (!size) return std::unexpected(size.error());
+    params.proj_width = size->width;
+    params.proj_height = size->height;
+  }
+  if (params.proj_width == 0)
+    return std::unexpected("missing --proj WxH (the layout is not a sequence file that gives it)");
+  if (args.has("--step")) {
+    const std::string text = *args.get("--step");
+    int v = 0;
+    const auto [end, e] = std::from_chars(text.data(), text.data() + text.size(), v);
+    if (e != std::errc() || end != text.data() + text.size() || v < 1 || v > 65536)
+      return std::unexpected("--step '" + text + "': expected a whole number from 1 to 65536");
+    params.step = v;
+  }
+  if (args.has("--axes")) {
+    auto axes = vision::parseAxes("--axes", *args.get("--axes"));
+    if (!axes) return std::unexpected(axes.error());
+    params.cols = axes->cols;
+    params.rows = axes->rows;
+  }
+  return vision::CodeSpec::make(params);
+}
+
+std::optional<vision::TriangulationAxis> parseMode(const std::string& mode) {
+  if (mode == "both") return vision::TriangulationAxis::kBoth;
+  if (mode == "cols") return vision::TriangulationAxis::kColumns;
+  if (mode == "rows") return vision::TriangulationAxis::kRows;
+  return std::nullopt;
+}
+
+int runScan(int argc, char** argv) {
+  cli::ArgParser args(argv[0],
+                      "Decodes a folder of structured-light captures and triangulates it with a "
+                      "calibration (any layout procam reads: docs/calibration.md). Points are in "
+                      "the camera frame, millimetres. With columns and rows each point is where "
+                      "the camera ray passes closest to the projector ray (ray gap in the PLY); "
+                      "with one axis, the camera ray meets that projector column's (row's) "
+                      "surface.");
+  args.option("--calib", "FILE", "calibration file", true)
+      .option("--images", "DIR", "capture folder", true)
+      .option("--layout", "PRESET|FILE", "frame order (as for procam decode)", true)
+      .option("--proj", "WxH", "projector size (required unless the layout file has it)")
+      .option("--step", "S", "projector pixels per stripe (default 1)")
+      .option("--axes", "cols,rows", "coded axes (default cols,rows)")
+      .flag("--subpixel", "decode with sub-pixel refinement")
+      .option("--triangulate", "MODE", "both (ray-ray), cols or rows (ray-plane)", false, "both")
+      .option("--out", "FILE", "binary PLY point cloud", true)
+      .option("--depth", "FILE", "also write depth (Z) as 32-bit float TIFF")
+      .option("--points", "FILE", "also write the organised XYZ map as 32-bit float TIFF");
+  if (auto rc = args.parse(argc, argv)) return *rc;
+  auto fail = [&](int code, const std::string& msg) {
+    std::fprintf(stderr, "%s: %s\n", argv[0], msg.c_str());
+    return code;
+  };
+  const sched::MonotonicClock clock;
+  const sched::TimePoint start = clock.now();
+
+  std::string layout;
+  auto spec = specFromArgs(args, layout);
+  if (!spec) return fail(cli::kExitBadInput, spec.error());
+  auto frames = vision::parseLayout(layout, *spec);
+  if (!frames) return fail(cli::kExitBadInput, frames.error());
+  const std::string mode = args.getOr("--triangulate", "both");
+  const auto parsed = parseMode(mode);
+  if (!parsed)
+    return fail(cli::kExitBadInput, "--triangulate '" + mode + "': expected both, cols or rows");
+  const vision::TriangulationAxis axis = *parsed;
+  const bool has_cols = spec->axis(vision::Axis::kCols).present;
+  const bool has_rows = spec->axis(vision::Axis::kRows).present;
+  if ((axis != vision::TriangulationAxis::kRows && !has_cols) ||
+      (axis != vision::TriangulationAxis::kColumns && !has_rows))
+    return fail(cli::kExitBadInput, "--triangulate " + mode + " needs an axis the code lacks");
+  std::vector<fs::path> outs = {*args.get("--out")};
+  if (args.has("--depth")) outs.emplace_back(*args.get("--depth"));
+  if (args.has("--points")) outs.emplace_back(*args.get("--points"));
+  std::error_code ec;
+  for (const auto& o : outs)
+    if (!o.parent_path().empty() && !fs::is_directory(o.parent_path(), ec))
+      return fail(cli::kExitBadInput, o.parent_path().string() + ": no such folder for output");
+
+  auto rig = vision::readRigCalibration(*args.get("--calib"));
+  if (!rig) return fail(cli::kExitBadInput, rig.error());
+  // The projector's size bounds the coordinates the table accepts; some layouts do not store it.
+  if (rig->projector.size.area() == 0) rig->projector.size = spec->projectorSize();
+
+  const fs::path dir = *args.get("--images");
+  auto files = vision::listImages(dir);
+  if (!files) return fail(cli::kExitBadInput, files.error());
+  if (files->size() != frames->size())
+    return fail(cli::kExitBadInput, dir.string() + ": " + std::to_string(files->size()) +
+                                        " images, expected " + std::to_string(frames->size()) +
+                                        " for layout '" + *args.get("--layout") + "'");
+  auto captures = vision::readCaptures(*files);
+  if (!captures) return fail(cli::kExitBadInput, captures.error());
+  const cv::Size size = captures->front().size();
+  if (size != rig->camera.size)
+    return fail(cli::kExitBadInput, dir.string() + ": images are " + std::to_string(size.width) +
+                                        "x" + std::to_string(size.height) +
+                                        " but the calibration's camera is " +
+                                        std::to_string(rig->camera.size.width) + "x" +
+                                        std::to_string(rig->camera.size.height));
+  vision::DecodeOptions options;
+  options.subpixel = args.has("--subpixel");
+  auto maps = vision::decode(*spec, *frames, *captures, options);
+  if (!maps) return fail(cli::kExitBadInput, maps.error());
+  const sched::TimePoint table_start = clock.now();
+  auto table = vision::TriangulationTable::build(*rig);
+  if (!table) return fail(cli::kExitBadInput, table.error());
+  const double table_s = secondsSince(clock, table_start);
+  cv::Mat points, gap;
+  const sched::TimePoint tri_start = clock.now();
+  auto tri = table->triangulate(maps->col, maps->row, axis, points,
+                                axis == vision::TriangulationAxis::kBoth ? &gap : nullptr);
+  if (!tri) return fail(cli::kExitBadInput, tri.error());
+  const double tri_s = secondsSince(clock, tri_start);
+
+  cv::Mat grey;
+  for (std::size_t i = 0; i < frames->size(); ++i)
+    if ((*frames)[i].role == vision::FrameRole::kWhite) grey = (*captures)[i];
+  if (!grey.empty() && grey.depth() != CV_8U) grey.convertTo(grey, CV_8U, 1.0 / 257);
+  if (args.has("--points"))
+    if (auto w = vision::writePointMapTiff(*args.get("--points"), points); !w)
+      return fail(cli::kExitFailure, w.error());
+  if (args.has("--depth"))
+    if (auto w = vision::writeDepthTiff(*args.get("--depth"), points); !w)
+      return fail(cli::kExitFailure, w.error());
+  vision::PlyExtras extras;
+  if (!grey.empty()) extras.colour = &grey;
+  if (!gap.empty()) extras.ray_gap = &gap;
+  auto n = vision::writePly(*args.get("--out"), points, extras);
+  if (!n) return fail(cli::kExitFailure, n.error());
+
+  std::vector<float> gaps;
+  if (!gap.empty())
+    for (int i = 0; i < static_cast<int>(gap.total()); ++i)
+      if (std::isfinite(gap.at<float>(i))) gaps.push_back(gap.at<float>(i));
+  std::printf("%zu points from %dx%d (%.2f%% decoded)\n", *n, size.width, size.height,
+              100.0 * maps->validFraction());
+  if (!gaps.empty()) {
+    std::nth_element(gaps.begin(), gaps.begin() + gaps.size() / 2, gaps.end());
+    std::printf("median ray gap %.3f mm\n", gaps[gaps.size() / 2]);
+  }
+  std::printf("time: table %.3f s, triangulation %.1f ms, total %.2f s\n", table_s, tri_s * 1e3,
+              secondsSince(clock, start));
+  return cli::kExitOk;
+}
+
+}  // namespace
+}  // namespace procam
+
+PROCAM_COMMAND("scan", "decode captures and triangulate them into a point cloud", procam::runScan);

@@ -1,0 +1,230 @@
+// Projector calibration and plane triangulation on the shared sample (label data), decoded with
+// the project's decoder (vision/decoder.hpp). The sample's code value c is projector coordinate 2c
+// (two-pixel stripes, see the sample's README): a 2048x1536 code with step 2, 10 bits per axis.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <optional>
+
+#include "tests/support/test_paths.hpp"
+#include "vision/calib_camera.hpp"
+#include "vision/calib_io.hpp"
+#include "vision/calib_projector.hpp"
+#include "vision/decoder.hpp"
+#include "vision/map_io.hpp"
+#include "vision/triangulation_table.hpp"
+
+namespace procam::vision {
+namespace {
+
+constexpr int kPoses = 5;
+const cv::Size kProj(2048, 1536);
+
+struct Sample {
+  std::filesystem::path root;
+  BoardSpec board;
+  CameraCalibration camera;
+  std::vector<DecodedView> integer, subpixel;
+};
+
+// Decodes every pose once for all tests of this file.
+const Sample* loadSample() {
+  static std::optional<Sample> sample;
+  static bool tried = false;
+  if (tried) return sample ? &*sample : nullptr;
+  tried = true;
+  const auto shared = test::sharedDir();
+  if (!shared) return nullptr;
+  Sample s;
+  s.root = *shared / "datasets/procam-calibration-sample";
+  s.board = *parseBoardSpec("chess:9x7:75");
+  auto spec = CodeSpec::make({.proj_width = kProj.width, .proj_height = kProj.height, .step = 2});
+  EXPECT_TRUE(spec) << spec.error();
+  auto frames = parseLayout("opencv", *spec);
+  EXPECT_TRUE(frames) << frames.error();
+  if (!spec || !frames) return nullptr;
+  std::vector<BoardDetection> det;
+  cv::Size size;
+  for (int i = 0; i < kPoses; ++i) {
+    const std::string name = "capture_" + std::to_string(i);
+    auto files = listImages(s.root / name);
+    EXPECT_TRUE(files) << files.error();
+    auto caps = readCaptures(*files);
+    EXPECT_TRUE(caps) << caps.error();
+    if (!files || !caps || caps->size() != 42) return nullptr;
+    size = (*caps)[40].size();
+    det.push_back(detectBoard(s.board, (*caps)[40], name));
+    for (bool sub : {false, true}) {
+      DecodeOptions opt;
+      opt.subpixel = sub;
+      auto maps = decode(*spec, *frames, *caps, opt);
+      EXPECT_TRUE(maps) << maps.error();
+      if (!maps) return nullptr;
+      (sub ? s.subpixel : s.integer).push_back({name, maps->col, maps->row});
+    }
+  }
+  auto cam = calibrateCamera(s.board, det, size);
+  EXPECT_TRUE(cam) << cam.error();
+  if (!cam) return nullptr;
+  s.camera = *cam;
+  sample = std::move(s);
+  return &*sample;
+}
+
+void compareWithShipped(const ProCamRig& got, const ProCamRig& ref) {
+  auto line = [](const char* what, const CameraModel& g, const CameraModel& r) {
+    std::printf(
+        "%s fx %.1f (shipped %.1f, %+.2f%%) fy %.1f (%.1f, %+.2f%%) cx %.1f (%.1f) cy %.1f "
+        "(%.1f)\n",
+        what, g.fx(), r.fx(), 100 * (g.fx() / r.fx() - 1), g.fy(), r.fy(),
+        100 * (g.fy() / r.fy() - 1), g.cx(), r.cx(), g.cy(), r.cy());
+  };
+  line("camera   ", got.camera, ref.camera);
+  line("projector", got.projector, ref.projector);
+  std::printf("pose: T (%.1f %.1f %.1f) shipped (%.1f %.1f %.1f); rotation differs by %.3f deg\n",
+              got.cam_to_proj.T[0], got.cam_to_proj.T[1], got.cam_to_proj.T[2],
+              ref.cam_to_proj.T[0], ref.cam_to_proj.T[1], ref.cam_to_proj.T[2],
+              rotationDifferenceDeg(got.cam_to_proj.R, ref.cam_to_proj.R));
+}
+
+TEST(CalibProjectorData, SampleProjectorCalibration) {
+  const Sample* s = loadSample();
+  PROCAM_SKIP_WITHOUT(s, "no ../shared datasets");
+  auto shipped = readRigCalibration(s->root / "calibration_result.xml");
+  ASSERT_TRUE(shipped) << shipped.error();
+  for (const auto* decoded : {&s->integer, &s->subpixel}) {
+    auto pc = calibrateProCam(s->board, s->camera, *decoded, kProj);
+    ASSERT_TRUE(pc) << pc.error();
+    const ProCamRig& r = pc->rig;
+    std::printf(
+        "%s decoding: camera rms %.4f, projector rms %.4f, joint rms %.4f (camera %.4f, "
+        "projector %.4f, %d iterations)\n",
+        decoded == &s->integer ? "integer" : "sub-pixel", r.camera_rms_px, r.projector_rms_px,
+        r.joint_rms_px, pc->joint_camera_rms_px, pc->joint_projector_rms_px, pc->joint_iterations);
+    for (const auto& v : pc->views)
+      std::printf("  %s: %zu points, camera %.4f px, projector %.4f px\n", v.name.c_str(),
+                  v.dense_points, v.camera_rms_px, v.projector_rms_px);
+    compareWithShipped(r, *shipped);
+    EXPECT_LE(r.camera_rms_px, 0.5);
+    EXPECT_LE(r.projector_rms_px, 1.0);
+    EXPECT_LE(r.joint_rms_px, 1.0);
+    EXPECT_LE(pc->joint_camera_rms_px, 0.5);
+    for (const auto* m : {&r.camera, &r.projector}) {
+      const CameraModel& ref = m == &r.camera ? shipped->camera : shipped->projector;
+      EXPECT_NEAR(m->fx(), ref.fx(), 0.05 * ref.fx());
+      EXPECT_NEAR(m->fy(), ref.fy(), 0.05 * ref.fy());
+    }
+  }
+}
+
+// Plane fit by SVD: returns the RMS distance after one pass that drops gross decoding errors
+// (> 10 mm from the first fit).
+double planeRms(const std::vector<cv::Vec3d>& pts, double* dropped_fraction) {
+  auto fit = [](const std::vector<cv::Vec3d>& p, cv::Vec3d& c, cv::Vec3d& n) {
+    c = {0, 0, 0};
+    for (const auto& q : p) c += q;
+    c *= 1.0 / double(p.size());
+    cv::Mat A(static_cast<int>(p.size()), 3, CV_64F);
+    for (std::size_t i = 0; i < p.size(); ++i)
+      for (int k = 0; k < 3; ++k) A.at<double>(static_cast<int>(i), k) = p[i][k] - c[k];
+    cv::Mat w, u, vt;
+    cv::SVD::compute(A, w, u, vt, cv::SVD::NO_UV * 0);
+    n = cv::Vec3d(vt.at<double>(2, 0), vt.at<double>(2, 1), vt.at<double>(2, 2));
+  };
+  cv::Vec3d c, n;
+  fit(pts, c, n);
+  std::vector<cv::Vec3d> kept;
+  for (const auto& q : pts)
+    if (std::abs((q - c).dot(n)) < 10) kept.push_back(q);
+  *dropped_fraction = 1.0 - double(kept.size()) / double(pts.size());
+  fit(kept, c, n);
+  double s = 0;
+  for (const auto& q : kept) s += std::pow((q - c).dot(n), 2);
+  return std::sqrt(s / double(kept.size()));
+}
+
+// The plate of view v triangulated through `table`: plane RMS (mm) and the fraction of gross
+// outliers dropped. The plate is the printed board, found from the camera's own board pose.
+double plateRms(const Sample& s, const TriangulationTable& table, const DecodedView& dv, int v,
+                double* dropped, std::size_t* count) {
+  cv::Mat points;
+  EXPECT_TRUE(table.triangulate(dv.col, dv.row, TriangulationAxis::kBoth, points));
+  ProjectorCalibrationOptions opt;
+  opt.sample_stride = 2;
+  const auto dense =
+      denseCorrespondences(s.camera.model, s.camera.views[v].board_to_device, s.board, dv, opt);
+  std::vector<cv::Vec3d> pts;
+  for (const auto& px : dense.camera_px) {
+    const cv::Vec3f p = points.at<cv::Vec3f>(int(px.y), int(px.x));
+    if (std::isfinite(p[2])) pts.emplace_back(p[0], p[1], p[2]);
+  }
+  *count = pts.size();
+  if (pts.size() < 1000) return std::numeric_limits<double>::infinity();
+  return planeRms(pts, dropped);
+}
+
+TEST(CalibProjectorData, PlatesArePlanesWithShippedCalibration) {
+  const Sample* s = loadSample();
+  PROCAM_SKIP_WITHOUT(s, "no ../shared datasets");
+  auto shipped = readRigCalibration(s->root / "calibration_result.xml");
+  ASSERT_TRUE(shipped) << shipped.error();
+  ProCamRig rig = *shipped;
+  rig.projector.size = kProj;  // this layout does not store it
+  auto table = TriangulationTable::build(rig);
+  ASSERT_TRUE(table) << table.error();
+  for (int v : s->camera.usedViews()) {
+    double rms[2], dropped[2];
+    std::size_t n[2];
+    for (int sub = 0; sub < 2; ++sub) {
+      const auto& dv = (sub ? s->subpixel : s->integer)[static_cast<std::size_t>(v)];
+      rms[sub] = plateRms(*s, *table, dv, v, &dropped[sub], &n[sub]);
+      std::printf(
+          "shipped calibration, %s %s: plane rms %.3f mm over %zu points (%.2f%% gross "
+          "outliers dropped)\n",
+          sub ? "sub-pixel" : "integer  ", dv.name.c_str(), rms[sub], n[sub], 100 * dropped[sub]);
+      EXPECT_LT(dropped[sub], 0.01) << dv.name;
+    }
+    EXPECT_LE(rms[0], 3.5) << v;
+    // The shipped calibration itself limits the sub-pixel result (see docs/calibration.md: two
+    // poses stay near 2 mm with it, under 1 mm with procam's own calibration); sub-pixel decoding
+    // must still beat integer decoding on every plate.
+    EXPECT_LT(rms[1], rms[0]) << v;
+  }
+}
+
+// Leave one pose out: calibrate from the other four (sub-pixel decoding), then the held-out plate
+// must be a plane within 1.5 mm. Out-of-sample, so the calibration cannot have fitted that plate.
+TEST(CalibProjectorData, HeldOutPlatesArePlanesWithOwnCalibration) {
+  const Sample* s = loadSample();
+  PROCAM_SKIP_WITHOUT(s, "no ../shared datasets");
+  for (int held = 0; held < kPoses; ++held) {
+    std::vector<BoardDetection> det;
+    std::vector<DecodedView> decoded;
+    for (int v = 0; v < kPoses; ++v) {
+      if (v == held) continue;
+      det.push_back({s->camera.views[v].name, s->camera.views[v].corners, ""});
+      decoded.push_back(s->subpixel[static_cast<std::size_t>(v)]);
+    }
+    auto cam = calibrateCamera(s->board, det, s->camera.model.size);
+    ASSERT_TRUE(cam) << cam.error();
+    auto pc = calibrateProCam(s->board, *cam, decoded, kProj);
+    ASSERT_TRUE(pc) << pc.error();
+    auto table = TriangulationTable::build(pc->rig);
+    ASSERT_TRUE(table) << table.error();
+    double dropped = 0;
+    std::size_t n = 0;
+    const double rms =
+        plateRms(*s, *table, s->subpixel[static_cast<std::size_t>(held)], held, &dropped, &n);
+    std::printf(
+        "own calibration without pose %d (joint rms %.3f px): held-out plate rms %.3f mm "
+        "over %zu points\n",
+        held, pc->rig.joint_rms_px, rms, n);
+    EXPECT_LE(rms, 1.5) << held;
+    EXPECT_LT(dropped, 0.01) << held;
+  }
+}
+
+}  // namespace
+}  // namespace procam::vision

@@ -1,0 +1,252 @@
+// Triangulation: exact ray-plane and ray-ray against known points, the per-pixel table against
+// exact triangulation across the working volume, sparse updates, and noisy planes (label unit).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "tests/vision/calib_synthetic.hpp"
+#include "vision/triangulation.hpp"
+#include "vision/triangulation_table.hpp"
+
+namespace procam::vision {
+namespace {
+
+constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+
+// A random point seen by both devices, 0.5-5 m away.
+struct Truth {
+  cv::Vec3d X;
+  cv::Point2d cam, proj;
+};
+std::vector<Truth> randomPoints(const ProCamRig& rig, int n, std::uint64_t seed) {
+  cv::RNG rng(seed);
+  std::vector<Truth> out;
+  while (static_cast<int>(out.size()) < n) {
+    const cv::Point2d px(rng.uniform(0.0, rig.camera.size.width - 1.0),
+                         rng.uniform(0.0, rig.camera.size.height - 1.0));
+    const cv::Vec3d X = rng.uniform(500.0, 5000.0) * rig.camera.ray(px);
+    const cv::Point2d q = rig.projector.project(rig.cam_to_proj.apply(X));
+    if (!(q.x >= 0 && q.y >= 0 && q.x <= rig.projector.size.width - 1 &&
+          q.y <= rig.projector.size.height - 1))
+      continue;
+    out.push_back({X, px, q});
+  }
+  return out;
+}
+
+TEST(Triangulation, ExactRayRayAndRayPlaneRecoverKnownPoints) {
+  const ProCamRig rig = test::syntheticRig();
+  const Triangulator tri(rig);
+  for (const auto& t : randomPoints(rig, 2000, 1)) {
+    auto rr = tri.rayRay(t.cam, t.proj);
+    ASSERT_TRUE(rr);
+    EXPECT_LT(cv::norm(rr->X - t.X), 1e-6);
+    EXPECT_LT(rr->gap_mm, 1e-6);
+    auto c = tri.rayPlane(t.cam, t.proj.x, TriangulationAxis::kColumns);
+    ASSERT_TRUE(c);
+    EXPECT_LT(cv::norm(*c - t.X), 1e-6);
+    auto r = tri.rayPlane(t.cam, t.proj.y, TriangulationAxis::kRows);
+    ASSERT_TRUE(r);
+    EXPECT_LT(cv::norm(*r - t.X), 1e-6);
+  }
+}
+
+TEST(Triangulation, RayGapIsTheDistanceBetweenSkewRays) {
+  const ProCamRig rig = test::syntheticRig();
+  const Triangulator tri(rig);
+  const auto pts = randomPoints(rig, 1, 2);
+  // Moving the projector pixel by one row moves the projector ray off the camera ray; the gap is
+  // the distance between the two lines, checked here against a brute-force search.
+  const cv::Point2d q = pts[0].proj + cv::Point2d(0, 1);
+  auto rr = tri.rayRay(pts[0].cam, q);
+  ASSERT_TRUE(rr);
+  const cv::Vec3d C = rig.cam_to_proj.centreOfTarget();
+  const cv::Vec3d d = rig.cam_to_proj.R.t() * rig.projector.ray(q);
+  // Distance from the returned camera-ray point to the projector ray.
+  const cv::Vec3d w = rr->X - C;
+  const double dist = cv::norm(w - (w.dot(d) / d.dot(d)) * d);
+  EXPECT_NEAR(rr->gap_mm, dist, 1e-6);
+  EXPECT_GT(rr->gap_mm, 0.1);
+}
+
+// Per-pixel maps of the points at random depths, with the exact triangulation of the very same
+// float inputs as the reference.
+struct VolumeMaps {
+  cv::Mat col, row;
+};
+VolumeMaps volumeMaps(const ProCamRig& rig, std::uint64_t seed) {
+  VolumeMaps m{cv::Mat(rig.camera.size, CV_32F, kNaN), cv::Mat(rig.camera.size, CV_32F, kNaN)};
+  cv::RNG rng(seed);
+  for (int y = 0; y < rig.camera.size.height; ++y)
+    for (int x = 0; x < rig.camera.size.width; ++x) {
+      const cv::Vec3d X = rng.uniform(500.0, 5000.0) * rig.camera.ray({double(x), double(y)});
+      const cv::Point2d q = rig.projector.project(rig.cam_to_proj.apply(X));
+      if (!(q.x >= 0 && q.y >= 0 && q.x <= rig.projector.size.width - 1 &&
+            q.y <= rig.projector.size.height - 1))
+        continue;
+      m.col.at<float>(y, x) = static_cast<float>(q.x);
+      m.row.at<float>(y, x) = static_cast<float>(q.y);
+    }
+  return m;
+}
+
+TEST(Triangulation, TableMatchesExactAcrossWorkingVolume) {
+  const ProCamRig rig = test::syntheticRig();
+  const Triangulator tri(rig);
+  auto table = TriangulationTable::build(rig);
+  ASSERT_TRUE(table) << table.error();
+  const VolumeMaps m = volumeMaps(rig, 3);
+  for (auto axis :
+       {TriangulationAxis::kBoth, TriangulationAxis::kColumns, TriangulationAxis::kRows}) {
+    cv::Mat points, gap;
+    ASSERT_TRUE(table->triangulate(m.col, m.row, axis, points, &gap));
+    double worst = 0;
+    int compared = 0, missing = 0;
+    // Every 3rd pixel in both directions: ~145k comparisons per axis.
+    for (int y = 0; y < points.rows; y += 3)
+      for (int x = 0; x < points.cols; x += 3) {
+        const float c = m.col.at<float>(y, x), r = m.row.at<float>(y, x);
+        if (std::isnan(c)) continue;
+        const cv::Point2d px(x, y);
+        std::optional<cv::Vec3d> ref;
+        if (axis == TriangulationAxis::kBoth) {
+          if (auto rr = tri.rayRay(px, {c, r})) ref = rr->X;
+        } else {
+          ref = tri.rayPlane(px, axis == TriangulationAxis::kColumns ? c : r, axis);
+        }
+        const cv::Vec3f p = points.at<cv::Vec3f>(y, x);
+        if (!ref || !std::isfinite(p[2])) {
+          ++missing;
+          continue;
+        }
+        worst = std::max(worst, cv::norm(cv::Vec3d(p[0], p[1], p[2]) - *ref));
+        ++compared;
+      }
+    std::printf("axis %d: %d pixels, worst table error %.5f mm, %d invalid\n",
+                static_cast<int>(axis), compared, worst, missing);
+    EXPECT_GT(compared, 50000);  // about half of the camera's view lies in the projector's
+    EXPECT_EQ(missing, 0);
+    EXPECT_LT(worst, 0.01);
+  }
+}
+
+TEST(Triangulation, SparseUpdateRecomputesOnlyTheListedPixels) {
+  const ProCamRig rig = test::syntheticRig();
+  auto table = TriangulationTable::build(rig);
+  ASSERT_TRUE(table) << table.error();
+  VolumeMaps m = volumeMaps(rig, 4);
+  cv::Mat points, gap;
+  ASSERT_TRUE(table->triangulate(m.col, m.row, TriangulationAxis::kBoth, points, &gap));
+  // 1% of the pixels get new codes.
+  cv::RNG rng(5);
+  std::vector<std::int32_t> changed;
+  const int n = rig.camera.size.area();
+  for (int i = 0; i < n / 100; ++i) {
+    const std::int32_t p = rng.uniform(0, n);
+    changed.push_back(p);
+    m.col.at<float>(p) += 3.0f;
+    m.row.at<float>(p) -= 2.0f;
+  }
+  cv::Mat before = points.clone();
+  ASSERT_TRUE(table->update(m.col, m.row, changed, TriangulationAxis::kBoth, points, &gap));
+  cv::Mat full, full_gap;
+  ASSERT_TRUE(table->triangulate(m.col, m.row, TriangulationAxis::kBoth, full, &full_gap));
+  // Same bits as a full update (NaN compared as NaN), and untouched pixels kept.
+  cv::Mat diff = (points != full) & (full == full);
+  EXPECT_EQ(cv::countNonZero(diff.reshape(1)), 0);
+  int moved = 0;
+  for (std::int32_t p : changed)
+    if (std::isfinite(full.at<cv::Vec3f>(p)[2]) &&
+        cv::norm(full.at<cv::Vec3f>(p) - before.at<cv::Vec3f>(p)) > 0)
+      ++moved;
+  EXPECT_GT(moved, static_cast<int>(changed.size()) / 2);
+  // Bad indices are refused without touching the output.
+  const std::int32_t bad[] = {n};
+  EXPECT_FALSE(table->update(m.col, m.row, bad, TriangulationAxis::kBoth, points, &gap));
+}
+
+TEST(Triangulation, MapsThatDoNotMatchTheCalibrationAreRefused) {
+  const ProCamRig rig = test::syntheticRig();
+  auto table = TriangulationTable::build(rig);
+  ASSERT_TRUE(table) << table.error();
+  cv::Mat small(100, 120, CV_32F, cv::Scalar(5)), points;
+  auto r = table->triangulate(small, small, TriangulationAxis::kBoth, points);
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().find("120x100"), std::string::npos) << r.error();
+  EXPECT_NE(r.error().find("1280x1024"), std::string::npos) << r.error();
+  cv::Mat wrong_type(rig.camera.size, CV_64F, cv::Scalar(5));
+  EXPECT_FALSE(table->triangulate(wrong_type, wrong_type, TriangulationAxis::kBoth, points));
+  ProCamRig no_proj = rig;
+  no_proj.projector.size = {};
+  auto t2 = TriangulationTable::build(no_proj);
+  ASSERT_FALSE(t2);
+  EXPECT_NE(t2.error().find("projector size"), std::string::npos) << t2.error();
+}
+
+// A plane seen with decoding noise of sigma pixels on both projector axes: the fitted plane is
+// the true one within its statistical bound, and the scatter about it matches the noise
+// propagated through the geometry.
+TEST(Triangulation, NoisyPlaneIsWithinItsNoiseBound) {
+  const ProCamRig rig = test::syntheticRig();
+  const Triangulator tri(rig);
+  auto table = TriangulationTable::build(rig);
+  ASSERT_TRUE(table) << table.error();
+  const cv::Vec3d n0 = cv::normalize(cv::Vec3d(0.2, -0.3, -1.0));
+  const double d0 = n0.dot(cv::Vec3d(0, 0, 1500));  // n . X = d
+  const double sigma = 0.2;
+  cv::Mat col(rig.camera.size, CV_32F, kNaN), row = col.clone();
+  cv::RNG rng(6);
+  double predicted_var = 0;
+  int n = 0;
+  for (int y = 0; y < col.rows; y += 2)
+    for (int x = 0; x < col.cols; x += 2) {
+      const cv::Vec3d r = rig.camera.ray({double(x), double(y)});
+      const cv::Vec3d X = (d0 / n0.dot(r)) * r;
+      const cv::Point2d q = rig.projector.project(rig.cam_to_proj.apply(X));
+      if (!(q.x >= 1 && q.y >= 1 && q.x <= rig.projector.size.width - 2 &&
+            q.y <= rig.projector.size.height - 2))
+        continue;
+      // Propagated variance of the distance to the plane (numerical derivatives).
+      const auto at = [&](cv::Point2d p) { return tri.rayRay({double(x), double(y)}, p)->X; };
+      const double dc = n0.dot(at(q + cv::Point2d(0.01, 0)) - at(q - cv::Point2d(0.01, 0))) / 0.02;
+      const double dr = n0.dot(at(q + cv::Point2d(0, 0.01)) - at(q - cv::Point2d(0, 0.01))) / 0.02;
+      predicted_var += sigma * sigma * (dc * dc + dr * dr);
+      ++n;
+      col.at<float>(y, x) = static_cast<float>(q.x + rng.gaussian(sigma));
+      row.at<float>(y, x) = static_cast<float>(q.y + rng.gaussian(sigma));
+    }
+  ASSERT_GT(n, 50000);
+  const double predicted_rms = std::sqrt(predicted_var / n);
+  cv::Mat points;
+  ASSERT_TRUE(table->triangulate(col, row, TriangulationAxis::kBoth, points));
+  std::vector<cv::Vec3d> pts;
+  for (int y = 0; y < col.rows; y += 2)
+    for (int x = 0; x < col.cols; x += 2) {
+      const cv::Vec3f p = points.at<cv::Vec3f>(y, x);
+      if (std::isfinite(p[2])) pts.emplace_back(p[0], p[1], p[2]);
+    }
+  ASSERT_EQ(static_cast<int>(pts.size()), n);
+  cv::Vec3d c(0, 0, 0);
+  for (const auto& p : pts) c += p;
+  c *= 1.0 / double(pts.size());
+  cv::Mat A(static_cast<int>(pts.size()), 3, CV_64F);
+  for (std::size_t i = 0; i < pts.size(); ++i)
+    for (int k = 0; k < 3; ++k) A.at<double>(static_cast<int>(i), k) = pts[i][k] - c[k];
+  cv::Mat w, u, vt;
+  cv::SVD::compute(A, w, u, vt);
+  cv::Vec3d nf(vt.at<double>(2, 0), vt.at<double>(2, 1), vt.at<double>(2, 2));
+  if (nf.dot(n0) < 0) nf = -nf;
+  const double rms = w.at<double>(2) / std::sqrt(double(pts.size()));
+  const double angle_deg = std::acos(std::min(1.0, nf.dot(n0))) * 180 / CV_PI;
+  const double offset = n0.dot(c) - d0;  // the centroid's distance to the true plane
+  std::printf("plane: rms %.4f mm (predicted %.4f), normal off by %.5f deg, offset %.5f mm\n", rms,
+              predicted_rms, angle_deg, offset);
+  EXPECT_NEAR(rms, predicted_rms, 0.1 * predicted_rms);
+  // Centroid: standard error predicted_rms / sqrt(n); allow 5 of them.
+  EXPECT_LT(std::abs(offset), 5 * predicted_rms / std::sqrt(double(n)));
+  EXPECT_LT(angle_deg, 0.01);
+}
+
+}  // namespace
+}  // namespace procam::vision

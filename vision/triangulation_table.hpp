@@ -1,0 +1,81 @@
+#pragma once
+// The triangulation lookup table of the 1998 office-of-the-future system, done exactly: everything
+// that depends only on the camera pixel is computed once (the undistorted camera ray r and its
+// direction a = R r in the projector frame), so a decoded projector coordinate becomes a point in
+// a few multiply-adds and one division:
+//   ray-plane (columns): t = (x T_z - T_x) / (a_x - x a_z), X = t r, with x the undistorted
+//   normalised projector column (rows alike with y);
+//   ray-ray:  u = a x q, t = ((q x T) . u) / (u . u), gap = |T . u| / |u|, q = (x, y, 1).
+// Projector distortion is removed through a second table over the projector's pixels (bilinear
+// between pixel centres; the correction is smooth, so the interpolation error is far below the
+// decoding noise). A single decoded axis under projector distortion needs the other coordinate,
+// which is found by three fixed-point steps along the pixel's epipolar line.
+#include <cstddef>
+#include <cstdint>
+#include <expected>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "vision/camera_model.hpp"
+#include "vision/triangulation.hpp"
+
+namespace procam::vision {
+
+class TriangulationTable {
+ public:
+  // The rig's camera size gives the table size; the projector size (rig.projector.size) bounds the
+  // projector coordinates accepted (coordinates outside it give NaN).
+  static std::expected<TriangulationTable, std::string> build(const ProCamRig& rig);
+
+  // Full organised update. col/row: CV_32F maps of the camera size (NaN invalid); the one an axis
+  // does not use may be empty. points: CV_32FC3 (X, Y, Z in the camera frame, NaN invalid),
+  // allocated here. gap (optional, ray-ray only): CV_32F ray gap in mm.
+  std::expected<void, std::string> triangulate(const cv::Mat& col, const cv::Mat& row,
+                                               TriangulationAxis axis, cv::Mat& points,
+                                               cv::Mat* gap = nullptr) const;
+  // Sparse update: recomputes only the listed pixels (index y * width + x) of an existing output
+  // (as made by triangulate(); same sizes), leaving the others untouched.
+  std::expected<void, std::string> update(const cv::Mat& col, const cv::Mat& row,
+                                          std::span<const std::int32_t> pixels,
+                                          TriangulationAxis axis, cv::Mat& points,
+                                          cv::Mat* gap = nullptr) const;
+
+  // One pixel, for callers outside the map loop. NaN point when invalid.
+  cv::Vec3f point(int x, int y, float col, float row, TriangulationAxis axis,
+                  float* gap = nullptr) const;
+
+  cv::Size cameraSize() const { return cam_size_; }
+  cv::Size projectorSize() const { return proj_size_; }
+
+ private:
+  TriangulationTable() = default;
+  std::expected<void, std::string> checkInputs(const cv::Mat& col, const cv::Mat& row,
+                                               TriangulationAxis axis) const;
+  // Ray-ray for the `n` consecutive camera pixels from `first`; col/row/out/gap point at the
+  // first one's entries. Two passes: projector undistortion (table gathers) into q, then the
+  // arithmetic, free of gathers so the compiler can vectorise it.
+  void runBoth(std::size_t first, std::size_t n, const float* col, const float* row, cv::Vec3f* out,
+               float* gap, double* qbuf) const;
+  cv::Vec3f pixel(std::size_t i, float col, float row, TriangulationAxis axis, float* gap) const;
+  // Undistorted normalised projector point of a distorted projector pixel; false outside.
+  bool undistortProjector(double px, double py, double& xn, double& yn) const;
+  void cameraRay(std::size_t i, double& rx, double& ry) const;
+
+  cv::Size cam_size_, proj_size_;
+  // Everything is kept as a linear part (from the intrinsics, in double) plus a small float
+  // correction per pixel: float alone would round the normalised coordinates to ~3e-8, which is
+  // ~0.01 mm at 5 m; the corrections are below 0.1, so their rounding is ~1e-9.
+  std::vector<float> cdx_, cdy_;  // camera: undistorted ray minus (x - cx) / fx, (y - cy) / fy
+  double cfx_ = 1, cfy_ = 1, ccx_ = 0, ccy_ = 0;
+  cv::Matx33d R_ = cv::Matx33d::eye();
+  cv::Vec3d T_{0, 0, 0};
+  double pfx_ = 1, pfy_ = 1, pcx_ = 0, pcy_ = 0;  // projector intrinsics
+  bool proj_distorted_ = false;
+  std::vector<cv::Vec2f> proj_delta_;  // per projector pixel, the same kind of correction
+  CameraModel projector_;              // for the forward distortion in single-axis steps
+};
+
+}  // namespace procam::vision
