@@ -1,0 +1,116 @@
+// procam model: organised point maps -> the simplified display-surface mesh (vision/simplify).
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "firmware_host/cli/args.hpp"
+#include "firmware_host/cli/command_registry.hpp"
+#include "vision/model_io.hpp"
+#include "vision/model_units.hpp"
+#include "vision/obj_io.hpp"
+#include "vision/ply_io.hpp"
+#include "vision/simplify.hpp"
+#include "vision/simplify_deviation.hpp"
+
+namespace {
+
+namespace pv = procam::vision;
+
+int runModel(int argc, char** argv) {
+  procam::cli::ArgParser args(
+      argv[0],
+      "Simplifies organised point maps (3-channel float TIFF from procam triangulate) into one\n"
+      "triangle mesh whose distance to every input point on a surface is at most epsilon.\n"
+      "Depth discontinuities stay open. Several maps (in one frame) go into one mesh.\n"
+      "Prints points in, triangles out, elimination and the max and RMS deviation.");
+  args.option("--points", "FILE", "point map (TIFF); more maps may follow as arguments", true);
+  args.option("--epsilon", "LENGTH", "maximum deviation, e.g. 1mm, 0.5mm", false, "1mm");
+  args.option("--out", "FILE", "mesh file: .ply (binary) or .obj", true);
+  args.option("--report", "FILE", "deviation heat map of the first map (PNG)");
+  args.positional("FILE", "further point maps");
+  if (auto rc = args.parse(argc, argv)) return *rc;
+
+  const std::string prog = args.program();
+  auto eps = pv::parseLengthMm(*args.get("--epsilon"));
+  if (!eps) {
+    std::fprintf(stderr, "%s: --epsilon: %s\n", prog.c_str(), eps.error().c_str());
+    return procam::cli::kExitBadInput;
+  }
+  const std::filesystem::path out = *args.get("--out");
+  const std::string ext = out.extension().string();
+  if (ext != ".ply" && ext != ".obj") {
+    std::fprintf(stderr, "%s: --out: '%s' has extension '%s', expected .ply or .obj\n",
+                 prog.c_str(), out.string().c_str(), ext.c_str());
+    return procam::cli::kExitBadInput;
+  }
+  std::vector<std::string> files{*args.get("--points")};
+  for (const auto& p : args.positionals()) files.push_back(p);
+
+  // Read everything first: a bad file fails the run before any work or output.
+  std::vector<cv::Mat> maps;
+  for (const auto& f : files) {
+    auto m = pv::readPointMap(f);
+    if (!m) {
+      std::fprintf(stderr, "%s: --points: %s\n", prog.c_str(), m.error().c_str());
+      return procam::cli::kExitBadInput;
+    }
+    maps.push_back(*m);
+  }
+
+  pv::TriangleMesh mesh;
+  std::size_t points = 0, uncovered = 0;
+  double max_dev = 0, sum2 = 0;
+  cv::Mat first_deviation;
+  for (std::size_t i = 0; i < maps.size(); ++i) {
+    pv::SimplifyOptions o;
+    o.epsilon_mm = *eps;
+    o.progress = [&](double f) {
+      std::fprintf(stderr, "\r%s: map %zu/%zu %3.0f%%", files[i].c_str(), i + 1, maps.size(),
+                   100 * f);
+    };
+    auto r = pv::simplifyPointMap(maps[i], o);
+    std::fputc('\n', stderr);
+    if (!r) {
+      std::fprintf(stderr, "%s: %s: %s\n", prog.c_str(), files[i].c_str(), r.error().c_str());
+      return procam::cli::kExitBadInput;
+    }
+    const int base = int(mesh.vertices.size());
+    mesh.vertices.insert(mesh.vertices.end(), r->mesh.vertices.begin(), r->mesh.vertices.end());
+    for (const auto& f : r->mesh.faces) mesh.faces.push_back(f + cv::Vec3i::all(base));
+    const std::size_t covered = r->stats.points_in - r->stats.uncovered;
+    points += r->stats.points_in;
+    uncovered += r->stats.uncovered;
+    max_dev = std::max(max_dev, r->stats.max_deviation_mm);
+    sum2 += r->stats.rms_deviation_mm * r->stats.rms_deviation_mm * double(covered);
+    if (i == 0) first_deviation = r->deviation;
+  }
+  auto written = ext == ".ply" ? pv::writeMeshPly(out, mesh) : pv::writeMeshObj(out, mesh);
+  if (!written) {
+    std::fprintf(stderr, "%s: %s\n", prog.c_str(), written.error().c_str());
+    return procam::cli::kExitFailure;
+  }
+  if (auto rep = args.get("--report")) {
+    auto w = pv::writeImageAtomically(*rep, pv::deviationHeatMap(first_deviation, *eps));
+    if (!w) {
+      std::fprintf(stderr, "%s: --report: %s\n", prog.c_str(), w.error().c_str());
+      return procam::cli::kExitFailure;
+    }
+  }
+  const double covered = double(points - uncovered);
+  std::printf("points in        %zu\n", points);
+  std::printf("vertices out     %zu\n", mesh.vertices.size());
+  std::printf("triangles out    %zu\n", mesh.faces.size());
+  std::printf("eliminated       %.2f%%\n",
+              points ? 100.0 * (1.0 - double(mesh.vertices.size()) / double(points)) : 0.0);
+  std::printf("max deviation    %.3f mm (epsilon %.3f mm)\n", max_dev, *eps);
+  std::printf("rms deviation    %.3f mm\n", covered > 0 ? std::sqrt(sum2 / covered) : 0.0);
+  std::printf("not on a surface %zu points (isolated pixels, grazing slivers)\n", uncovered);
+  std::printf("wrote            %s\n", out.string().c_str());
+  return procam::cli::kExitOk;
+}
+
+}  // namespace
+
+PROCAM_COMMAND("model", "simplify point maps into the surface mesh (max deviation epsilon)",
+               runModel);

@@ -1,0 +1,99 @@
+// Simplification against meshoptimizer (Kapoulkine; quadric edge collapse) on the same full-
+// resolution mesh at the same error: reduction, time, and the deviation each really achieves,
+// measured the same way (every input point against the triangle over it). Medians of 5.
+#include <benchmark/benchmark.h>
+
+#include <meshoptimizer.h>
+
+#include "tests/vision/model_scene.hpp"
+#include "vision/simplify.hpp"
+#include "vision/simplify_deviation.hpp"
+
+namespace pv = procam::vision;
+using procam::test::lookAt;
+
+namespace {
+
+constexpr double kEpsilon = 1.0;
+
+const cv::Mat& scene(int which) {
+  static const cv::Mat wall = procam::test::renderPointMap(
+      procam::test::wallScene(), procam::test::testCamera(640, 480, 520),
+      lookAt({-800, 0, 0}, {0, 0, 2500}), 0.1, 11);
+  static const cv::Mat office = procam::test::renderPointMap(
+      procam::test::officeScene(), procam::test::testCamera(640, 480, 520),
+      lookAt({0, -300, 0}, {0, 250, 2200}), 0.1, 7);
+  return which == 0 ? wall : office;
+}
+const char* sceneName(int which) {
+  return which == 0 ? "wall" : "office";
+}
+
+void report(benchmark::State& state, const cv::Mat& P, const pv::TriangleMesh& m,
+            std::size_t tris_in) {
+  const pv::DeviationReport d = pv::measureDeviation(P, m);
+  state.counters["triangles"] = double(m.faces.size());
+  state.counters["reduction_pct"] = 100.0 * (1.0 - double(m.faces.size()) / double(tris_in));
+  state.counters["max_dev_mm"] = d.max_mm;
+  state.counters["rms_dev_mm"] = d.rms_mm;
+  state.counters["over_eps_pts"] = [&] {
+    double n = 0;
+    for (int y = 0; y < d.per_pixel.rows; ++y)
+      for (int x = 0; x < d.per_pixel.cols; ++x) n += d.per_pixel.at<float>(y, x) > kEpsilon;
+    return n;
+  }();
+  state.SetLabel(sceneName(int(state.range(0))));
+}
+
+void BM_ProcamSimplify(benchmark::State& state) {
+  const cv::Mat& P = scene(int(state.range(0)));
+  const std::size_t tris_in = pv::organisedMesh(P).faces.size();
+  pv::TriangleMesh out;
+  for (auto _ : state) {
+    auto r = pv::simplifyPointMap(P, {.epsilon_mm = kEpsilon});
+    if (!r) state.SkipWithError(r.error().c_str());
+    out = std::move(r->mesh);
+  }
+  report(state, P, out, tris_in);
+}
+
+void BM_Meshoptimizer(benchmark::State& state) {
+  const cv::Mat& P = scene(int(state.range(0)));
+  const pv::TriangleMesh full = pv::organisedMesh(P);
+  std::vector<unsigned> idx;
+  for (const auto& f : full.faces)
+    for (int k = 0; k < 3; ++k) idx.push_back(unsigned(f[k]));
+  const float* pos = &full.vertices[0][0];
+  const float scale = meshopt_simplifyScale(pos, full.vertices.size(), sizeof(cv::Vec3f));
+  std::vector<unsigned> dst(idx.size());
+  std::size_t n = 0;
+  for (auto _ : state) {
+    float err = 0;
+    // Target error in meshoptimizer's relative units; borders locked so no holes open.
+    n = meshopt_simplify(dst.data(), idx.data(), idx.size(), pos, full.vertices.size(),
+                         sizeof(cv::Vec3f), 0, float(kEpsilon / scale), meshopt_SimplifyLockBorder,
+                         &err);
+    benchmark::DoNotOptimize(n);
+  }
+  pv::TriangleMesh out;
+  out.vertices = full.vertices;
+  out.pixel = full.pixel;
+  for (std::size_t i = 0; i + 2 < n; i += 3)
+    out.faces.emplace_back(int(dst[i]), int(dst[i + 1]), int(dst[i + 2]));
+  report(state, P, out, full.faces.size());
+}
+
+}  // namespace
+
+BENCHMARK(BM_ProcamSimplify)
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond)
+    ->Repetitions(5)
+    ->ReportAggregatesOnly(true);
+BENCHMARK(BM_Meshoptimizer)
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond)
+    ->Repetitions(5)
+    ->ReportAggregatesOnly(true);
