@@ -1,0 +1,207 @@
+#include "hw/sim/light_transport_cache.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include "hw/sim/light_contribution.hpp"
+
+namespace procam::hw::sim {
+namespace {
+
+constexpr float kNaNf = std::numeric_limits<float>::quiet_NaN();
+
+bool inside(const cv::Rect2d& r, const cv::Vec2f& n) {
+  return n[0] >= r.x && n[1] >= r.y && n[0] <= r.x + r.width && n[1] <= r.y + r.height;
+}
+
+}  // namespace
+
+void CameraLayer::resize(std::size_t pixels, std::size_t projectors) {
+  surface.assign(pixels, kNoSurface);
+  range.assign(pixels, kNaNf);
+  point.assign(pixels, cv::Vec3f(kNaNf, kNaNf, kNaNf));
+  normal.assign(pixels, cv::Vec3f(0, 0, 0));
+  albedo.assign(pixels, 0.f);
+  factor.assign(pixels * projectors, 0.f);
+  proj_pixel.assign(pixels * projectors, -1);
+  shadowed.assign(pixels * projectors, 0);
+}
+
+void CameraLayer::copyPixel(const CameraLayer& from, std::size_t p, std::size_t pixels) {
+  surface[p] = from.surface[p];
+  range[p] = from.range[p];
+  point[p] = from.point[p];
+  normal[p] = from.normal[p];
+  albedo[p] = from.albedo[p];
+  for (std::size_t i = p; i < factor.size(); i += pixels) {
+    factor[i] = from.factor[i];
+    proj_pixel[i] = from.proj_pixel[i];
+    shadowed[i] = from.shadowed[i];
+  }
+}
+
+CameraCache::CameraCache(const OfficeWorld& world, int camera) : world_(world), camera_(camera) {
+  const CameraSpec& c = world.camera(camera);
+  w_ = c.model.size.width;
+  h_ = c.model.size.height;
+  n_ = static_cast<std::size_t>(w_) * static_cast<std::size_t>(h_);
+  projectors_ = static_cast<std::size_t>(world.projectorCount());
+  for (int i = 0; i < world.scene().objectCount(); ++i)
+    has_movables_ = has_movables_ || world.scene().movable(i);
+  // Undistorting a pixel takes Newton steps: once per camera, not per capture.
+  cam_norm_.resize(n_);
+  for (int y = 0; y < h_; ++y)
+    for (int x = 0; x < w_; ++x) {
+      const cv::Point2d n =
+          c.model.pixelToNormalized({static_cast<double>(x), static_cast<double>(y)});
+      cam_norm_[static_cast<std::size_t>(y * w_ + x)] =
+          cv::Vec2f(static_cast<float>(n.x), static_cast<float>(n.y));
+    }
+}
+
+bool CameraCache::boxInDevice(const Bounds& b, const DeviceSpec& d, cv::Rect2d& r) {
+  double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
+  for (const auto& corner : b.corners()) {
+    const cv::Vec3d X = d.world_to_device.apply(corner);
+    if (X[2] < 1.0) return false;
+    x0 = std::min(x0, X[0] / X[2]);
+    x1 = std::max(x1, X[0] / X[2]);
+    y0 = std::min(y0, X[1] / X[2]);
+    y1 = std::max(y1, X[1] / X[2]);
+  }
+  r = {x0, y0, x1 - x0, y1 - y0};
+  return true;
+}
+
+void CameraCache::evaluate(std::size_t p, Scene::Filter hit_filter, Scene::Filter shadow_filter,
+                           double t_max, CameraLayer& out) const {
+  const Scene& scene = world_.scene();
+  const cv::Vec3d dir(dirs_[p]);
+  const auto hit = scene.cast({centre_, dir}, 1e-3, t_max, hit_filter);
+  if (!hit) return;
+  out.surface[p] = hit->surface;
+  out.range[p] = static_cast<float>(hit->t);
+  out.point[p] = cv::Vec3f(hit->point);
+  out.normal[p] = cv::Vec3f(hit->normal);
+  out.albedo[p] = static_cast<float>(hit->albedo);
+  for (std::size_t j = 0; j < projectors_; ++j) {
+    const Contribution c =
+        contributionAt(scene, world_.projector(static_cast<int>(j)), hit->point, hit->normal,
+                       hit->albedo, hit->specular, hit->shininess, -dir, shadow_filter);
+    const std::size_t i = j * n_ + p;
+    out.factor[i] = c.factor;
+    out.proj_pixel[i] = c.pixel;
+    out.shadowed[i] = c.shadowed ? 1 : 0;
+  }
+}
+
+void CameraCache::rebuildAll() {
+  const CameraSpec& c = world_.camera(camera_);
+  centre_ = c.position_mm;
+  const cv::Matx33d Rt = c.world_to_device.R.t();
+  dirs_.resize(n_);
+  for (std::size_t p = 0; p < n_; ++p) {
+    const cv::Vec3d d = Rt * cv::Vec3d(cam_norm_[p][0], cam_norm_[p][1], 1.0);
+    dirs_[p] = cv::Vec3f(d / cv::norm(d));
+  }
+  static_.resize(n_, projectors_);
+  for (std::size_t p = 0; p < n_; ++p)
+    evaluate(p, Scene::Filter::Fixed, Scene::Filter::Fixed, 1e300, static_);
+  proj_norm_.assign(n_ * projectors_, cv::Vec2f(kNaNf, kNaNf));
+  for (std::size_t j = 0; j < projectors_; ++j) {
+    const vision::Pose& pose = world_.projector(static_cast<int>(j)).world_to_device;
+    for (std::size_t p = 0; p < n_; ++p) {
+      if (static_.factor[j * n_ + p] <= 0) continue;  // unlit: a shadow cannot darken it more
+      const cv::Vec3d X = pose.apply(cv::Vec3d(static_.point[p]));
+      proj_norm_[j * n_ + p] =
+          cv::Vec2f(static_cast<float>(X[0] / X[2]), static_cast<float>(X[1] / X[2]));
+    }
+  }
+  current_ = static_;
+  dirty_.clear();
+  mark_.assign(n_, 0);
+}
+
+void CameraCache::applyMovables() {
+  const Scene& scene = world_.scene();
+  for (std::uint32_t p : dirty_) current_.copyPixel(static_, p, n_);
+  for (std::uint32_t p : dirty_) mark_[p] = 0;
+  dirty_.clear();
+  auto touch = [&](std::size_t p) {
+    if (!mark_[p]) {
+      mark_[p] = 1;
+      dirty_.push_back(static_cast<std::uint32_t>(p));
+    }
+  };
+
+  std::vector<cv::Rect2d> rects;
+  bool everywhere = false;
+  auto collect = [&](const DeviceSpec& device) {
+    rects.clear();
+    everywhere = false;
+    for (int o = 0; o < scene.objectCount(); ++o) {
+      if (!scene.movable(o)) continue;
+      cv::Rect2d r;
+      if (boxInDevice(scene.objectBounds(o), device, r))
+        rects.push_back(r);
+      else
+        everywhere = true;
+    }
+  };
+
+  // Rays the movable objects may now intercept.
+  collect(world_.camera(camera_));
+  std::vector<std::uint8_t> on_movable(n_, 0);
+  for (std::size_t p = 0; p < n_; ++p) {
+    bool in = everywhere;
+    for (std::size_t r = 0; r < rects.size() && !in; ++r) in = inside(rects[r], cam_norm_[p]);
+    if (!in) continue;
+    const double t_static = std::isfinite(static_.range[p]) ? static_.range[p] : 1e300;
+    const auto hit =
+        scene.cast({centre_, cv::Vec3d(dirs_[p])}, 1e-3, t_static, Scene::Filter::Movable);
+    if (!hit) continue;
+    // A movable surface in front: everything about this pixel is new, its shadows from all.
+    evaluate(p, Scene::Filter::All, Scene::Filter::All, t_static + 1.0, current_);
+    on_movable[p] = 1;
+    touch(p);
+  }
+  // Static points the movable objects may now shadow.
+  for (std::size_t j = 0; j < projectors_; ++j) {
+    const ProjectorSpec& proj = world_.projector(static_cast<int>(j));
+    collect(proj);
+    if (rects.empty() && !everywhere) continue;
+    for (std::size_t p = 0; p < n_; ++p) {
+      const std::size_t i = j * n_ + p;
+      if (on_movable[p] || static_.factor[i] <= 0) continue;
+      bool in = everywhere;
+      for (std::size_t r = 0; r < rects.size() && !in; ++r) in = inside(rects[r], proj_norm_[i]);
+      if (!in) continue;
+      const cv::Vec3d P(static_.point[p]), n(static_.normal[p]);
+      cv::Vec3d l = proj.position_mm - P;
+      const double d = cv::norm(l);
+      l /= d;
+      if (scene.occluded({P + kShadowOffsetMm * n, l}, 0.0, d - 2 * kShadowOffsetMm,
+                         Scene::Filter::Movable)) {
+        current_.factor[i] = 0;
+        current_.proj_pixel[i] = -1;
+        current_.shadowed[i] = 1;
+        touch(p);
+      }
+    }
+  }
+}
+
+std::size_t CameraCache::update() {
+  if (device_version_ != world_.deviceVersion()) {
+    rebuildAll();
+    device_version_ = world_.deviceVersion();
+    scene_version_ = ~0ull;
+  }
+  if (scene_version_ == world_.sceneVersion()) return 0;
+  scene_version_ = world_.sceneVersion();
+  if (!has_movables_) return 0;
+  applyMovables();
+  return dirty_.size();
+}
+
+}  // namespace procam::hw::sim

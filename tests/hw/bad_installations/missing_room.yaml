@@ -1,0 +1,7 @@
+# Bad installation: no room.
+name: bad
+projectors:
+  - {name: p, size_px: [800, 600], focal_px: [900, 900], position_mm: [1500, 500, 2800], look_at_mm: [1500, 3000, 1300]}
+cameras:
+  - {name: c, size_px: [640, 480], focal_px: [480, 480], position_mm: [500, 400, 2800], look_at_mm: [1500, 2700, 900]}
+# expect: 2 | key 'room' | a map of settings
