@@ -66,6 +66,14 @@ TEST(Programs, TimingRunsTheWakeLoopOnTheMonotonicClock) {
   EXPECT_NE(r.out.find("slots missed:"), std::string::npos);
 }
 
+TEST(Programs, DevicesReportsEveryKindOfDevice) {
+  auto r = runCommand(kProcam + " devices --no-dlp-version");
+  // 0: all present devices usable; 1: something present but not usable (reported, not hidden).
+  EXPECT_TRUE(r.exit_code == 0 || r.exit_code == 1) << r.out;
+  for (const char* kind : {"v4l2", "libcamera", "gpio", "dlpc350", "kms"})
+    EXPECT_NE(r.out.find(kind), std::string::npos) << kind << " missing from:\n" << r.out;
+}
+
 TEST(Programs, DaemonRunsTenSimulatedSecondsOnTheDefaultUnit) {
   const std::string unit = (sourceDir() / "hw/units/default.yaml").string();
   auto r = runCommand(kProcamd + " --unit " + unit + " --simulate --duration 10s");
