@@ -99,14 +99,13 @@ bool occlusionStep(float zb, float z0, float z1, float za, float tol) {
   if (has_a && std::abs(step - s_a) <= tol) return false;
   if (!has_b || !has_a) return true;  // one pixel of surface beside a jump: no slope to trust
   // Lines z0 + s_b * t and z1 + s_a * (t - 1) meet at t = (step - s_a) / (s_b - s_a); a crease
-  // between the two pixel centres has t in [0, 1]. The depth mismatch at the nearer end of that
-  // interval is what a crease cannot explain.
-  const float gap_at_0 = std::abs(z1 - s_a - z0), gap_at_1 = std::abs(z0 + s_b - z1);
+  // between the two pixel centres has t in [0, 1]. (Two faces whose slopes differ much more than
+  // the gap between them can still pass for a crease: such a jump is missed.)
   if (std::abs(s_b - s_a) > 1e-12f) {
     const float t = (step - s_a) / (s_b - s_a);
     if (t >= 0.0f && t <= 1.0f) return false;
   }
-  return std::min(gap_at_0, gap_at_1) > tol;
+  return true;
 }
 
 }  // namespace

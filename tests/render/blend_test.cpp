@@ -2,8 +2,12 @@
 // projector, the CPU finds its surface point X by ray casting, which other projectors light X
 // (ray-cast visibility, projection through their models) and their edge weights there (bilinear,
 // as the GPU reads them); alpha_i from the GPU plus the others' alphas w_j(X) / sum w(X) must add
-// to one within 1/255. Alpha between neighbouring pixels of one surface may change no faster
-// than the ramp allows.
+// to one within 1/255 (points within a pixel of another projector's shadow boundary excepted, see
+// nearDepthJump). Alpha between neighbouring pixels of one surface may change no faster than the
+// ramps allow. Each footprint's edge weights must match a ray-cast footprint within a pixel, so
+// false edges (creases or cracks taken for occlusions) fail even though the normalisation would
+// still sum to one over them. PROCAM_RENDER_TEST_DUMP=DIR writes the masks, the weights, the
+// reference weights and a map of failing pixels (red).
 #include <gtest/gtest.h>
 
 #include <cmath>
