@@ -213,8 +213,12 @@ void writeDevice(cv::FileStorage& fs, const CameraModel& m, double rms) {
 
 template <class Fn>
 std::expected<void, std::string> writeAtomically(const std::filesystem::path& path, Fn&& body) {
-  const std::filesystem::path tmp =
-      path.parent_path() / ("." + path.filename().string() + ".partial");
+  // Built by appending: GCC 12 at -O3 reports a false -Wrestrict on "." + std::string
+  // (GCC bug 105329), which -Werror would turn into a failed release build.
+  std::string name = ".";
+  name += path.filename().string();
+  name += ".partial";
+  const std::filesystem::path tmp = path.parent_path() / name;
   try {
     cv::FileStorage fs(tmp.string(), cv::FileStorage::WRITE | cv::FileStorage::FORMAT_YAML);
     if (!fs.isOpened()) return Err(detail::format("{}: cannot open for writing", tmp.string()));
