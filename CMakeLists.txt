@@ -14,6 +14,12 @@ set(PROCAM_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
 if(PROCAM_WERROR)
   add_compile_options(-Werror)
+  # GCC 12 at -O3 reports -Wrestrict inside std::string concatenation that cannot happen (GCC
+  # bugs 105329 and 105651, fixed in 13). Keep the warning visible but not fatal there, so the
+  # release build for benchmarks is not stopped by the compiler's false positive.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+    add_compile_options(-Wno-error=restrict)
+  endif()
 endif()
 if(PROCAM_SANITIZE)
   add_compile_options(-fsanitize=${PROCAM_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
