@@ -18,6 +18,11 @@ std::atomic<bool> g_counting{false};
 std::atomic<std::uint64_t> g_allocations{0};
 }  // namespace
 
+// AddressSanitizer replaces the allocation functions itself; counting through our own
+// replacements there would fight it (and it reports every mix as a mismatch). The sanitizer
+// build therefore skips this test; every other build runs it.
+#if !defined(__SANITIZE_ADDRESS__)
+#define PROCAM_COUNT_ALLOCATIONS 1
 // The replacements pair malloc with free on purpose; GCC cannot see that new is malloc here.
 #pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 
@@ -41,11 +46,15 @@ void operator delete(void* p, std::size_t) noexcept {
 void operator delete[](void* p, std::size_t) noexcept {
   std::free(p);
 }
+#endif
 
 namespace procam::sched {
 namespace {
 
 TEST(NoAllocation, RealtimeLoopAllocatesNothingAfterStart) {
+#if !defined(PROCAM_COUNT_ALLOCATIONS)
+  GTEST_SKIP() << "allocation counting needs the plain allocator (not AddressSanitizer's)";
+#endif
   SimulatedClock clock;
   RecordingTriggerSink sink(1 << 16);
   ExecutiveConfig cfg;
