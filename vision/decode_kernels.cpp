@@ -85,10 +85,21 @@ void validity(const T* margin, const T* range, const ValidityParams& p, std::uin
   // margin >= relative * range, as margin * 1024 >= round(relative * 1024) * range.
   const auto rel =
       static_cast<std::uint32_t>(std::lround(std::clamp(p.relative, 0.0f, 1.0f) * 1024.0f));
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::uint32_t m = margin[i], r = range[i];
-    valid[i] = static_cast<std::uint8_t>((m >= p.min_margin) & (r >= p.min_range) &
-                                         (m * 1024u >= rel * r));
+  if (rel == 0) {
+    // The usual case (no relative margin): compare in the samples' own width, 16 lanes of 8-bit
+    // samples a vector instead of 4 widened ones. Thresholds above the range can never be met.
+    constexpr std::uint32_t kMax = std::numeric_limits<T>::max();
+    const bool never = p.min_margin > kMax || p.min_range > kMax;
+    const T mm = static_cast<T>(std::min(p.min_margin, kMax));
+    const T mr = static_cast<T>(std::min(p.min_range, kMax));
+    for (std::size_t i = 0; i < n; ++i)
+      valid[i] = static_cast<std::uint8_t>((margin[i] >= mm) & (range[i] >= mr) & !never);
+  } else {
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::uint32_t m = margin[i], r = range[i];
+      valid[i] = static_cast<std::uint8_t>((m >= p.min_margin) & (r >= p.min_range) &
+                                           (m * 1024u >= rel * r));
+    }
   }
   for (std::size_t i = 0; i < n; ++i) {
     const std::int32_t r = range[i];

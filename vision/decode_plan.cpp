@@ -141,8 +141,9 @@ void applyReferences(const StatePlanes<T>& s, const T* white, const T* black, st
 }
 
 void FinishScratch::reserve(std::size_t n) {
-  valid.resize(n);
-  for (auto& v : value) v.resize(n);
+  const std::size_t b = std::min(n, kFinishBlock);
+  valid.resize(b);
+  for (auto& v : value) v.resize(b);
 }
 
 template <class T>
@@ -155,24 +156,29 @@ void finishRun(const DecodePlan& plan, const StatePlanes<T>& s, const OutputRun&
       o.shadow_threshold < 0 ? 0u : static_cast<std::uint32_t>(std::floor(o.shadow_threshold)) + 1u;
   vp.relative = static_cast<float>(std::max(0.0, o.min_relative_margin));
   vp.full_scale = static_cast<float>(std::numeric_limits<T>::max());
+  if (scratch.valid.size() < std::min(n, kFinishBlock)) scratch.reserve(n);
   std::uint8_t* valid = scratch.valid.data();
-  kernels::validity(s.margin, s.range, vp, valid, out.confidence, n);
-  for (const Axis axis : {Axis::kCols, Axis::kRows}) {
-    const AxisCode& code = plan.spec.axis(axis);
-    if (!code.present) continue;
-    const auto a = static_cast<std::size_t>(axis);
-    kernels::AxisParams ap{plan.spec.family() == CodeFamily::kGray, code.first_code,
-                           code.last_code};
-    kernels::axisValues(s.code[a][0], s.code[a][1], ap, scratch.value[a].data(), valid, n);
+  for (std::size_t off = 0; off < n; off += kFinishBlock) {
+    const std::size_t len = std::min(kFinishBlock, n - off);
+    const StatePlanes<T> b = offsetBy(s, off);
+    kernels::validity(b.margin, b.range, vp, valid, out.confidence + off, len);
+    for (const Axis axis : {Axis::kCols, Axis::kRows}) {
+      const AxisCode& code = plan.spec.axis(axis);
+      if (!code.present) continue;
+      const auto a = static_cast<std::size_t>(axis);
+      kernels::AxisParams ap{plan.spec.family() == CodeFamily::kGray, code.first_code,
+                             code.last_code};
+      kernels::axisValues(b.code[a][0], b.code[a][1], ap, scratch.value[a].data(), valid, len);
+    }
+    for (const Axis axis : {Axis::kCols, Axis::kRows}) {
+      const AxisCode& code = plan.spec.axis(axis);
+      if (!code.present) continue;
+      kernels::coordinates(scratch.value[static_cast<std::size_t>(axis)].data(), valid,
+                           static_cast<float>(code.step), static_cast<float>(code.centreOf(0.0)),
+                           (axis == Axis::kCols ? out.col : out.row) + off, len);
+    }
+    kernels::maskFromValid(valid, out.mask + off, len);
   }
-  for (const Axis axis : {Axis::kCols, Axis::kRows}) {
-    const AxisCode& code = plan.spec.axis(axis);
-    if (!code.present) continue;
-    kernels::coordinates(scratch.value[static_cast<std::size_t>(axis)].data(), valid,
-                         static_cast<float>(code.step), static_cast<float>(code.centreOf(0.0)),
-                         axis == Axis::kCols ? out.col : out.row, n);
-  }
-  kernels::maskFromValid(valid, out.mask, n);
 }
 
 void prepareResult(const DecodePlan& plan, cv::Size size, DecodeResult& out) {

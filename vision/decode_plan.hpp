@@ -61,11 +61,15 @@ void applyBit(const DecodePlan& plan, const StatePlanes<T>& s, Axis axis, int bi
 template <class T>
 void applyReferences(const StatePlanes<T>& s, const T* white, const T* black, std::size_t n);
 
-// Outputs for a run of pixels: col/row may be null for absent axes. Scratch holds n entries.
+// Outputs for a run of pixels: col/row may be null for absent axes. The run is finished in blocks
+// of kFinishBlock pixels so that the intermediate values (validity, code values) stay in L1
+// between the passes over them. (Non-temporal stores for the outputs were tried: slower on the
+// benchmark machine, whose L3 holds the 17 MB of outputs; see docs/decoding.md.)
+inline constexpr std::size_t kFinishBlock = 1024;
 struct FinishScratch {
   std::vector<std::uint8_t> valid;
   std::vector<std::uint16_t> value[kAxisCount];
-  void reserve(std::size_t n);
+  void reserve(std::size_t n);  // n is only an upper bound: at most kFinishBlock are kept
 };
 struct OutputRun {
   float* col = nullptr;

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <limits>
 
+#include <opencv2/core/hal/intrin.hpp>
+
 #include "vision/calib_format.hpp"
 
 namespace procam::vision {
@@ -102,10 +104,42 @@ bool TriangulationTable::undistortProjector(double px, double py, double& xn, do
   return true;
 }
 
+namespace {
+
+// Ray-ray for one pixel from its camera ray r = (rx, ry, 1) and undistorted projector point
+// q = (qx, qy, 1): a = R r, u = a x q, v = q x T, t = (v . u) / (u . u). The scalar form of the
+// vector loop in runBoth() (tails, and targets without 64-bit float SIMD).
+struct RayRay {
+  cv::Matx33d R;
+  double Tx, Ty, Tz;
+  void operator()(double rx, double ry, double qx, double qy, cv::Vec3f& out, float* gap) const {
+    const double ax = R(0, 0) * rx + R(0, 1) * ry + R(0, 2);
+    const double ay = R(1, 0) * rx + R(1, 1) * ry + R(1, 2);
+    const double az = R(2, 0) * rx + R(2, 1) * ry + R(2, 2);
+    const double ux = ay - az * qy, uy = az * qx - ax, uz = ax * qy - ay * qx;
+    const double vx = qy * Tz - Ty, vy = Tx - qx * Tz, vz = qx * Ty - qy * Tx;
+    const double uu = ux * ux + uy * uy + uz * uz;
+    double t = (vx * ux + vy * uy + vz * uz) / uu;
+    // In front of both devices (NaN fails the test).
+    if (!(t > 0 && t * az + Tz > 0)) t = std::numeric_limits<double>::quiet_NaN();
+    out = cv::Vec3f(static_cast<float>(t * rx), static_cast<float>(t * ry), static_cast<float>(t));
+    // The gap in float, as the vector loop computes it, so full and sparse updates agree.
+    if (gap)
+      *gap = std::isnan(t) ? kNaNf
+                           : std::abs(static_cast<float>(Tx * ux + Ty * uy + Tz * uz)) /
+                                 std::sqrt(static_cast<float>(uu));
+  }
+};
+
+}  // namespace
+
 void TriangulationTable::runBoth(std::size_t first, std::size_t n, const float* col,
                                  const float* row, cv::Vec3f* out, float* gap, double* q) const {
-  // Pass 1: projector undistortion, written out here rather than calling undistortProjector():
+  // Pass 1: projector undistortion (table gathers) into q, as two planes qx = q[k], qy = q[n + k]
+  // for the vector loads of pass 2. Written out here rather than calling undistortProjector():
   // this loop is the hot path and the call did not inline.
+  double* qxs = q;
+  double* qys = q + n;
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const float maxx = float(proj_size_.width - 1), maxy = float(proj_size_.height - 1);
   const int PW = proj_size_.width;
@@ -113,7 +147,7 @@ void TriangulationTable::runBoth(std::size_t first, std::size_t n, const float* 
   for (std::size_t k = 0; k < n; ++k) {
     const float px = col[k], py = row[k];
     if (!(px >= 0 && py >= 0 && px <= maxx && py <= maxy)) {  // NaN fails too
-      q[2 * k] = q[2 * k + 1] = nan;
+      qxs[k] = qys[k] = nan;
       continue;
     }
     double qx = (double(px) - pcx_) * ipfx, qy = (double(py) - pcy_) * ipfy;
@@ -128,42 +162,74 @@ void TriangulationTable::runBoth(std::size_t first, std::size_t n, const float* 
       qx += tx + (bx - tx) * fy;
       qy += ty + (by - ty) * fy;
     }
-    q[2 * k] = qx;
-    q[2 * k + 1] = qy;
+    qxs[k] = qx;
+    qys[k] = qy;
   }
-  const double Tx = T_[0], Ty = T_[1], Tz = T_[2];
+  // Pass 2: the arithmetic, one image row segment at a time so the camera pixel's x advances
+  // without a test (a division per pixel would cost more than the rest).
+  const RayRay one{R_, T_[0], T_[1], T_[2]};
   const std::size_t W = static_cast<std::size_t>(cam_size_.width);
-  // Pixel coordinates advance incrementally: a division per pixel would cost more than the rest.
-  std::size_t x = first % W, y = first / W;
-  double lin_y = (double(y) - ccy_) / cfy_;
   const double inv_fx = 1.0 / cfx_;
-  for (std::size_t k = 0; k < n; ++k, ++x) {
-    if (x == W) {
-      x = 0;
-      ++y;
-      lin_y = (double(y) - ccy_) / cfy_;
+  const float* cdx = cdx_.data() + first;
+  const float* cdy = cdy_.data() + first;
+  for (std::size_t k0 = 0; k0 < n;) {
+    const std::size_t x0 = (first + k0) % W, y = (first + k0) / W;
+    const std::size_t k1 = std::min(n, k0 + (W - x0));
+    const double lin_y = (double(y) - ccy_) / cfy_;
+    std::size_t k = k0;
+#if CV_SIMD128_64F
+    // Four pixels an iteration in two double lanes (SSE2, NEON on AArch64): double precision is
+    // what keeps the table within 0.01 mm of exact (see the header); the results go out as float.
+    {
+      using cv::v_float32x4;
+      using cv::v_float64x2;
+      const v_float64x2 R00 = cv::v_setall_f64(R_(0, 0)), R01 = cv::v_setall_f64(R_(0, 1)),
+                        R02 = cv::v_setall_f64(R_(0, 2)), R10 = cv::v_setall_f64(R_(1, 0)),
+                        R11 = cv::v_setall_f64(R_(1, 1)), R12 = cv::v_setall_f64(R_(1, 2)),
+                        R20 = cv::v_setall_f64(R_(2, 0)), R21 = cv::v_setall_f64(R_(2, 1)),
+                        R22 = cv::v_setall_f64(R_(2, 2));
+      const v_float64x2 Tx = cv::v_setall_f64(T_[0]), Ty = cv::v_setall_f64(T_[1]),
+                        Tz = cv::v_setall_f64(T_[2]);
+      const v_float64x2 zero = cv::v_setzero_f64(), vnan = cv::v_setall_f64(nan);
+      const v_float64x2 ccx = cv::v_setall_f64(ccx_), ifx = cv::v_setall_f64(inv_fx),
+                        ly = cv::v_setall_f64(lin_y);
+      struct Two {
+        v_float64x2 x, y, z, tu, uu;
+      };
+      auto two = [&](std::size_t kk, double xs) {
+        const v_float64x2 rx =
+            (v_float64x2(xs, xs + 1) - ccx) * ifx + cv::v_cvt_f64(cv::v_load_low(cdx + kk));
+        const v_float64x2 ry = ly + cv::v_cvt_f64(cv::v_load_low(cdy + kk));
+        const v_float64x2 ax = R00 * rx + R01 * ry + R02;
+        const v_float64x2 ay = R10 * rx + R11 * ry + R12;
+        const v_float64x2 az = R20 * rx + R21 * ry + R22;
+        const v_float64x2 qx = cv::v_load(qxs + kk), qy = cv::v_load(qys + kk);
+        const v_float64x2 ux = ay - az * qy, uy = az * qx - ax, uz = ax * qy - ay * qx;
+        const v_float64x2 vx = qy * Tz - Ty, vy = Tx - qx * Tz, vz = qx * Ty - qy * Tx;
+        const v_float64x2 uu = ux * ux + uy * uy + uz * uz;
+        v_float64x2 t = (vx * ux + vy * uy + vz * uz) / uu;
+        t = cv::v_select((t > zero) & (t * az + Tz > zero), t, vnan);
+        return Two{t * rx, t * ry, t, Tx * ux + Ty * uy + Tz * uz, uu};
+      };
+      const v_float32x4 fnan = cv::v_setall_f32(kNaNf);
+      for (double xs = double(x0); k + 4 <= k1; k += 4, xs += 4) {
+        const Two a = two(k, xs), b = two(k + 2, xs + 2);
+        const v_float32x4 z = cv::v_cvt_f32(a.z, b.z);
+        cv::v_store_interleave(&out[k][0], cv::v_cvt_f32(a.x, b.x), cv::v_cvt_f32(a.y, b.y), z);
+        if (gap) {
+          // The gap is a quality figure: float is plenty.
+          const v_float32x4 g =
+              cv::v_abs(cv::v_cvt_f32(a.tu, b.tu)) / cv::v_sqrt(cv::v_cvt_f32(a.uu, b.uu));
+          cv::v_store(gap + k, cv::v_select(z == z, g, fnan));
+        }
+      }
     }
-    const std::size_t i = first + k;
-    const double rx = (double(x) - ccx_) * inv_fx + cdx_[i];
-    const double ry = lin_y + cdy_[i];
-    // a = R r: the camera ray in the projector frame.
-    const double ax = R_(0, 0) * rx + R_(0, 1) * ry + R_(0, 2);
-    const double ay = R_(1, 0) * rx + R_(1, 1) * ry + R_(1, 2);
-    const double az = R_(2, 0) * rx + R_(2, 1) * ry + R_(2, 2);
-    const double qx = q[2 * k], qy = q[2 * k + 1];
-    // u = a x q, v = q x T with q = (qx, qy, 1); t = (v . u) / (u . u).
-    const double ux = ay - az * qy, uy = az * qx - ax, uz = ax * qy - ay * qx;
-    const double vx = qy * Tz - Ty, vy = Tx - qx * Tz, vz = qx * Ty - qy * Tx;
-    const double uu = ux * ux + uy * uy + uz * uz;
-    double t = (vx * ux + vy * uy + vz * uz) / uu;
-    // In front of both devices (NaN fails the test).
-    if (!(t > 0 && t * az + Tz > 0)) t = std::numeric_limits<double>::quiet_NaN();
-    out[k] =
-        cv::Vec3f(static_cast<float>(t * rx), static_cast<float>(t * ry), static_cast<float>(t));
-    if (gap)
-      gap[k] = std::isnan(t)
-                   ? kNaNf
-                   : static_cast<float>(std::abs(Tx * ux + Ty * uy + Tz * uz) / std::sqrt(uu));
+#endif
+    for (; k < k1; ++k) {
+      const double rx = (double(x0 + (k - k0)) - ccx_) * inv_fx + cdx[k];
+      one(rx, lin_y + cdy[k], qxs[k], qys[k], out[k], gap ? gap + k : nullptr);
+    }
+    k0 = k1;
   }
 }
 

@@ -121,7 +121,8 @@ TEST(CalibProjectorData, SampleProjectorCalibration) {
 
 // Plane fit by SVD: returns the RMS distance after one pass that drops gross decoding errors
 // (> 10 mm from the first fit).
-double planeRms(const std::vector<cv::Vec3d>& pts, double* dropped_fraction) {
+double planeRms(const std::vector<cv::Vec3d>& pts, double* dropped_fraction,
+                double* quadric_rms = nullptr) {
   auto fit = [](const std::vector<cv::Vec3d>& p, cv::Vec3d& c, cv::Vec3d& n) {
     c = {0, 0, 0};
     for (const auto& q : p) c += q;
@@ -142,13 +143,32 @@ double planeRms(const std::vector<cv::Vec3d>& pts, double* dropped_fraction) {
   fit(kept, c, n);
   double s = 0;
   for (const auto& q : kept) s += std::pow((q - c).dot(n), 2);
+  if (quadric_rms) {
+    // Diagnostic: the RMS left after a quadric (second-order surface over the plane) instead of
+    // the plane. What the quadric absorbs is smooth bending (a calibration that curves the
+    // plate), what remains is decoding noise and local errors.
+    cv::Vec3d e1 = n.cross(std::abs(n[0]) < 0.9 ? cv::Vec3d(1, 0, 0) : cv::Vec3d(0, 1, 0));
+    e1 *= 1.0 / cv::norm(e1);
+    const cv::Vec3d e2 = n.cross(e1);
+    cv::Mat A(static_cast<int>(kept.size()), 6, CV_64F), b(A.rows, 1, CV_64F);
+    for (int i = 0; i < A.rows; ++i) {
+      const cv::Vec3d d = kept[static_cast<std::size_t>(i)] - c;
+      const double u = d.dot(e1) / 1000, w = d.dot(e2) / 1000;  // metres: a well-scaled system
+      const double row[6] = {1, u, w, u * u, u * w, w * w};
+      for (int k = 0; k < 6; ++k) A.at<double>(i, k) = row[k];
+      b.at<double>(i) = d.dot(n);
+    }
+    cv::Mat x;
+    cv::solve(A, b, x, cv::DECOMP_SVD);
+    *quadric_rms = cv::norm(A * x - b) / std::sqrt(double(A.rows));
+  }
   return std::sqrt(s / double(kept.size()));
 }
 
 // The plate of view v triangulated through `table`: plane RMS (mm) and the fraction of gross
 // outliers dropped. The plate is the printed board, found from the camera's own board pose.
 double plateRms(const Sample& s, const TriangulationTable& table, const DecodedView& dv, int v,
-                double* dropped, std::size_t* count) {
+                double* dropped, std::size_t* count, double* quadric_rms = nullptr) {
   cv::Mat points;
   EXPECT_TRUE(table.triangulate(dv.col, dv.row, TriangulationAxis::kBoth, points));
   ProjectorCalibrationOptions opt;
@@ -162,7 +182,7 @@ double plateRms(const Sample& s, const TriangulationTable& table, const DecodedV
   }
   *count = pts.size();
   if (pts.size() < 1000) return std::numeric_limits<double>::infinity();
-  return planeRms(pts, dropped);
+  return planeRms(pts, dropped, quadric_rms);
 }
 
 TEST(CalibProjectorData, PlatesArePlanesWithShippedCalibration) {
@@ -175,15 +195,21 @@ TEST(CalibProjectorData, PlatesArePlanesWithShippedCalibration) {
   auto table = TriangulationTable::build(rig);
   ASSERT_TRUE(table) << table.error();
   for (int v : s->camera.usedViews()) {
-    double rms[2], dropped[2];
+    double rms[2], dropped[2], quadric[2];
     std::size_t n[2];
     for (int sub = 0; sub < 2; ++sub) {
-      const auto& dv = (sub ? s->subpixel : s->integer)[static_cast<std::size_t>(v)];
-      rms[sub] = plateRms(*s, *table, dv, v, &dropped[sub], &n[sub]);
+      // The shipped calibration was made with projector coordinate 2c for code c (the
+      // stripe's first pixel, docs/decoding.md); procam decodes to the stripe centre, 2c + 0.5.
+      // Triangulating with that calibration needs its convention.
+      DecodedView dv = (sub ? s->subpixel : s->integer)[static_cast<std::size_t>(v)];
+      dv.col = dv.col - 0.5;
+      dv.row = dv.row - 0.5;
+      rms[sub] = plateRms(*s, *table, dv, v, &dropped[sub], &n[sub], &quadric[sub]);
       std::printf(
           "shipped calibration, %s %s: plane rms %.3f mm over %zu points (%.2f%% gross "
-          "outliers dropped)\n",
-          sub ? "sub-pixel" : "integer  ", dv.name.c_str(), rms[sub], n[sub], 100 * dropped[sub]);
+          "outliers dropped); about a quadric %.3f mm\n",
+          sub ? "sub-pixel" : "integer  ", dv.name.c_str(), rms[sub], n[sub], 100 * dropped[sub],
+          quadric[sub]);
       EXPECT_LT(dropped[sub], 0.01) << dv.name;
     }
     EXPECT_LE(rms[0], 3.5) << v;

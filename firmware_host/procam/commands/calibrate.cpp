@@ -3,13 +3,18 @@
 // YAML. The method is in docs/calibration.md; nothing is written unless everything succeeds.
 #include <unistd.h>
 
-#include <charconv>
+#include <cctype>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include <opencv2/imgproc.hpp>
+
 #include "firmware_host/cli/args.hpp"
+#include "firmware_host/cli/code_options.hpp"
 #include "firmware_host/cli/command_registry.hpp"
 #include "sched/monotonic_clock.hpp"
 #include "vision/calib_board.hpp"
@@ -35,62 +40,64 @@ void progressBar(const char* what, std::size_t done, std::size_t total) {
   if (done == total) std::fputc('\n', stderr);
 }
 
-struct Code {
-  vision::CodeSpec spec;
-  std::vector<vision::FrameTag> frames;
-};
+// One PNG per used view for --report: the white frame, the decoded pixels tinted blue (coverage of
+// the projector calibration), every detected corner (green) and its residual against the
+// calibrated camera drawn 50x longer (red), with the view's RMS figures. Residuals are easier to
+// judge in the image (a pattern across the board means a lens term is missing; one corner off, a
+// bad detection) than as numbers.
+cv::Mat viewReport(const vision::BoardSpec& board, const vision::CameraCalibration& camera,
+                   const vision::CalibrationView& view, const vision::ProCamViewReport* pv,
+                   const cv::Mat& white, const vision::DecodedView& decoded) {
+  constexpr double kScale = 50.0;
+  cv::Mat grey8 = white;
+  if (grey8.depth() != CV_8U) white.convertTo(grey8, CV_8U, 1.0 / 257);
+  cv::Mat img;
+  cv::cvtColor(grey8, img, cv::COLOR_GRAY2BGR);
+  // Coverage: decoded in both axes.
+  const cv::Mat decoded_mask = (decoded.col == decoded.col) & (decoded.row == decoded.row);
+  cv::Mat tint(img.size(), img.type(), cv::Scalar(255, 96, 0));
+  cv::Mat blended;
+  cv::addWeighted(img, 0.65, tint, 0.35, 0.0, blended);
+  blended.copyTo(img, decoded_mask);
+  const std::vector<cv::Point3f> object = board.objectPoints();
+  const int thick = std::max(1, img.cols / 640);
+  for (std::size_t k = 0; k < view.corners.size() && k < object.size(); ++k) {
+    const cv::Vec3d X = view.board_to_device.apply(cv::Vec3d(object[k].x, object[k].y, 0.0));
+    const cv::Point2d p = camera.model.project(X);
+    const cv::Point2d c(view.corners[k].x, view.corners[k].y);
+    cv::circle(img, c, 3 * thick, cv::Scalar(0, 220, 0), thick, cv::LINE_AA);
+    if (std::isfinite(p.x) && std::isfinite(p.y))
+      cv::line(img, c, c + (p - c) * kScale, cv::Scalar(0, 0, 255), thick, cv::LINE_AA);
+  }
+  char text[256];
+  std::snprintf(text, sizeof text, "%s  camera %.3f px (residuals x%.0f)", view.name.c_str(),
+                view.rms_px, kScale);
+  std::vector<std::string> lines = {text};
+  if (pv) {
+    std::snprintf(text, sizeof text, "projector %.3f px, joint %.3f / %.3f px, %zu points",
+                  pv->projector_rms_px, pv->joint_camera_rms_px, pv->joint_projector_rms_px,
+                  pv->dense_points);
+    lines.emplace_back(text);
+  }
+  const double font = 0.5 * thick;
+  for (std::size_t k = 0; k < lines.size(); ++k) {
+    const cv::Point at(10, static_cast<int>(24 * thick * (k + 1)));
+    cv::putText(img, lines[k], at, cv::FONT_HERSHEY_SIMPLEX, font, cv::Scalar(0, 0, 0), 3 * thick,
+                cv::LINE_AA);
+    cv::putText(img, lines[k], at, cv::FONT_HERSHEY_SIMPLEX, font, cv::Scalar(255, 255, 255), thick,
+                cv::LINE_AA);
+  }
+  return img;
+}
 
-// The code and frame order from --layout (a preset, an item list or a sequence file), --proj,
-// --step, --codes and --bits, as `procam decode` reads them.
-std::expected<Code, std::string> codeFromArgs(const cli::ArgParser& args) {
-  std::string layout = *args.get("--layout");
-  vision::CodeParams params;
-  std::error_code ec;
-  if (fs::is_regular_file(layout, ec)) {
-    auto file = vision::readSequenceFile(layout);
-    if (!file) return std::unexpected(file.error());
-    layout = file->layout;
-    if (file->code) params = *file->code;
-  }
-  if (args.has("--proj")) {
-    auto size = vision::parseSize("--proj", *args.get("--proj"));
-    if (!size) return std::unexpected(size.error());
-    params.proj_width = size->width;
-    params.proj_height = size->height;
-  }
-  if (params.proj_width == 0)
-    return std::unexpected("missing --proj WxH (the layout is not a sequence file that gives it)");
-  auto count = [&](const char* name, int lo, int hi) -> std::expected<int, std::string> {
-    const std::string text = *args.get(name);
-    int v = 0;
-    const auto [end, e] = std::from_chars(text.data(), text.data() + text.size(), v);
-    if (e != std::errc() || end != text.data() + text.size() || v < lo || v > hi)
-      return std::unexpected(std::string(name) + " '" + text + "': expected a whole number from " +
-                             std::to_string(lo) + " to " + std::to_string(hi));
-    return v;
-  };
-  if (args.has("--step")) {
-    auto step = count("--step", 1, 65536);
-    if (!step) return std::unexpected(step.error());
-    params.step = *step;
-  }
-  if (args.has("--bits")) {
-    auto bits = count("--bits", 1, 16);
-    if (!bits) return std::unexpected(bits.error());
-    params.bits_cols = params.bits_rows = *bits;
-  }
-  if (args.has("--codes")) {
-    auto family = vision::parseFamily("--codes", *args.get("--codes"));
-    if (!family) return std::unexpected(family.error());
-    params.family = *family;
-  }
-  auto spec = vision::CodeSpec::make(params);
-  if (!spec) return std::unexpected(spec.error());
-  if (!spec->axis(vision::Axis::kCols).present || !spec->axis(vision::Axis::kRows).present)
-    return std::unexpected("calibration needs a code with both columns and rows");
-  auto frames = vision::parseLayout(layout, *spec);
-  if (!frames) return std::unexpected(frames.error());
-  return Code{*spec, *frames};
+// A file name for a view: its folder name with anything but letters, digits, '-', '_' and '.'
+// replaced.
+std::string reportName(const std::string& view) {
+  std::string name;
+  for (const char c : view)
+    name +=
+        (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.') ? c : '_';
+  return (name.empty() ? std::string("view") : name) + ".png";
 }
 
 int runCalibrate(int argc, char** argv) {
@@ -103,15 +110,12 @@ int runCalibrate(int argc, char** argv) {
   args.option("--captures", "DIR", "capture folder of the first pose; more folders may follow",
               true)
       .positional("DIR", "capture folders of further poses")
-      .option("--layout", "PRESET|FILE", "frame order (as for procam decode)", true)
       .option("--board", "SPEC", "board: chess|circles|acircles:COLSxROWS:MM, e.g. chess:9x7:75",
-              true)
-      .option("--proj", "WxH", "projector size in pixels (required unless the layout file has it)")
-      .option("--step", "S", "projector pixels per stripe (default 1)")
-      .option("--codes", "gray|binary", "code family (default gray)")
-      .option("--bits", "N", "bits per axis (default: the fewest that cover it)")
-      .flag("--subpixel", "decode with sub-pixel refinement (more accurate projector)")
+              true);
+  cli::declareCodeOptions(args, false);
+  args.flag("--subpixel", "decode with sub-pixel refinement (more accurate projector)")
       .option("--sample", "N", "use every Nth camera pixel on the board", false, "8")
+      .option("--report", "DIR", "also write one PNG per view: coverage and corner residuals")
       .option("--out", "FILE", "calibration file to write (YAML)", true);
   if (auto rc = args.parse(argc, argv)) return *rc;
   auto fail = [&](int code, const std::string& msg) {
@@ -121,21 +125,25 @@ int runCalibrate(int argc, char** argv) {
   const sched::MonotonicClock clock;
   const sched::TimePoint start = clock.now();
 
-  auto code = codeFromArgs(args);
+  auto code = cli::codeFromArgs(args);
   if (!code) return fail(cli::kExitBadInput, code.error());
+  if (!code->spec.axis(vision::Axis::kCols).present ||
+      !code->spec.axis(vision::Axis::kRows).present)
+    return fail(cli::kExitBadInput, "calibration needs a code with both columns and rows");
   auto board = vision::parseBoardSpec(*args.get("--board"));
   if (!board) return fail(cli::kExitBadInput, board.error());
-  int sample = 0;
-  {
-    const std::string s = *args.get("--sample");
-    const auto [end, e] = std::from_chars(s.data(), s.data() + s.size(), sample);
-    if (e != std::errc() || end != s.data() + s.size() || sample < 1 || sample > 64)
-      return fail(cli::kExitBadInput, "--sample '" + s + "': expected a whole number 1..64");
-  }
+  const auto sample = cli::wholeNumber(args, "--sample", 1, 64);
+  if (!sample) return fail(cli::kExitBadInput, sample.error());
   const fs::path out = *args.get("--out");
   std::error_code ec;
   if (!out.parent_path().empty() && !fs::is_directory(out.parent_path(), ec))
     return fail(cli::kExitBadInput, out.parent_path().string() + ": no such folder for --out");
+  const std::optional<fs::path> report_dir =
+      args.has("--report") ? std::optional<fs::path>(*args.get("--report")) : std::nullopt;
+  if (report_dir && !report_dir->parent_path().empty() &&
+      !fs::is_directory(report_dir->parent_path(), ec))
+    return fail(cli::kExitBadInput,
+                report_dir->parent_path().string() + ": no such folder for --report");
   std::size_t white = code->frames.size();
   for (std::size_t i = 0; i < code->frames.size(); ++i)
     if (code->frames[i].role == vision::FrameRole::kWhite) white = i;
@@ -149,6 +157,7 @@ int runCalibrate(int argc, char** argv) {
   options.subpixel = args.has("--subpixel");
   std::vector<vision::BoardDetection> detections;
   std::vector<vision::DecodedView> decoded;
+  std::vector<cv::Mat> whites;  // for --report
   cv::Size size;
   for (std::size_t d = 0; d < dirs.size(); ++d) {
     progressBar("decoding", d, dirs.size());
@@ -176,13 +185,14 @@ int runCalibrate(int argc, char** argv) {
     if (grey.depth() != CV_8U) grey.convertTo(grey, CV_8U, 1.0 / 257);
     detections.push_back(vision::detectBoard(*board, grey, name));
     decoded.push_back({name, maps->col, maps->row});
+    if (report_dir) whites.push_back(grey);
   }
   progressBar("decoding", dirs.size(), dirs.size());
 
   auto camera = vision::calibrateCamera(*board, detections, size);
   if (!camera) return fail(cli::kExitFailure, camera.error() + "\nnothing written");
   vision::ProjectorCalibrationOptions popt;
-  popt.sample_stride = sample;
+  popt.sample_stride = *sample;
   auto rig = vision::calibrateProCam(*board, *camera, decoded, code->spec.projectorSize(), popt);
   if (!rig) return fail(cli::kExitFailure, rig.error() + "\nnothing written");
 
@@ -217,6 +227,21 @@ int runCalibrate(int argc, char** argv) {
   std::printf("projector centre in the camera frame: (%.1f, %.1f, %.1f) mm\n",
               R.cam_to_proj.centreOfTarget()[0], R.cam_to_proj.centreOfTarget()[1],
               R.cam_to_proj.centreOfTarget()[2]);
+  if (report_dir) {
+    std::vector<vision::OutputImage> images;
+    for (std::size_t v = 0; v < camera->views.size(); ++v) {
+      const vision::CalibrationView& view = camera->views[v];
+      if (!view.used) continue;
+      const vision::ProCamViewReport* pv = nullptr;
+      for (const auto& r : rig->views)
+        if (r.name == view.name) pv = &r;
+      images.push_back({reportName(view.name),
+                        viewReport(*board, *camera, view, pv, whites[v], decoded[v]), ""});
+    }
+    if (auto w = vision::writeOutputs(*report_dir, images); !w)
+      return fail(cli::kExitFailure, w.error() + "\nnothing written");
+    std::printf("wrote %zu view reports to %s\n", images.size(), report_dir->string().c_str());
+  }
   if (auto w = vision::writeRigCalibration(out, R); !w) return fail(cli::kExitFailure, w.error());
   std::printf("wrote %s in %.1f s\n", out.string().c_str(),
               static_cast<double>(sched::toNanos(clock.now()) - sched::toNanos(start)) * 1e-9);

@@ -5,7 +5,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -13,7 +12,10 @@
 #include <string>
 #include <vector>
 
+#include <opencv2/imgproc.hpp>
+
 #include "firmware_host/cli/args.hpp"
+#include "firmware_host/cli/code_options.hpp"
 #include "firmware_host/cli/command_registry.hpp"
 #include "sched/monotonic_clock.hpp"
 #include "vision/calib_io.hpp"
@@ -33,40 +35,36 @@ double secondsSince(const sched::MonotonicClock& clock, sched::TimePoint start) 
   return static_cast<double>(sched::toNanos(clock.now()) - sched::toNanos(start)) * 1e-9;
 }
 
-std::expected<vision::CodeSpec, std::string> specFromArgs(const cli::ArgParser& args,
-                                                          std::string& layout) {
-  layout = *args.get("--layout");
-  vision::CodeParams params;
-  std::error_code ec;
-  if (fs::is_regular_file(layout, ec)) {
-    auto file = vision::readSequenceFile(layout);
-    if (!file) return std::unexpected(file.error());
-    layout = file->layout;
-    if (file->code) params = *file->code;
-  }
-  if (args.has("--proj")) {
-    auto size = vision::parseSize("--proj", *args.get("--proj"));
-    if (!size) return std::unexpected(size.error());
-    params.proj_width = size->width;
-    params.proj_height = size->height;
-  }
-  if (params.proj_width == 0)
-    return std::unexpected("missing --proj WxH (the layout is not a sequence file that gives it)");
-  if (args.has("--step")) {
-    const std::string text = *args.get("--step");
-    int v = 0;
-    const auto [end, e] = std::from_chars(text.data(), text.data() + text.size(), v);
-    if (e != std::errc() || end != text.data() + text.size() || v < 1 || v > 65536)
-      return std::unexpected("--step '" + text + "': expected a whole number from 1 to 65536");
-    params.step = v;
-  }
-  if (args.has("--axes")) {
-    auto axes = vision::parseAxes("--axes", *args.get("--axes"));
-    if (!axes) return std::unexpected(axes.error());
-    params.cols = axes->cols;
-    params.rows = axes->rows;
-  }
-  return vision::CodeSpec::make(params);
+// Depth as a false-colour PNG for people to look at (--depth-png): turbo colour map from the 2nd
+// to the 98th percentile of the valid depths (near = red, far = blue), black where invalid, and
+// the range in the corner.
+cv::Mat depthPreview(const cv::Mat& points) {
+  cv::Mat depth;
+  cv::extractChannel(points, depth, 2);
+  std::vector<float> z;
+  z.reserve(depth.total());
+  for (auto it = depth.begin<float>(); it != depth.end<float>(); ++it)
+    if (std::isfinite(*it)) z.push_back(*it);
+  cv::Mat img(depth.size(), CV_8UC3, cv::Scalar::all(0));
+  if (z.empty()) return img;
+  auto pct = [&](double f) {
+    auto at = z.begin() + static_cast<std::ptrdiff_t>(f * static_cast<double>(z.size() - 1));
+    std::nth_element(z.begin(), at, z.end());
+    return static_cast<double>(*at);
+  };
+  const double lo = pct(0.02), hi = std::max(pct(0.98), lo + 1e-3);
+  cv::Mat scaled;
+  // Far is 0 (blue in turbo), near 255 (red).
+  depth.convertTo(scaled, CV_8U, -255.0 / (hi - lo), 255.0 * hi / (hi - lo));
+  cv::Mat colour;
+  cv::applyColorMap(scaled, colour, cv::COLORMAP_TURBO);
+  colour.copyTo(img, depth == depth);  // NaN != NaN: invalid pixels stay black
+  char text[96];
+  std::snprintf(text, sizeof text, "depth %.0f (red) .. %.0f (blue) mm", lo, hi);
+  const int thick = std::max(1, img.cols / 640);
+  cv::putText(img, text, {10, 24 * thick}, cv::FONT_HERSHEY_SIMPLEX, 0.5 * thick,
+              cv::Scalar::all(255), thick, cv::LINE_AA);
+  return img;
 }
 
 std::optional<vision::TriangulationAxis> parseMode(const std::string& mode) {
@@ -85,16 +83,14 @@ int runScan(int argc, char** argv) {
                       "with one axis, the camera ray meets that projector column's (row's) "
                       "surface.");
   args.option("--calib", "FILE", "calibration file", true)
-      .option("--images", "DIR", "capture folder", true)
-      .option("--layout", "PRESET|FILE", "frame order (as for procam decode)", true)
-      .option("--proj", "WxH", "projector size (required unless the layout file has it)")
-      .option("--step", "S", "projector pixels per stripe (default 1)")
-      .option("--axes", "cols,rows", "coded axes (default cols,rows)")
-      .flag("--subpixel", "decode with sub-pixel refinement")
+      .option("--images", "DIR", "capture folder", true);
+  cli::declareCodeOptions(args, true);
+  args.flag("--subpixel", "decode with sub-pixel refinement")
       .option("--triangulate", "MODE", "both (ray-ray), cols or rows (ray-plane)", false, "both")
       .option("--out", "FILE", "binary PLY point cloud", true)
       .option("--depth", "FILE", "also write depth (Z) as 32-bit float TIFF")
-      .option("--points", "FILE", "also write the organised XYZ map as 32-bit float TIFF");
+      .option("--points", "FILE", "also write the organised XYZ map as 32-bit float TIFF")
+      .option("--depth-png", "FILE", "also write depth as a false-colour PNG to look at");
   if (auto rc = args.parse(argc, argv)) return *rc;
   auto fail = [&](int code, const std::string& msg) {
     std::fprintf(stderr, "%s: %s\n", argv[0], msg.c_str());
@@ -103,11 +99,10 @@ int runScan(int argc, char** argv) {
   const sched::MonotonicClock clock;
   const sched::TimePoint start = clock.now();
 
-  std::string layout;
-  auto spec = specFromArgs(args, layout);
-  if (!spec) return fail(cli::kExitBadInput, spec.error());
-  auto frames = vision::parseLayout(layout, *spec);
-  if (!frames) return fail(cli::kExitBadInput, frames.error());
+  auto code = cli::codeFromArgs(args);
+  if (!code) return fail(cli::kExitBadInput, code.error());
+  const vision::CodeSpec* spec = &code->spec;
+  const std::vector<vision::FrameTag>* frames = &code->frames;
   const std::string mode = args.getOr("--triangulate", "both");
   const auto parsed = parseMode(mode);
   if (!parsed)
@@ -121,6 +116,7 @@ int runScan(int argc, char** argv) {
   std::vector<fs::path> outs = {*args.get("--out")};
   if (args.has("--depth")) outs.emplace_back(*args.get("--depth"));
   if (args.has("--points")) outs.emplace_back(*args.get("--points"));
+  if (args.has("--depth-png")) outs.emplace_back(*args.get("--depth-png"));
   std::error_code ec;
   for (const auto& o : outs)
     if (!o.parent_path().empty() && !fs::is_directory(o.parent_path(), ec))
@@ -177,6 +173,13 @@ int runScan(int argc, char** argv) {
   if (!gap.empty()) extras.ray_gap = &gap;
   auto n = vision::writePly(*args.get("--out"), points, extras);
   if (!n) return fail(cli::kExitFailure, n.error());
+  if (args.has("--depth-png")) {
+    const fs::path png = *args.get("--depth-png");
+    const vision::OutputImage image{png.filename().string(), depthPreview(points), ""};
+    const fs::path png_dir = png.parent_path().empty() ? fs::path(".") : png.parent_path();
+    if (auto w = vision::writeOutputs(png_dir, std::span(&image, 1)); !w)
+      return fail(cli::kExitFailure, w.error());
+  }
 
   std::vector<float> gaps;
   if (!gap.empty())
