@@ -3,8 +3,13 @@
 #include <EGL/eglext.h>
 #include <GLES3/gl3.h>
 
+#include <dlfcn.h>
+#include <link.h>
+
 #include <cstdio>
 #include <cstring>
+#include <string_view>
+#include <vector>
 
 namespace procam::render {
 namespace {
@@ -43,6 +48,28 @@ EGLDisplay openDisplay() {
   return eglGetDisplay(EGL_DEFAULT_DISPLAY);
 }
 
+// Mesa dlopens its driver (.../dri/<name>_dri.so; libgallium-<version>.so from Mesa 24 on) in
+// eglInitialize and dlcloses it in eglTerminate. The driver keeps allocations for the process's
+// life in its globals; once it is unmapped, LeakSanitizer finds those blocks unreferenced and
+// reports them as leaks with frames it cannot name (the 112 bytes `make asan` stopped on, from
+// llvmpipe's swrast_dri.so on Debian 12). Pinning the driver (RTLD_NODELETE on the loaded
+// object) keeps it mapped until exit, so its memory stays reachable; it also spares a second
+// context the reload of the driver and LLVM. The extra reference is never dropped on purpose.
+void pinMesaDriver() {
+  std::vector<std::string> names;
+  dl_iterate_phdr(
+      [](dl_phdr_info* info, std::size_t, void* out) {
+        const std::string_view name = info->dlpi_name != nullptr ? info->dlpi_name : "";
+        if ((name.find("/dri/") != std::string_view::npos && name.ends_with("_dri.so")) ||
+            name.find("libgallium") != std::string_view::npos)
+          static_cast<std::vector<std::string>*>(out)->emplace_back(name);
+        return 0;
+      },
+      &names);
+  // dlopen after the iteration: the loader's lock is held inside dl_iterate_phdr.
+  for (const auto& n : names) dlopen(n.c_str(), RTLD_NOW | RTLD_NOLOAD | RTLD_NODELETE);
+}
+
 }  // namespace
 
 std::expected<std::unique_ptr<EglContext>, std::string> EglContext::create() {
@@ -54,6 +81,7 @@ std::expected<std::unique_ptr<EglContext>, std::string> EglContext::create() {
     ctx->display_ = EGL_NO_DISPLAY;
     return std::unexpected(eglFailure("eglInitialize"));
   }
+  pinMesaDriver();
   if (!eglBindAPI(EGL_OPENGL_ES_API)) return std::unexpected(eglFailure("eglBindAPI"));
 
   const EGLint config_attribs[] = {EGL_RENDERABLE_TYPE, EGL_OPENGL_ES3_BIT, EGL_SURFACE_TYPE,

@@ -167,13 +167,4 @@ std::expected<Mesh, std::string> loadObj(const std::filesystem::path& path) {
   return mesh;
 }
 
-std::expected<Mesh, std::string> loadMesh(const std::filesystem::path& path) {
-  std::string ext = path.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  if (ext == ".ply") return loadPly(path);
-  if (ext == ".obj") return loadObj(path);
-  return std::unexpected(path.string() + ": mesh extension '" + ext + "', expected .ply or .obj");
-}
-
 }  // namespace procam::render

@@ -186,6 +186,12 @@ std::expected<void, std::string> Renderer::renderFrame(const PinholeView& eye,
   return pack(plan, frame);
 }
 
+std::expected<void, std::string> Renderer::renderStereoFrame(const StereoEyes& eyes,
+                                                             const sched::FramePlan& plan,
+                                                             std::int64_t frame) {
+  return renderFrame(eyes.of(eyeOfFrame(frame)), plan, frame);
+}
+
 const PinholeView& Renderer::idealView(int projector) const {
   return projectors_[static_cast<std::size_t>(projector)].ideal;
 }

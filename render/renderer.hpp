@@ -24,6 +24,7 @@
 #include "render/projective_pass.hpp"
 #include "render/projector_response.hpp"
 #include "render/scene_pass.hpp"
+#include "render/stereo.hpp"
 #include "sched/slot_plan.hpp"
 #include "vision/camera_model.hpp"
 
@@ -71,6 +72,10 @@ class Renderer {
   // All of the above for one frame.
   std::expected<void, std::string> renderFrame(const PinholeView& eye, const sched::FramePlan& plan,
                                                std::int64_t frame);
+  // Stereo, frame-sequential (render/stereo.hpp): frame f is rendered for eyes.of(eyeOfFrame(f)).
+  std::expected<void, std::string> renderStereoFrame(const StereoEyes& eyes,
+                                                     const sched::FramePlan& plan,
+                                                     std::int64_t frame);
 
   int projectorCount() const { return static_cast<int>(projectors_.size()); }
   const PinholeView& idealView(int projector) const;

@@ -72,6 +72,10 @@ TEST(Blend, AlphasSumToOneAndRampSmoothly) {
   EglContext* ctx = sharedContext(&why);
   if (ctx == nullptr) GTEST_SKIP() << "no EGL: " << why;
   const Mesh surface = figure7(4);
+  // The same size under AddressSanitizer: at half the size the 10 mm gap between the board's top
+  // and the wall is under a texel of the depth maps and the footprints' occlusion edges change
+  // (the checks fail there). The sanitizer build is kept fast by the ray caster's hierarchy and
+  // by compiling the CPU reference with -O2 (render.cmake).
   const cv::Size size(240, 180);
   std::vector<ProjectorSetup> setups = {projectorAt({-900, 1900, 1600}, {-350, 300, 150}, size, 50),
                                         projectorAt({0, 2000, 1700}, {0, 350, 150}, size, 50),

@@ -1,6 +1,7 @@
 // `procam render` as a user runs it: two projector-camera calibrations, a plane as the surface
-// and an image as the scene give each projector a drive image, a packed frame and a 16-bit blend
-// mask that ramps across the overlap; bad input gets one message naming the option and exit 2.
+// and an image (or a .glb scene) as the scene give each projector a drive image, a packed frame and
+// a 16-bit blend mask that ramps across the overlap; bad input gets one message naming the option
+// and exit 2.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -8,10 +9,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <string>
 #include <vector>
 
+#include <tiny_gltf.h>
 #include <opencv2/imgcodecs.hpp>
 
 #include "render/mesh_io.hpp"
@@ -170,6 +173,72 @@ TEST_F(RenderCli, WritesFramesPackedFramesAndBlendMasks) {
   EXPECT_LT(worst, 0.01) << "over " << overlap << " points of the overlap";
 }
 
+// `procam render --scene model.glb`: a red square 1.2 m wide in metres, 1.9 m in front of the
+// camera (just before the wall), scaled to millimetres by --scene-scale; the projectors must show
+// red where it lands on the wall and little else.
+TEST_F(RenderCli, RendersAGlbScene) {
+  tinygltf::Model m;
+  m.asset.version = "2.0";
+  const float pos[12] = {-0.6f, -0.6f, 1.9f, 0.6f,  -0.6f, 1.9f,
+                         0.6f,  0.6f,  1.9f, -0.6f, 0.6f,  1.9f};
+  const std::uint32_t idx[6] = {0, 1, 2, 0, 2, 3};
+  m.buffers.emplace_back();
+  auto& buf = m.buffers[0].data;
+  buf.resize(sizeof pos + sizeof idx);
+  std::memcpy(buf.data(), pos, sizeof pos);
+  std::memcpy(buf.data() + sizeof pos, idx, sizeof idx);
+  for (std::size_t k = 0; k < 2; ++k) {
+    tinygltf::BufferView v;
+    v.buffer = 0;
+    v.byteOffset = k == 0 ? 0 : sizeof pos;
+    v.byteLength = k == 0 ? sizeof pos : sizeof idx;
+    m.bufferViews.push_back(v);
+    tinygltf::Accessor a;
+    a.bufferView = static_cast<int>(k);
+    a.componentType = k == 0 ? TINYGLTF_COMPONENT_TYPE_FLOAT : TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
+    a.type = k == 0 ? TINYGLTF_TYPE_VEC3 : TINYGLTF_TYPE_SCALAR;
+    a.count = k == 0 ? 4 : 6;
+    if (k == 0) {
+      a.minValues = {-0.6, -0.6, 1.9};
+      a.maxValues = {0.6, 0.6, 1.9};
+    }
+    m.accessors.push_back(a);
+  }
+  tinygltf::Primitive prim;
+  prim.attributes["POSITION"] = 0;
+  prim.indices = 1;
+  prim.material = 0;
+  tinygltf::Material red;
+  red.pbrMetallicRoughness.baseColorFactor = {1.0, 0.0, 0.0, 1.0};
+  m.materials.push_back(red);
+  tinygltf::Mesh mesh;
+  mesh.primitives.push_back(prim);
+  m.meshes.push_back(mesh);
+  tinygltf::Node node;
+  node.mesh = 0;
+  m.nodes.push_back(node);
+  tinygltf::Scene sc;
+  sc.nodes = {0};
+  m.scenes.push_back(sc);
+  const fs::path glb = dir_ / "square.glb";
+  tinygltf::TinyGLTF writer;
+  ASSERT_TRUE(writer.WriteGltfSceneToFile(&m, glb.string(), true, true, false, true));
+
+  const fs::path out = dir_ / "out";
+  const auto r = procam({"--calib", calib_[0], calib_[1], "--mesh", mesh_, "--eye", "0,0,0",
+                         "--scene", glb.string(), "--scene-scale", "1000", "--out", out.string(),
+                         "--eye-size", "160x120", "--ramp", "16"});
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  for (int i = 0; i < 2; ++i) {
+    const cv::Mat frame =
+        cv::imread((out / ("projector" + std::to_string(i) + "_frame.png")).string());
+    ASSERT_FALSE(frame.empty());
+    const cv::Scalar mean = cv::mean(frame);  // B, G, R
+    EXPECT_GT(mean[2], 20.0) << "projector " << i << ": the red square must reach it";
+    EXPECT_LT(mean[0] + mean[1], 0.05 * mean[2]) << "projector " << i << ": only red";
+  }
+}
+
 TEST_F(RenderCli, BadInputNamesTheOptionAndExits2) {
   const std::string out = (dir_ / "out").string();
   struct Case {
@@ -186,11 +255,14 @@ TEST_F(RenderCli, BadInputNamesTheOptionAndExits2) {
        {"--calib", "surface.ply"}},
       {{"--calib", calib_[0], "--mesh", mesh_, "--eye", "0,0,0", "--scene", calib_[1], "--out",
         out},
-       {"--scene", ".yaml", "expected .obj, .ply, .png or .jpg"}},
+       {"--scene", ".yaml", "expected .obj, .ply, .gltf, .glb, .png or .jpg"}},
       {{"--calib", calib_[0], "--mesh", mesh_, "--eye", "0,0,0", "--scene", scene_, "--out", out,
         "--eye-size", "12x9"},
        {"--eye-size", "'12x9'", "WxH"}},
       {{"--mesh", mesh_, "--eye", "0,0,0", "--scene", scene_, "--out", out}, {"--calib"}},
+      {{"--calib", calib_[0], "--mesh", mesh_, "--eye", "0,0,0", "--scene", scene_, "--out", out,
+        "--scene-scale", "-3"},
+       {"--scene-scale", "'-3'", "positive"}},
   };
   for (const auto& c : cases) {
     const auto r = procam(c.args);

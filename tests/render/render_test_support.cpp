@@ -1,6 +1,8 @@
 #include "tests/render/render_test_support.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <memory>
 
@@ -18,6 +20,11 @@ EglContext* sharedContext(std::string* why) {
   }();
   if (why != nullptr) *why = error;
   return ctx.get();
+}
+
+bool smallTestSizes() {
+  static const bool small = kSanitized || std::getenv("PROCAM_RENDER_TEST_SMALL") != nullptr;
+  return small;
 }
 
 Mesh quad(const glm::dvec3& origin, const glm::dvec3& u, const glm::dvec3& v, int n) {
@@ -89,27 +96,92 @@ RayCaster::RayCaster(const Mesh& mesh) {
     a_.push_back(a);
     e1_.push_back(b - a);
     e2_.push_back(c - a);
+    order_.push_back(static_cast<int>(order_.size()));
   }
+  if (!order_.empty()) build(0, static_cast<int>(order_.size()));
+}
+
+int RayCaster::build(int first, int count) {
+  const int index = static_cast<int>(nodes_.size());
+  nodes_.emplace_back();
+  Node node;
+  node.lo = glm::dvec3(std::numeric_limits<double>::infinity());
+  node.hi = -node.lo;
+  glm::dvec3 clo = node.lo, chi = node.hi;  // centroid bounds, to choose the split axis
+  for (int k = first; k < first + count; ++k) {
+    const auto t = static_cast<std::size_t>(order_[static_cast<std::size_t>(k)]);
+    for (const glm::dvec3& p : {a_[t], a_[t] + e1_[t], a_[t] + e2_[t]}) {
+      node.lo = glm::min(node.lo, p);
+      node.hi = glm::max(node.hi, p);
+    }
+    const glm::dvec3 c = a_[t] + (e1_[t] + e2_[t]) / 3.0;
+    clo = glm::min(clo, c);
+    chi = glm::max(chi, c);
+  }
+  if (count <= 4) {
+    node.first = first;
+    node.count = count;
+  } else {
+    const glm::dvec3 ext = chi - clo;
+    const int axis = ext.x >= ext.y && ext.x >= ext.z ? 0 : (ext.y >= ext.z ? 1 : 2);
+    const int mid = first + count / 2;
+    auto centroid = [&](int t) {
+      const auto i = static_cast<std::size_t>(t);
+      return (a_[i] + (e1_[i] + e2_[i]) / 3.0)[axis];
+    };
+    std::nth_element(order_.begin() + first, order_.begin() + mid, order_.begin() + first + count,
+                     [&](int x, int y) { return centroid(x) < centroid(y); });
+    node.left = build(first, mid - first);
+    node.right = build(mid, first + count - mid);
+  }
+  nodes_[static_cast<std::size_t>(index)] = node;
+  return index;
 }
 
 std::optional<Hit> RayCaster::cast(const glm::dvec3& o, const glm::dvec3& d) const {
   Hit best;
   best.t = std::numeric_limits<double>::infinity();
-  for (std::size_t i = 0; i < a_.size(); ++i) {
-    const glm::dvec3 p = glm::cross(d, e2_[i]);
-    const double det = glm::dot(e1_[i], p);
-    if (std::abs(det) < 1e-12) continue;
-    const double inv = 1.0 / det;
-    const glm::dvec3 s = o - a_[i];
-    const double u = glm::dot(s, p) * inv;
-    if (u < 0 || u > 1) continue;
-    const glm::dvec3 q = glm::cross(s, e1_[i]);
-    const double v = glm::dot(d, q) * inv;
-    if (v < 0 || u + v > 1) continue;
-    const double t = glm::dot(e2_[i], q) * inv;
-    if (t > 1e-9 && t < best.t) {
-      best.t = t;
-      best.triangle = static_cast<int>(i);
+  if (nodes_.empty()) return std::nullopt;
+  const glm::dvec3 inv(1.0 / d.x, 1.0 / d.y, 1.0 / d.z);
+  // Slab test; boxes are widened by a relative epsilon so hits on a face that lies in a box's
+  // plane (flat walls) are never lost to rounding.
+  auto enters = [&](const Node& n) {
+    const glm::dvec3 pad = 1e-9 * (glm::abs(n.lo) + glm::abs(n.hi)) + 1e-9;
+    const glm::dvec3 t0 = (n.lo - pad - o) * inv, t1 = (n.hi + pad - o) * inv;
+    const glm::dvec3 tmin = glm::min(t0, t1), tmax = glm::max(t0, t1);
+    const double enter = std::max({tmin.x, tmin.y, tmin.z, 0.0});
+    const double leave = std::min({tmax.x, tmax.y, tmax.z, best.t});
+    return enter <= leave;
+  };
+  int stack[128];
+  int top = 0;
+  stack[top++] = 0;
+  while (top > 0) {
+    const Node& n = nodes_[static_cast<std::size_t>(stack[--top])];
+    if (!enters(n)) continue;
+    if (n.left >= 0) {
+      stack[top++] = n.left;
+      stack[top++] = n.right;
+      continue;
+    }
+    for (int k = n.first; k < n.first + n.count; ++k) {
+      const auto i = static_cast<std::size_t>(order_[static_cast<std::size_t>(k)]);
+      const glm::dvec3 p = glm::cross(d, e2_[i]);
+      const double det = glm::dot(e1_[i], p);
+      if (std::abs(det) < 1e-12) continue;
+      const double inv_det = 1.0 / det;
+      const glm::dvec3 s = o - a_[i];
+      const double u = glm::dot(s, p) * inv_det;
+      if (u < 0 || u > 1) continue;
+      const glm::dvec3 q = glm::cross(s, e1_[i]);
+      const double v = glm::dot(d, q) * inv_det;
+      if (v < 0 || u + v > 1) continue;
+      const double t = glm::dot(e2_[i], q) * inv_det;
+      // Ties (a ray through a shared edge) go to the lower triangle index, as a linear scan did.
+      if (t > 1e-9 && (t < best.t || (t == best.t && static_cast<int>(i) < best.triangle))) {
+        best.t = t;
+        best.triangle = static_cast<int>(i);
+      }
     }
   }
   if (best.triangle < 0) return std::nullopt;

@@ -43,6 +43,9 @@ struct Hit {
   int triangle = -1;
 };
 
+// Exact ray casting over a bounding-volume hierarchy (median splits, axis-aligned boxes), so the
+// reference stays affordable under the sanitizers' slow-down; `Hit::triangle` is the index in the
+// mesh's own order.
 class RayCaster {
  public:
   explicit RayCaster(const Mesh& mesh);
@@ -52,8 +55,34 @@ class RayCaster {
   bool visible(const glm::dvec3& from, const glm::dvec3& point) const;
 
  private:
+  struct Node {
+    glm::dvec3 lo, hi;
+    int first = 0, count = 0;  // leaf: triangles order_[first, first + count)
+    int left = -1, right = -1;
+  };
+  int build(int first, int count);
   std::vector<glm::dvec3> a_, e1_, e2_;
+  std::vector<int> order_;
+  std::vector<Node> nodes_;
 };
+
+// True in builds with AddressSanitizer (make asan, a Debug build 20-50 times slower than
+// RelWithDebInfo here): tests shrink their images there, the checks stay the same.
+#if defined(__SANITIZE_ADDRESS__)
+inline constexpr bool kSanitized = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+inline constexpr bool kSanitized = true;
+#else
+inline constexpr bool kSanitized = false;
+#endif
+#else
+inline constexpr bool kSanitized = false;
+#endif
+
+// kSanitized, or PROCAM_RENDER_TEST_SMALL set in the environment (to try the sanitizer sizes in
+// an ordinary build).
+bool smallTestSizes();
 
 // World ray through an undistorted pixel of a view.
 glm::dvec3 rayThrough(const PinholeView& view, double u, double v);

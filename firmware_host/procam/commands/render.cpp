@@ -74,8 +74,11 @@ int runRender(int argc, char** argv) {
               true);
   args.option("--mesh", "FILE", "display surface (.ply or .obj)", true);
   args.option("--eye", "X,Y,Z", "viewer's eye position (mm, world frame)", true);
-  args.option("--scene", "FILE", "a 3D scene (.obj, .ply) or an image (.png, .jpg) on a plane",
-              true);
+  args.option("--scene", "FILE",
+              "a 3D scene (.obj, .ply, .gltf, .glb) or an image (.png, .jpg) on a plane", true);
+  args.option("--scene-scale", "S",
+              "world units (mm) per unit of a 3D scene's file, e.g. 1000 for glTF's metres", false,
+              "1");
   args.option("--out", "DIR", "output directory (created if missing)", true);
   args.option("--eye-size", "WxH", "desired image size", false, "1024x768");
   args.option("--fov", "DEGREES", "the eye's horizontal field of view", false, "60");
@@ -105,6 +108,11 @@ int runRender(int argc, char** argv) {
   const double ramp = std::strtod(ramp_text.c_str(), &stop);
   if (stop == ramp_text.c_str() || *stop != 0 || !(ramp >= 1 && ramp <= 1024))
     return bad("--ramp: '" + ramp_text + "', expected pixels between 1 and 1024");
+
+  const std::string scale_text = *args.get("--scene-scale");
+  const double scene_scale = std::strtod(scale_text.c_str(), &stop);
+  if (stop == scale_text.c_str() || *stop != 0 || !(scene_scale > 0 && std::isfinite(scene_scale)))
+    return bad("--scene-scale: '" + scale_text + "', expected a positive number");
 
   std::vector<std::string> calib_files{*args.get("--calib")};
   for (const auto& p : args.positionals()) calib_files.push_back(p);
@@ -142,13 +150,14 @@ int runRender(int argc, char** argv) {
     cv::Mat image = cv::imread(scene_path.string(), cv::IMREAD_COLOR);
     if (image.empty()) return bad("--scene: " + scene_path.string() + ": not a readable image");
     scene = pr::desktopPlane(image, eye_view, glm::length(centre - eye));
-  } else if (ext == ".obj" || ext == ".ply") {
+  } else if (ext == ".obj" || ext == ".ply" || ext == ".gltf" || ext == ".glb") {
     auto m = pr::loadMesh(scene_path);
     if (!m) return bad("--scene: " + m.error());
     scene = std::move(*m);
+    for (auto& p : scene.positions) p *= static_cast<float>(scene_scale);
   } else {
     return bad("--scene: '" + scene_path.string() + "' has extension '" + ext +
-               "', expected .obj, .ply, .png or .jpg");
+               "', expected .obj, .ply, .gltf, .glb, .png or .jpg");
   }
 
   procam::sched::UnitTiming unit;
