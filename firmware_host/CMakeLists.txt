@@ -1,6 +1,8 @@
-# procam_host: what the programs share (argument parsing, unit configuration, daemon parts).
+# procam_host: what the programs share (argument parsing, unit configuration, daemon parts:
+# host/ the daemon's set-up, unit/ the unit's pipeline modes).
 file(GLOB_RECURSE PROCAM_HOST_SOURCES CONFIGURE_DEPENDS
-     ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/host/*.cpp)
+     ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/host/*.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
 add_library(procam_host STATIC ${PROCAM_HOST_SOURCES})
 target_link_libraries(procam_host PUBLIC procam_hw_sim procam_hw procam_render procam_drivers
                                          procam_vision procam_sched)

@@ -23,6 +23,10 @@ class LatencyHistogram {
   // The smallest bucket bound at or below which the fraction q of samples lie (q in 0..1).
   double percentileUs(double q) const;
   std::uint64_t overflow() const { return overflow_; }
+  // Samples in the 1 us bucket [us, us + 1) (0 outside the histogram), for plots.
+  std::uint32_t bucket(int us) const {
+    return us >= 0 && us < kBuckets ? buckets_[static_cast<std::size_t>(us)] : 0;
+  }
   // "min 3.1 avg 12.4 p99 40 p99.9 81 max 120 us (n=...)"
   std::string summary() const;
   // cyclictest's histogram text: one "<usec> <count>" line per non-empty bucket.

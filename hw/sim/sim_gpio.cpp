@@ -130,7 +130,11 @@ void SimGpioChip::setFromRequest(const std::vector<unsigned>& lines, bool active
 void SimGpioChip::changeLocked(unsigned line, bool lvl, sched::TimePoint at) {
   if (line >= cfg_.lines || level_[line] == lvl) return;
   level_[line] = lvl;
-  history_[line].push_back(SimLineTransition{lvl, at});
+  auto& history = history_[line];
+  if (cfg_.history_limit > 0 && history.size() >= 2 * cfg_.history_limit)
+    history.erase(history.begin(),
+                  history.begin() + static_cast<std::ptrdiff_t>(cfg_.history_limit));
+  history.push_back(SimLineTransition{lvl, at});
   if (auto it = edge_queues_.find(line); it != edge_queues_.end()) {
     EdgeQueue& q = *it->second;
     const bool rising = lvl != q.active_low;  // as the consumer sees the line

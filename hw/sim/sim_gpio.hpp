@@ -27,6 +27,9 @@ struct SimGpioConfig {
   sched::Nanos input_latency{0};
   sched::Nanos input_jitter{0};
   std::uint64_t seed = 1;
+  // Transitions kept per line for transitions() (0: all). Long runs set it: at least the newest
+  // `history_limit` are kept, so memory stays bounded.
+  std::size_t history_limit = 0;
 };
 
 struct SimLineTransition {

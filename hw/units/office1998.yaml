@@ -17,7 +17,7 @@ timing:
 
 plan:
   kind: hidden
-  code_patterns: 10        # 2^10 vertical bars across 800 columns
+  code_patterns: 20        # 10 column bits (800 columns) then 10 row bits (600 rows)
   references: true         # white and black frames: per-pixel threshold and reflectance
   display_leds: w
   pair_slot: 0

@@ -1,0 +1,39 @@
+#pragma once
+// The display side's one frame format and its CPU half. Every packed frame the display pipeline
+// hands out is the renderer's: CV_8UC4 R, G, B, A bytes of the 24-bit video pixel, slot k at
+// render::planeLocation(k) (render/plane_order.hpp, the DLPC350 order). The simulated projectors
+// read it through rendererPlaneWord (a hw::sim::PlaneWordFn), so what the light transport shows
+// is exactly what a real controller would receive over its video port.
+//
+// packDriveImage() is the renderer's bit-plane packer run on the CPU, for frames that do not come
+// from the GPU (test patterns, the uncorrected baseline): the same quantiser
+// (render::quantizeLevel, shared with the shader), the same thermometer code and the same pattern
+// planes, so a CPU-packed frame of the GPU's drive image equals the GPU's packed frame bit for
+// bit (tests/firmware_host/display_test.cpp checks it).
+#include <cstdint>
+#include <expected>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "sched/slot_plan.hpp"
+
+namespace procam::unit {
+
+// Slot word (bit k = slot k) of pixel (x, y) of a renderer-packed CV_8UC4 (or CV_8UC3) frame.
+// Signature of hw::sim::PlaneWordFn.
+std::uint32_t rendererPlaneWord(const cv::Mat& frame, int x, int y);
+
+// The whole frame as slot words (CV_32SC1), e.g. for hw::sim::packedWord32 consumers.
+cv::Mat rendererFrameWords(const cv::Mat& frame);
+
+// Packs `drive` (CV_8UC3 BGR drive levels, linear light as the composite writes them) for the
+// slots of one projector's frame plan, frame number `frame` (the dither phase), with `codes`
+// (CV_32SC1 code words, bit p = pattern p, of the drive's size; empty: all zero).
+// Returns CV_8UC4 in the renderer's byte order (alpha 255, as the GPU writes it).
+std::expected<cv::Mat, std::string> packDriveImage(const cv::Mat& drive,
+                                                   const std::vector<sched::Slot>& slots,
+                                                   std::int64_t frame, const cv::Mat& codes);
+
+}  // namespace procam::unit

@@ -1,0 +1,482 @@
+// The unit's display-surface model on the shipped 1998 office (person held still), measured
+// against the simulation's ground truth: depth accuracy per surface after a full scan, the board
+// moved 100 mm along the desk (change detection and sparse update), and a projector and a camera
+// turned by 1 degree (drift detection and board-free autocalibration).
+//
+// Bounds (measured figures and their reasoning in docs/surface_model_runtime.md). Sub-pixel
+// codes leave ~0.1-0.2 projector px of noise (~0.15-0.3 mrad); over the 1-1.3 m camera-projector
+// baselines at 2.5-3.5 m that is 1-3 mm of depth along the camera ray, worst on the far north
+// wall seen obliquely (measured 2.6 mm RMS, p99 10 mm: a moire of the sub-pixel coordinate's
+// periodic error against the camera grid, visible in the false-colour images). The bounds sit
+// ~1.35x above the measured worst case. Pixels on depth edges are judged apart (depth_truth.hpp): a
+// defocused pixel straddling two surfaces has no one depth.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <memory>
+
+#include <opencv2/imgproc.hpp>
+
+#include "firmware_host/unit/autocalibration.hpp"
+#include "firmware_host/unit/depth_truth.hpp"
+#include "firmware_host/unit/plane_scan.hpp"
+#include "firmware_host/unit/sim_light_plane_capture.hpp"
+#include "firmware_host/unit/surface_model.hpp"
+#include "hw/sim/installation.hpp"
+#include "hw/sim/scene.hpp"
+#include "vision/ply_io.hpp"
+
+namespace procam::unit {
+namespace {
+
+constexpr double kWallRmsMm = 3.5, kWallP99Mm = 14.0, kBiasMm = 1.0;
+constexpr double kAllRmsMm = 3.0, kAllP99Mm = 12.0;
+
+std::filesystem::path sourceRoot() {
+  if (const char* s = std::getenv("PROCAM_SOURCE_DIR")) return s;
+  return std::filesystem::current_path();
+}
+
+double secondsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// The shipped office with the person standing at the start of its path: a scan spans 42 frames
+// per projector, and a walking person would smear it (change detection's job, not this test's).
+struct Office {
+  std::unique_ptr<hw::sim::OfficeWorld> world;
+  std::unique_ptr<hw::sim::LightTransport> light;
+  std::unique_ptr<SimLightPlaneCapture> capture;
+  UnitCalibration calibration;
+  vision::CodeSpec code;
+  std::vector<vision::FrameTag> frames;
+
+  static Office make() {
+    auto inst = hw::sim::loadInstallationFile(
+        (sourceRoot() / "hw" / "installations" / "office1998.yaml").string());
+    if (!inst) throw std::runtime_error(inst.error());
+    for (auto& o : inst->objects)
+      if (o.name == "person") {
+        o.position_mm = o.path.waypoints[0].position_mm;
+        o.path = {};
+      }
+    auto world = hw::sim::OfficeWorld::create(std::move(*inst));
+    if (!world) throw std::runtime_error(world.error());
+    auto code = defaultScanCode((*world)->projector(0).model.size);
+    if (!code) throw std::runtime_error(code.error());
+    auto frames = vision::parseLayout(kFastScanLayout, *code);
+    if (!frames) throw std::runtime_error(frames.error());
+    Office o{std::move(*world), nullptr, nullptr, {}, *code, *frames};
+    o.light = std::make_unique<hw::sim::LightTransport>(*o.world);
+    o.capture = std::make_unique<SimLightPlaneCapture>(*o.light);
+    // The true devices stand in for the calibration engineer's result.
+    for (int c = 0; c < o.world->cameraCount(); ++c) {
+      const auto& d = o.world->camera(c);
+      o.calibration.cameras.push_back({d.name, d.model, d.world_to_device, 0.0, true});
+    }
+    for (int p = 0; p < o.world->projectorCount(); ++p) {
+      const auto& d = o.world->projector(p);
+      o.calibration.projectors.push_back({d.name, d.model, d.world_to_device, 0.0, true});
+    }
+    return o;
+  }
+
+  std::vector<CodeMaps> scan(const std::vector<int>& projectors) {
+    std::vector<CodeMaps> out;
+    for (int p : projectors) {
+      auto s = scanProjector(*capture, p, code, frames);
+      if (!s) throw std::runtime_error(s.error());
+      for (int c = 0; c < static_cast<int>(s->cameras.size()); ++c)
+        out.push_back({c, p, s->cameras[static_cast<std::size_t>(c)].col,
+                       s->cameras[static_cast<std::size_t>(c)].row});
+    }
+    return out;
+  }
+  std::vector<int> allProjectors() const {
+    std::vector<int> v;
+    for (int p = 0; p < world->projectorCount(); ++p) v.push_back(p);
+    return v;
+  }
+
+  DepthErrorReport depth(const SurfaceModel& model, int camera) {
+    auto r = depthErrorInSimulation(*light, camera, model.worldPoints(camera));
+    if (!r) throw std::runtime_error(r.error());
+    return *r;
+  }
+};
+
+void printReport(const DepthErrorReport& r) {
+  std::printf("%s: coverage %.3f, all RMS %.2f p99 %.2f mm over %zu px\n", r.camera.c_str(),
+              r.coverage(), r.all.rms_mm, r.all.p99_mm, r.all.pixels);
+  for (const auto& s : r.surfaces)
+    std::printf("  %-18s %7zu px  mean %6.2f  RMS %6.2f  p99 %6.2f mm\n", s.surface.c_str(),
+                s.pixels, s.mean_mm, s.rms_mm, s.p99_mm);
+}
+
+// The static bounds: every wall, the board and the desk top, and the whole view.
+void expectStaticBounds(const DepthErrorReport& r, double min_coverage) {
+  EXPECT_GT(r.coverage(), min_coverage) << r.camera;
+  EXPECT_LT(r.all.rms_mm, kAllRmsMm) << r.camera;
+  EXPECT_LT(r.all.p99_mm, kAllP99Mm) << r.camera;
+  int walls = 0;
+  for (const auto& s : r.surfaces) {
+    if (s.surface.rfind("room.wall", 0) == 0 || s.surface == "board.face") {
+      ++walls;
+      EXPECT_LT(s.rms_mm, kWallRmsMm) << r.camera << " " << s.surface;
+      EXPECT_LT(s.p99_mm, kWallP99Mm) << r.camera << " " << s.surface;
+      EXPECT_LT(std::abs(s.mean_mm), kBiasMm) << r.camera << " " << s.surface << ": biased";
+    }
+  }
+  EXPECT_GE(walls, 2) << r.camera << ": expected walls and the board in view";
+}
+
+// One office for every test, with the scan of the two projectors that light the desk and the
+// board (captures are the cost of this test); each test puts back what it moved.
+class SurfaceModelOffice : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    office_ = std::make_unique<Office>(Office::make());
+    north_ = office_->world->projectorIndex("wall_north");
+    desk_ = office_->world->projectorIndex("desk");
+    const auto t0 = std::chrono::steady_clock::now();
+    base_ = office_->scan({north_, desk_});
+    std::printf("scan of 2 projectors: %.1f s\n", secondsSince(t0));
+  }
+  static void TearDownTestSuite() { office_.reset(); }
+
+  static std::unique_ptr<Office> office_;
+  static std::vector<CodeMaps> base_;
+  static int north_, desk_;
+};
+std::unique_ptr<Office> SurfaceModelOffice::office_;
+std::vector<CodeMaps> SurfaceModelOffice::base_;
+int SurfaceModelOffice::north_ = -1, SurfaceModelOffice::desk_ = -1;
+
+// Restores a device pose or the board when a test ends, however it ends.
+struct Restore {
+  std::function<void()> undo;
+  ~Restore() { undo(); }
+};
+
+// Two projectors light the desk, the board, the north wall and the floor: about half of what
+// the cameras see.
+constexpr double kTwoProjectorCoverage = 0.45, kAllProjectorCoverage = 0.70;
+
+TEST_F(SurfaceModelOffice, StaticScanMeetsDepthBoundsAndPublishesAMesh) {
+  Office& office = *office_;
+  auto t0 = std::chrono::steady_clock::now();
+  std::vector<int> rest;
+  for (int p : office.allProjectors())
+    if (p != north_ && p != desk_) rest.push_back(p);
+  auto maps = office.scan(rest);
+  maps.insert(maps.end(), base_.begin(), base_.end());
+  std::printf("scan of %zu more projectors: %.1f s\n", rest.size(), secondsSince(t0));
+  auto model = SurfaceModel::create(office.calibration);
+  ASSERT_TRUE(model) << model.error();
+  EXPECT_EQ(model->surface(), nullptr);
+  t0 = std::chrono::steady_clock::now();
+  ASSERT_TRUE(model->build(maps));
+  std::printf("build: %.2f s\n", secondsSince(t0));
+
+  const auto surface = model->surface();
+  ASSERT_NE(surface, nullptr);
+  EXPECT_EQ(surface->version, 1u);
+  ASSERT_EQ(surface->per_camera.size(), 2u);
+  std::size_t points = 0;
+  for (const auto& s : surface->per_camera) {
+    std::printf("mesh: %zu points (%zu features) -> %zu vertices, %zu triangles, max dev %.2f mm\n",
+                s.points_in, s.feature_points, s.vertices_out, s.triangles_out, s.max_deviation_mm);
+    EXPECT_LE(s.max_deviation_mm, model->options().simplify.epsilon_mm + 1e-3);
+    points += s.points_in;
+  }
+  EXPECT_EQ(surface->mesh.triangleCount(), surface->triangles.faces.size());
+  EXPECT_GT(surface->mesh.triangleCount(), 100u);
+  // At least 70% of the points removed (measured: 76%; the 1998 system's 80-90% is not reached,
+  // docs/surface_model_runtime.md says why).
+  EXPECT_LT(surface->triangles.vertices.size(), points * 3 / 10)
+      << "simplification removed too little";
+  EXPECT_TRUE(render::checkMesh(surface->mesh, "surface").empty());
+  // The mesh's vertices are model points: in the world frame they lie inside the room.
+  for (const auto& p : surface->mesh.positions)
+    ASSERT_TRUE(p.x > -50 && p.x < 3100 && p.y > -50 && p.y < 3100 && p.z > -50 && p.z < 3100)
+        << p.x << " " << p.y << " " << p.z;
+
+  const auto dir = std::filesystem::temp_directory_path() / "procam_surface_model_test";
+  std::filesystem::create_directories(dir);
+  ASSERT_TRUE(model->writePly(dir / "surface.ply"));
+  auto back = vision::readPly(dir / "surface.ply");
+  ASSERT_TRUE(back) << back.error();
+  EXPECT_EQ(back->cloud.size(), surface->triangles.vertices.size());
+  EXPECT_EQ(back->faces.size(), surface->triangles.faces.size());
+
+  std::vector<DepthErrorReport> reports;
+  for (int c = 0; c < office.world->cameraCount(); ++c) {
+    reports.push_back(office.depth(*model, c));
+    printReport(reports.back());
+    expectStaticBounds(reports.back(), kAllProjectorCoverage);
+    const auto png = dir / ("depth_error_" + reports.back().camera + ".png");
+    ASSERT_TRUE(writeDepthErrorPng(png, reports.back().error_mm, 10.0));
+    EXPECT_GT(std::filesystem::file_size(png), 1000u);
+  }
+  std::printf("%s", depthErrorTable(reports).c_str());
+}
+
+// Pixels whose truth changed: depth (or whether a surface is seen), or what any projector lights
+// there (a moved shadow changes the codes of a surface that itself stayed).
+cv::Mat truthChanged(hw::sim::LightTransport& light, int camera,
+                     const std::vector<cv::Mat>& before_projector, const cv::Mat& before_depth) {
+  const cv::Mat depth = light.trueDepth(camera);
+  cv::Mat changed(depth.size(), CV_8UC1, cv::Scalar(0));
+  auto differs = [](float a, float b, float tol) {
+    return std::isnan(a) != std::isnan(b) || (!std::isnan(a) && std::abs(a - b) > tol);
+  };
+  for (int y = 0; y < depth.rows; ++y)
+    for (int x = 0; x < depth.cols; ++x)
+      if (differs(depth.at<float>(y, x), before_depth.at<float>(y, x), 1.0f))
+        changed.at<std::uint8_t>(y, x) = 255;
+  for (std::size_t p = 0; p < before_projector.size(); ++p) {
+    const cv::Mat now = light.trueProjectorPixels(camera, static_cast<int>(p));
+    for (int y = 0; y < now.rows; ++y)
+      for (int x = 0; x < now.cols; ++x) {
+        const cv::Vec2f a = now.at<cv::Vec2f>(y, x), b = before_projector[p].at<cv::Vec2f>(y, x);
+        if (differs(a[0], b[0], 0.5f) || differs(a[1], b[1], 0.5f))
+          changed.at<std::uint8_t>(y, x) = 255;
+      }
+  }
+  return changed;
+}
+
+TEST_F(SurfaceModelOffice, BoardMovedAlongTheDeskIsUpdatedSparselyAndCorrectly) {
+  Office& office = *office_;
+  auto model = SurfaceModel::create(office.calibration);
+  ASSERT_TRUE(model) << model.error();
+  ASSERT_TRUE(model->build(base_));
+  const int cameras = office.world->cameraCount();
+  std::vector<cv::Mat> depth_before;
+  std::vector<std::vector<cv::Mat>> proj_before(static_cast<std::size_t>(cameras));
+  for (int c = 0; c < cameras; ++c) {
+    depth_before.push_back(office.light->trueDepth(c));
+    for (int p = 0; p < office.world->projectorCount(); ++p)
+      proj_before[static_cast<std::size_t>(c)].push_back(office.light->trueProjectorPixels(c, p));
+  }
+
+  // 100 mm east along the desk, as it stands (the installation's placement of the board).
+  const hw::sim::ObjectSpec* board = nullptr;
+  for (const auto& o : office.world->installation().objects)
+    if (o.name == "board") board = &o;
+  ASSERT_NE(board, nullptr);
+  const vision::Pose moved =
+      hw::sim::poseFromPlacement(board->position_mm + cv::Vec3d(100, 0, 0), board->rotation_deg);
+  const Restore restore{[&] {
+    (void)office.world->moveObject(
+        "board", hw::sim::poseFromPlacement(board->position_mm, board->rotation_deg));
+  }};
+  ASSERT_TRUE(office.world->moveObject("board", moved));
+  const auto maps = office.scan({north_, desk_});
+
+  // The stale model against the new office: wrong where the board was and is.
+  std::vector<double> stale_p99;
+  for (int c = 0; c < cameras; ++c) stale_p99.push_back(office.depth(*model, c).all.p99_mm);
+
+  const auto t0 = std::chrono::steady_clock::now();
+  auto update = model->update(maps);
+  ASSERT_TRUE(update) << update.error();
+  std::printf("update: %.2f s, version %llu\n", secondsSince(t0),
+              static_cast<unsigned long long>(update->version));
+  EXPECT_EQ(update->version, 2u);
+  EXPECT_TRUE(update->drifted_projectors.empty());
+  EXPECT_TRUE(update->drifted_cameras.empty());
+  int changed_pairs = 0;
+  for (const auto& pc : update->pairs) {
+    std::printf("  camera %d projector %d: %s, %zu px in %zu regions, %zu noisy\n", pc.camera,
+                pc.projector, vision::changeKindName(pc.report.kind), pc.report.pixels.size(),
+                pc.report.regions.size(), pc.report.noisy_pixels);
+    EXPECT_NE(pc.report.kind, vision::ChangeKind::kDrift);
+    EXPECT_NE(pc.report.kind, vision::ChangeKind::kDriftAndChange);
+    changed_pairs += pc.report.kind == vision::ChangeKind::kSurfaceChanged;
+  }
+  EXPECT_GE(changed_pairs, 2);
+
+  for (int c = 0; c < cameras; ++c) {
+    const cv::Mat truth = truthChanged(*office.light, c, proj_before[static_cast<std::size_t>(c)],
+                                       depth_before[static_cast<std::size_t>(c)]);
+    // Which pixels the update recomputed: the model's fused map differs from before only there,
+    // and update() reports their count; rebuild the set from the pair reports.
+    cv::Mat updated(truth.size(), CV_8UC1, cv::Scalar(0));
+    for (const auto& pc : update->pairs)
+      if (pc.camera == c && pc.report.kind == vision::ChangeKind::kSurfaceChanged)
+        for (std::int32_t i : pc.report.pixels) updated.ptr<std::uint8_t>(0)[i] = 255;
+    const std::size_t n_updated = static_cast<std::size_t>(cv::countNonZero(updated));
+    EXPECT_EQ(n_updated, update->updated_pixels[static_cast<std::size_t>(c)]);
+    cv::Mat near_truth;
+    cv::dilate(truth, near_truth, cv::Mat::ones(7, 7, CV_8UC1));
+    cv::Mat outside;
+    cv::bitwise_and(updated, ~near_truth, outside);
+    cv::Mat found;
+    cv::bitwise_and(truth, updated, found);
+    const int n_truth = cv::countNonZero(truth);
+    std::printf(
+        "camera %d: truth changed %d px, updated %zu px (%.1f%% of the image), %d of "
+        "them away from any true change, %d true changes found; box %dx%d at %d,%d\n",
+        c, n_truth, n_updated, 100.0 * n_updated / truth.total(), cv::countNonZero(outside),
+        cv::countNonZero(found), update->updated_box[static_cast<std::size_t>(c)].width,
+        update->updated_box[static_cast<std::size_t>(c)].height,
+        update->updated_box[static_cast<std::size_t>(c)].x,
+        update->updated_box[static_cast<std::size_t>(c)].y);
+    ASSERT_GT(n_truth, 500) << "the board's move should change what camera " << c << " sees";
+    // Sparse: a small part of the image, and (almost) only where the truth changed.
+    EXPECT_LT(n_updated, truth.total() / 10);
+    EXPECT_GT(n_updated, static_cast<std::size_t>(n_truth) / 3);
+    EXPECT_LT(cv::countNonZero(outside), static_cast<int>(n_updated / 50 + 20));
+
+    const auto after = office.depth(*model, c);
+    printReport(after);
+    std::printf("camera %d: p99 stale %.1f mm, updated %.1f mm\n", c,
+                stale_p99[static_cast<std::size_t>(c)], after.all.p99_mm);
+    EXPECT_GT(stale_p99[static_cast<std::size_t>(c)], after.all.p99_mm);
+    expectStaticBounds(after, kTwoProjectorCoverage);
+  }
+}
+
+// The world-to-device pose of a device turned by `deg` about its own vertical (y) axis, about
+// its centre (how a mount creeps).
+vision::Pose turned(const vision::Pose& pose, double deg) {
+  const double a = deg * CV_PI / 180.0;
+  const cv::Matx33d Ry(std::cos(a), 0, std::sin(a), 0, 1, 0, -std::sin(a), 0, std::cos(a));
+  return {Ry * pose.R, Ry * pose.T};
+}
+
+TEST_F(SurfaceModelOffice, TurnedProjectorIsDetectedAsDriftAndRecoveredWithoutABoard) {
+  Office& office = *office_;
+  const int j = north_;
+  auto model = SurfaceModel::create(office.calibration);
+  ASSERT_TRUE(model) << model.error();
+  ASSERT_TRUE(model->build(base_));
+
+  const vision::Pose before = office.world->projector(j).world_to_device;
+  const vision::Pose truth = turned(before, 1.0);
+  const Restore restore{[&] { office.world->setProjectorPose(j, before); }};
+  office.world->setProjectorPose(j, truth);
+  const auto maps = office.scan({j});
+  auto update = model->update(maps);
+  ASSERT_TRUE(update) << update.error();
+  for (const auto& pc : update->pairs) {
+    std::printf("  camera %d projector %d: %s, %.2f px drift\n", pc.camera, pc.projector,
+                vision::changeKindName(pc.report.kind), pc.report.drift_magnitude);
+    EXPECT_EQ(pc.report.kind, vision::ChangeKind::kDrift);
+  }
+  ASSERT_EQ(update->drifted_projectors, std::vector<int>{j});
+  EXPECT_TRUE(update->drifted_cameras.empty());
+  EXPECT_EQ(update->version, 1u) << "a drift must not be meshed as a changed office";
+
+  // With the old pose the new codes triangulate wrong: the error this recovers from.
+  const auto t0 = std::chrono::steady_clock::now();
+  auto rec = recoverProjectorPose(*model, j, maps);
+  ASSERT_TRUE(rec) << rec.error();
+  const double rot_err = vision::rotationDifferenceDeg(rec->world_to_device.R, truth.R);
+  const double pos_err = cv::norm(rec->world_to_device.centreOfTarget() - truth.centreOfTarget());
+  std::printf(
+      "projector %s: %zu pairs, %zu inliers, rms %.3f px, median %.3f px, moved %.3f deg "
+      "%.2f mm; error %.4f deg %.2f mm (%.2f s)\n",
+      office.world->projector(j).name.c_str(), rec->correspondences, rec->inliers, rec->rms_px,
+      rec->median_px, rec->rotation_change_deg, rec->centre_change_mm, rot_err, pos_err,
+      secondsSince(t0));
+  EXPECT_NEAR(rec->rotation_change_deg, 1.0, 0.05);
+  EXPECT_LT(rot_err, 0.05);
+  EXPECT_LT(pos_err, 2.0);
+  // Measured 0.42 px: the codes' noise plus the model's depth error seen from the projector.
+  EXPECT_LT(rec->rms_px, 0.6);
+
+  ASSERT_TRUE(model->setProjectorPose(j, rec->world_to_device, maps));
+  EXPECT_EQ(model->surface()->version, 2u);
+  for (int c = 0; c < office.world->cameraCount(); ++c) {
+    const auto r = office.depth(*model, c);
+    printReport(r);
+    expectStaticBounds(r, kTwoProjectorCoverage);
+  }
+}
+
+TEST_F(SurfaceModelOffice, TurnedCameraIsDetectedAsDriftAndRecoveredWithoutABoard) {
+  Office& office = *office_;
+  const int cam = office.world->cameraIndex("cam_right");
+  auto model = SurfaceModel::create(office.calibration);
+  ASSERT_TRUE(model) << model.error();
+  ASSERT_TRUE(model->build(base_));
+
+  const vision::Pose before = office.world->camera(cam).world_to_device;
+  const vision::Pose truth = turned(before, 1.0);
+  const Restore restore{[&] { office.world->setCameraPose(cam, before); }};
+  office.world->setCameraPose(cam, truth);
+  const auto maps = office.scan({north_, desk_});
+  auto update = model->update(maps);
+  ASSERT_TRUE(update) << update.error();
+  for (const auto& pc : update->pairs)
+    std::printf("  camera %d projector %d: %s, %.2f px drift, %zu of %zu px changed\n", pc.camera,
+                pc.projector, vision::changeKindName(pc.report.kind), pc.report.drift_magnitude,
+                pc.report.pixels.size(), pc.report.compared);
+  EXPECT_EQ(update->version, 1u) << "a moved camera must not be meshed as a changed office";
+  ASSERT_EQ(update->drifted_cameras, std::vector<int>{cam});
+  EXPECT_TRUE(update->drifted_projectors.empty());
+
+  std::vector<CodeMaps> mine;
+  for (const auto& m : maps)
+    if (m.camera == cam) mine.push_back(m);
+  auto rec = recoverCameraPose(*model, cam, mine);
+  ASSERT_TRUE(rec) << rec.error();
+  const double rot_err = vision::rotationDifferenceDeg(rec->world_to_device.R, truth.R);
+  const double pos_err = cv::norm(rec->world_to_device.centreOfTarget() - truth.centreOfTarget());
+  std::printf(
+      "camera %s: %zu cells, %zu inliers, rms %.3f px, moved %.3f deg %.2f mm; error "
+      "%.4f deg %.2f mm\n",
+      office.world->camera(cam).name.c_str(), rec->correspondences, rec->inliers, rec->rms_px,
+      rec->rotation_change_deg, rec->centre_change_mm, rot_err, pos_err);
+  EXPECT_NEAR(rec->rotation_change_deg, 1.0, 0.05);
+  EXPECT_LT(rot_err, 0.05);
+  EXPECT_LT(pos_err, 2.0);
+
+  ASSERT_TRUE(model->setCameraPose(cam, rec->world_to_device, mine));
+  // The model's pose now stands in for the truth of a moved camera: its depth is measured
+  // against the simulation's new truth for the camera.
+  const auto r = office.depth(*model, cam);
+  printReport(r);
+  expectStaticBounds(r, kTwoProjectorCoverage);
+}
+
+TEST(SurfaceModelErrors, BadInputIsNamed) {
+  UnitCalibration empty;
+  auto none = SurfaceModel::create(empty);
+  ASSERT_FALSE(none);
+  EXPECT_NE(none.error().find("expected at least one"), std::string::npos) << none.error();
+
+  UnitCalibration cal;
+  vision::CameraModel cm;
+  cm.K = cv::Matx33d(500, 0, 32, 0, 500, 24, 0, 0, 1);
+  cm.size = {64, 48};
+  vision::CameraModel pm = cm;
+  pm.size = {80, 60};
+  cal.cameras.push_back({"cam", cm, {}, 0.1, true});
+  vision::Pose proj_pose;
+  proj_pose.T = {-300, 0, 0};
+  cal.projectors.push_back({"proj", pm, proj_pose, 0.1, true});
+  auto model = SurfaceModel::create(cal);
+  ASSERT_TRUE(model) << model.error();
+  const std::vector<CodeMaps> wrong{{0, 0, cv::Mat(10, 10, CV_32F), cv::Mat()}};
+  auto b = model->build(wrong);
+  ASSERT_FALSE(b);
+  EXPECT_NE(b.error().find("col map is 10x10"), std::string::npos) << b.error();
+  EXPECT_NE(b.error().find("expected 64x48"), std::string::npos) << b.error();
+  const std::vector<CodeMaps> unknown{{0, 3, cv::Mat(48, 64, CV_32F), cv::Mat()}};
+  auto u = model->update(unknown);
+  ASSERT_FALSE(u);
+  EXPECT_NE(u.error().find("projector 0..0"), std::string::npos) << u.error();
+  EXPECT_FALSE(model->writePly(std::filesystem::temp_directory_path() / "never.ply"));
+  EXPECT_FALSE(writeDepthErrorPng("x.png", cv::Mat(4, 4, CV_32F, cv::Scalar(1)), 0.0));
+}
+
+}  // namespace
+}  // namespace procam::unit
