@@ -1,0 +1,35 @@
+#pragma once
+// The console's pictures and calibration figures, published by the unit's pipeline tasks (worker
+// threads: capture, decode, model, render, calibration) and read by the HTTP threads. Each
+// picture is encoded to PNG once, when published, so a browser refreshing every few seconds costs
+// the unit nothing but a copy under this store's own mutex.
+#include <expected>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "firmware_host/console/console_backend.hpp"
+
+namespace procam::console {
+
+class PictureStore {
+ public:
+  // 8-bit or 16-bit grey, or BGR: shown as it is. CV_32FC1 (columns, depth; NaN = invalid): in
+  // false colour over the map's own range. Errors name the kind, index and the image type.
+  std::expected<void, std::string> publish(ImageKind kind, int index, const cv::Mat& image);
+  std::optional<std::string> png(ImageKind kind, int index) const;
+  void setResiduals(std::vector<ResidualView> views);
+  std::vector<ResidualView> residuals() const;
+
+ private:
+  mutable std::mutex mu_;
+  std::map<std::pair<ImageKind, int>, std::string> png_;
+  std::vector<ResidualView> residuals_;
+};
+
+}  // namespace procam::console

@@ -1,0 +1,17 @@
+# The diagnostics console (firmware_host/console/, docs/console.md).
+procam_add_test(NAME console_unit_test LABEL unit
+  SOURCES ${CMAKE_CURRENT_LIST_DIR}/console_unit_test.cpp LIBS procam_host)
+
+procam_add_test(NAME console_api_test LABEL sim
+  SOURCES ${CMAKE_CURRENT_LIST_DIR}/console_api_test.cpp LIBS procam_host)
+target_compile_definitions(console_api_test PRIVATE PROCAM_BIN="$<TARGET_FILE:procam>")
+add_dependencies(console_api_test procam)
+
+procam_add_test(NAME console_browser_test LABEL sim TIMEOUT 400
+  SOURCES ${CMAKE_CURRENT_LIST_DIR}/console_browser_test.cpp LIBS procam_host)
+target_compile_definitions(console_browser_test PRIVATE
+  CONSOLE_ARTEFACT_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+
+procam_add_test(NAME console_bench LABEL bench
+  SOURCES ${CMAKE_CURRENT_LIST_DIR}/console_bench.cpp LIBS procam_host)
+target_compile_definitions(console_bench PRIVATE PROCAM_SOURCE_ROOT="${CMAKE_SOURCE_DIR}")

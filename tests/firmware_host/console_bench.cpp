@@ -1,0 +1,63 @@
+// What the console costs the unit: the diagnostics task's feed update (a copy of the executive's
+// statistics, histogram included), the plan document, and one API read over loopback.
+#include <benchmark/benchmark.h>
+#include <httplib.h>
+
+#include "firmware_host/console/console_json.hpp"
+#include "firmware_host/console/console_server.hpp"
+#include "firmware_host/console/executive_feed.hpp"
+#include "firmware_host/console/sim_unit.hpp"
+
+namespace procam::console {
+namespace {
+
+std::unique_ptr<SimulatedConsoleUnit> makeUnit() {
+  const std::string src = PROCAM_SOURCE_ROOT;
+  auto u = SimulatedConsoleUnit::create(
+      {src + "/hw/units/default.yaml", src + "/hw/installations/office1998.yaml"});
+  if (!u) std::abort();
+  return std::move(*u);
+}
+
+void BM_FeedUpdate(benchmark::State& state) {
+  sched::ExecutiveStats s;
+  for (int i = 0; i < 20'000; ++i) s.wake.add(sched::Nanos((i * 7919) % 200'000));
+  s.tasks.resize(7);
+  ExecutiveConsoleFeed feed;
+  std::int64_t t = 0;
+  for (auto _ : state) {
+    s.frames += 30;
+    feed.update(s, sched::atNanos(t += 500'000'000));
+  }
+}
+BENCHMARK(BM_FeedUpdate);
+
+void BM_PlanJson(benchmark::State& state) {
+  auto unit = makeUnit();
+  const auto plan = unit->plan();
+  std::size_t bytes = 0;
+  for (auto _ : state) bytes = planJson(plan, 60).dump().size();
+  state.counters["bytes"] = static_cast<double>(bytes);
+}
+BENCHMARK(BM_PlanJson)->Unit(benchmark::kMillisecond);
+
+void BM_StatusOverLoopback(benchmark::State& state) {
+  auto unit = makeUnit();
+  ServerOptions o;
+  o.port = 0;
+  o.rate_per_s = 1e9;
+  o.burst = 1e9;
+  auto server = ConsoleServer::start(*unit, o);
+  if (!server) std::abort();
+  httplib::Client c("127.0.0.1", (*server)->port());
+  c.set_keep_alive(true);
+  c.set_tcp_nodelay(true);
+  for (auto _ : state) {
+    auto r = c.Get("/api/status");
+    if (!r || r->status != 200) state.SkipWithError("request failed");
+  }
+}
+BENCHMARK(BM_StatusOverLoopback)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+}  // namespace procam::console

@@ -1,0 +1,211 @@
+// The console's parts on their own: the executive feed's figures against hand-made statistics,
+// the test patterns, the slot words of a pattern, PNG and false colour, the JSON of a plan and the
+// terminal status text, the address parser and the loopback rule.
+#include <cmath>
+#include <limits>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include "firmware_host/console/console_client.hpp"
+#include "firmware_host/console/console_json.hpp"
+#include "firmware_host/console/console_server.hpp"
+#include "firmware_host/console/executive_feed.hpp"
+#include "firmware_host/console/images.hpp"
+#include "firmware_host/console/sim_unit.hpp"
+#include "firmware_host/console/test_patterns.hpp"
+
+namespace procam::console {
+namespace {
+
+TEST(ConsoleFeed, LatencyViewKeepsEveryBucketAndTheFigures) {
+  sched::LatencyHistogram h;
+  for (int us = 1; us <= 100; ++us) h.add(sched::Nanos(us * 1000 + 300));
+  h.add(sched::Nanos(100'300));  // a second sample in the 100 us bucket
+  const LatencyView v = latencyView(h);
+  ASSERT_EQ(v.buckets.size(), 100u);
+  EXPECT_EQ(v.buckets.front().us, 1);
+  EXPECT_EQ(v.buckets.back().us, 100);
+  EXPECT_EQ(v.buckets.back().count, 2u);
+  EXPECT_EQ(v.count, 101u);
+  EXPECT_DOUBLE_EQ(v.max_us, 100.3);
+  EXPECT_DOUBLE_EQ(v.min_us, 1.3);
+  EXPECT_DOUBLE_EQ(v.p99_us, h.percentileUs(0.99));
+  EXPECT_GE(v.p99_us, 99);
+}
+
+TEST(ConsoleFeed, TasksAndCountersFromStats) {
+  sched::ExecutiveStats s;
+  s.frames = 120;
+  s.frames_skipped = 3;
+  s.invalidated = 7;
+  s.tasks = {{"decode", 4, 1, 2, 0, sched::Nanos(100), sched::Nanos(4000), sched::Nanos(8000),
+              sched::Nanos(2500)},
+             {"render", 0, 3, 0, 1, sched::Nanos(0), sched::Nanos(0), sched::Nanos(0),
+              sched::Nanos(4000)}};
+  const auto t = taskViews(s.tasks);
+  ASSERT_EQ(t.size(), 2u);
+  EXPECT_DOUBLE_EQ(t[0].mean_us, 2.0);  // 8000 ns over 4 runs
+  EXPECT_DOUBLE_EQ(t[0].max_us, 4.0);
+  EXPECT_DOUBLE_EQ(t[0].budget_us, 2.5);
+  EXPECT_DOUBLE_EQ(t[1].mean_us, 0.0);  // never ran: no division by zero
+  const CounterSample c = counterSample(s, 2.0, 5);
+  EXPECT_EQ(c.overruns, 4u);
+  EXPECT_EQ(c.slips, 2u);
+  EXPECT_EQ(c.invalidated, 7u);
+  EXPECT_EQ(c.dropped_frames, 3u);
+  EXPECT_EQ(c.usb_errors, 5u);
+}
+
+TEST(ConsoleFeed, HistoryIsBoundedAndKeepsTheLatest) {
+  ExecutiveConsoleFeed feed({.history = 3});
+  EXPECT_FALSE(feed.hasData());
+  for (int i = 1; i <= 5; ++i) {
+    sched::ExecutiveStats s;
+    s.frames = i * 30;
+    feed.update(s, sched::atNanos(i * 500'000'000LL));
+  }
+  const auto h = feed.counters();
+  ASSERT_EQ(h.size(), 3u);
+  EXPECT_EQ(h.front().frame, 90);
+  EXPECT_EQ(h.back().frame, 150);
+  EXPECT_DOUBLE_EQ(h.back().t_s, 2.5);
+  EXPECT_EQ(feed.frames(), 150);
+  EXPECT_DOUBLE_EQ(feed.uptimeS(), 2.5);
+}
+
+TEST(ConsoleTestPatterns, EachPatternHasItsShape) {
+  const cv::Size size(800, 600);
+  auto px = [&](const char* name, int x, int y) {
+    auto m = makeTestPattern(name, size, 2);
+    EXPECT_TRUE(m) << name;
+    EXPECT_EQ(m->size(), size);
+    return static_cast<int>(m->at<std::uint8_t>(y, x));
+  };
+  EXPECT_EQ(cv::countNonZero(*makeTestPattern("white", size, 0)), 800 * 600);
+  EXPECT_EQ(cv::countNonZero(*makeTestPattern("black", size, 0)), 0);
+  EXPECT_EQ(px("crosshair", 400, 300), 255);
+  EXPECT_EQ(px("crosshair", 400, 10), 255);
+  EXPECT_EQ(px("crosshair", 200, 150), 0);
+  EXPECT_EQ(px("crosshair", 0, 150), 255);  // border
+  EXPECT_EQ(px("grid", 50, 17), 255);       // a vertical line every 800/16 = 50 px
+  EXPECT_EQ(px("grid", 25, 17), 0);
+  EXPECT_EQ(px("checkerboard", 10, 10), 255);
+  EXPECT_EQ(px("checkerboard", 60, 10), 0);
+  EXPECT_EQ(px("checkerboard", 60, 60), 255);
+  EXPECT_EQ(px("grey_ramp", 0, 5), 0);
+  EXPECT_EQ(px("grey_ramp", 799, 5), 255);
+  EXPECT_NEAR(px("grey_ramp", 400, 5), 128, 1);
+  auto number = makeTestPattern("number", size, 2);  // shows "3"
+  ASSERT_TRUE(number);
+  EXPECT_GT(cv::countNonZero((*number)(cv::Rect(300, 200, 200, 200))), 1000);
+  EXPECT_EQ(cv::countNonZero((*number)(cv::Rect(0, 0, 100, 100))), 0);
+  auto unknown = makeTestPattern("zebra", size, 0);
+  ASSERT_FALSE(unknown);
+  EXPECT_EQ(unknown.error(),
+            "test pattern 'zebra': expected one of white, black, crosshair, grid, checkerboard, "
+            "grey_ramp, number");
+  EXPECT_FALSE(makeTestPattern("white", {8, 8}, 0));
+}
+
+TEST(ConsoleTestPatterns, GreyBecomesThatShareOfLitPlanes) {
+  cv::Mat grey(1, 4, CV_8UC1);
+  grey.at<std::uint8_t>(0, 0) = 0;
+  grey.at<std::uint8_t>(0, 1) = 255;
+  grey.at<std::uint8_t>(0, 2) = 128;  // 128 * 24 / 255 = 12.05: 12 planes
+  grey.at<std::uint8_t>(0, 3) = 11;   // 1.04: 1 plane
+  const cv::Mat w = thermometerWords(grey, 24);
+  EXPECT_EQ(w.at<std::int32_t>(0, 0), 0);
+  EXPECT_EQ(w.at<std::int32_t>(0, 1), 0xFFFFFF);
+  EXPECT_EQ(w.at<std::int32_t>(0, 2), 0xFFF);
+  EXPECT_EQ(w.at<std::int32_t>(0, 3), 1);
+}
+
+TEST(ConsoleImages, PngRoundTripsAndFalseColourBlacksOutInvalid) {
+  cv::Mat g(10, 20, CV_8UC1);
+  cv::randu(g, 0, 255);
+  auto png = encodePng(g);
+  ASSERT_TRUE(png);
+  const std::vector<unsigned char> bytes(png->begin(), png->end());
+  const cv::Mat back = cv::imdecode(bytes, cv::IMREAD_UNCHANGED);
+  EXPECT_EQ(cv::countNonZero(back != g), 0);
+  EXPECT_FALSE(encodePng(cv::Mat()));
+  EXPECT_FALSE(encodePng(cv::Mat(4, 4, CV_64FC1)));
+
+  cv::Mat m(2, 3, CV_32FC1);
+  m.at<float>(0, 0) = 0;
+  m.at<float>(0, 1) = 50;
+  m.at<float>(0, 2) = 100;
+  m.row(1).setTo(std::numeric_limits<float>::quiet_NaN());
+  const cv::Mat c = falseColour(m);
+  ASSERT_EQ(c.type(), CV_8UC3);
+  EXPECT_EQ(c.at<cv::Vec3b>(1, 1), cv::Vec3b(0, 0, 0));
+  EXPECT_NE(c.at<cv::Vec3b>(0, 0), c.at<cv::Vec3b>(0, 2));
+}
+
+TEST(ConsoleJson, PlanCarriesSlotTimesAndTriggers) {
+  sched::SlotPlan plan;
+  plan.projectors = 1;
+  plan.cameras = 1;
+  sched::FramePlan f;
+  f.projectors.assign(1, std::vector<sched::Slot>(24));
+  f.projectors[0][3] = {sched::SlotRole::Pattern, sched::kLedGreen, 2};
+  f.triggers.push_back({3, 0, 0, sched::Nanos(60'000), sched::Nanos(500'000)});
+  plan.frames.push_back(f);
+  const auto j = planJson(plan, 60);
+  EXPECT_EQ(j["frames"][0]["projectors"][0][3]["role"], "pattern");
+  EXPECT_EQ(j["frames"][0]["projectors"][0][3]["index"], 2);
+  EXPECT_EQ(j["frames"][0]["projectors"][0][0]["role"], "dark");
+  EXPECT_DOUBLE_EQ(j["frames"][0]["triggers"][0]["offset_us"].get<double>(), 60.0);
+  EXPECT_DOUBLE_EQ(j["frames"][0]["triggers"][0]["exposure_us"].get<double>(), 500.0);
+  // I1: slot k starts at floor(k * P / 24) ns, P = 16,666,667 ns.
+  EXPECT_DOUBLE_EQ(j["slot_start_us"][3].get<double>(), 2083.333);
+  EXPECT_DOUBLE_EQ(j["frame_period_us"].get<double>(), 16666.667);
+}
+
+TEST(ConsoleClient, StatusTextShowsWhatATechnicianChecks) {
+  ConsoleStatus s;
+  s.unit = "u1";
+  s.mode = "hidden";
+  s.uptime_s = 12.5;
+  s.frames = 750;
+  s.lock_state = "locked";
+  s.lock_phase_error_us = 3.25;
+  s.errors = {"task decode overran its budget 2 time(s)"};
+  const std::string text = formatStatusText(
+      statusJson(s), tasksJson({{"decode", 10, 2, 0, 0, 2500, 1200, 3100}}),
+      latencyJson({{}, 10, 0, 1, 2, 9, 11}), countersJson({{750, 12.5, 2, 0, 4, 1, 0}}));
+  EXPECT_NE(text.find("unit u1: mode hidden, up 12.5 s, 750 frames"), std::string::npos) << text;
+  EXPECT_NE(text.find("frame lock: locked, phase error 3.2 us"), std::string::npos) << text;
+  EXPECT_NE(text.find("p99 9 max 11.0 us (n=10)"), std::string::npos) << text;
+  EXPECT_NE(text.find("overruns 2, slips 0, invalidated 4, dropped frames 1"), std::string::npos)
+      << text;
+  EXPECT_NE(text.find("OVER BUDGET"), std::string::npos) << text;
+  EXPECT_NE(text.find("error: task decode overran its budget 2 time(s)"), std::string::npos)
+      << text;
+}
+
+TEST(ConsoleClient, EndpointParsing) {
+  auto e = parseEndpoint("127.0.0.1:8080");
+  ASSERT_TRUE(e);
+  EXPECT_EQ(e->host, "127.0.0.1");
+  EXPECT_EQ(e->port, 8080);
+  auto v6 = parseEndpoint("[::1]:99");
+  ASSERT_TRUE(v6);
+  EXPECT_EQ(v6->host, "::1");
+  for (const char* bad : {"host", ":80", "host:", "host:99999", "host:8o", "host:0"})
+    EXPECT_FALSE(parseEndpoint(bad)) << bad;
+  EXPECT_EQ(parseEndpoint("x").error(), "--connect 'x': expected HOST:PORT (127.0.0.1:8080)");
+}
+
+TEST(ConsoleServerRules, LoopbackHosts) {
+  EXPECT_TRUE(isLoopbackHost("127.0.0.1"));
+  EXPECT_TRUE(isLoopbackHost("127.1.2.3"));
+  EXPECT_TRUE(isLoopbackHost("::1"));
+  EXPECT_TRUE(isLoopbackHost("localhost"));
+  EXPECT_FALSE(isLoopbackHost("0.0.0.0"));
+  EXPECT_FALSE(isLoopbackHost("192.168.1.5"));
+}
+
+}  // namespace
+}  // namespace procam::console
