@@ -84,7 +84,12 @@ void SimulatedConsoleUnit::render(const sched::TaskContext& ctx) {
   // The simulated clock does not move while this thread works, so wall-clock pacing here slows
   // the simulation without touching any simulated timing figure.
   if (options_.pace.count() > 0) std::this_thread::sleep_for(options_.pace);
-  std::vector<std::pair<int, cv::Mat>> shows;
+  struct Show {
+    int projector;
+    cv::Mat words;
+    bool pattern;
+  };
+  std::vector<Show> shows;
   {
     std::lock_guard lock(mu_);
     for (std::size_t p = 0; p < projectors_.size(); ++p) {
@@ -95,13 +100,18 @@ void SimulatedConsoleUnit::render(const sched::TaskContext& ctx) {
           paused_ || s.pattern.empty()
               ? cv::Mat(light_->frames(static_cast<int>(p)).size(), CV_32SC1, cv::Scalar(0))
               : s.pattern;
-      if (!paused_ && !s.pattern.empty()) s.shown_from = ctx.frame + 1;
-      shows.emplace_back(static_cast<int>(p), words.clone());
+      shows.push_back({static_cast<int>(p), words.clone(), !paused_ && !s.pattern.empty()});
     }
     repaint_ = false;
   }
-  std::lock_guard lock(light_mu_);
-  for (auto& [p, words] : shows) (void)light_->show(p, ctx.frame + 1, words);
+  {
+    std::lock_guard lock(light_mu_);
+    for (const auto& s : shows) (void)light_->show(s.projector, ctx.frame + 1, s.words);
+  }
+  // Only once the projector has the frame: a reader told "shown from" finds it there.
+  std::lock_guard lock(mu_);
+  for (const auto& s : shows)
+    if (s.pattern) projectors_[static_cast<std::size_t>(s.projector)].shown_from = ctx.frame + 1;
 }
 
 void SimulatedConsoleUnit::diagnostics(const sched::TaskContext& ctx) {

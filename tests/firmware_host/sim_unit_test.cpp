@@ -31,7 +31,7 @@ std::string officeFile() {
   return (root() / "hw/installations/office1998.yaml").string();
 }
 
-// The office with the person standing still: a code set spans 12 frames and a walking person
+// The office with the person standing still: a code set spans 22 frames and a walking person
 // smears it (change detection's business, not these tests').
 hw::sim::Installation stillOffice() {
   auto inst = hw::sim::loadInstallationFile(officeFile());
@@ -83,7 +83,7 @@ TEST(SimUnit, AssignsLinesAndBuildsTheChain) {
   EXPECT_EQ(u->cameraInputLine(1), 33u);
   EXPECT_EQ(u->edgeProjector(), 0);
   EXPECT_FALSE(u->hasController(0));        // the default unit's projectors are "generic"
-  EXPECT_EQ(u->plan().frames.size(), 60u);  // 5 projectors x (10 patterns + white + black)
+  EXPECT_EQ(u->plan().frames.size(), 110u);  // 5 projectors x (20 patterns + white + black)
 }
 
 TEST(SimUnit, BadFilesAreNamed) {
@@ -157,16 +157,16 @@ TEST(SimUnit, HiddenScanDecodesToTheTrueColumns) {
     }
     stream->consume(c);
   };
-  // Frames 0-11 of the cycle scan projector 0; the first pass falls in the lock's warm-up.
-  ASSERT_TRUE(u->run(72, hooks));
+  // Frames 0-21 of the cycle scan projector 0; the first pass falls in the lock's warm-up.
+  ASSERT_TRUE(u->run(132, hooks));
   EXPECT_EQ(valid_outside_slot, 0) << "of " << valid;
   ASSERT_FALSE(maps0.empty()) << "no complete set; rejected " << stream->counters().rejected;
-  // The set is the newest capture of each of its frames within one plan cycle (60 frames): it
+  // The set is the newest capture of each of its frames within one plan cycle (110 frames): it
   // completes on the second pass of the cycle and may reach back into the first one's end.
   EXPECT_GE(first, 0);
-  EXPECT_GE(last, 60);
-  EXPECT_LE(last, 71);
-  EXPECT_LT(last - first, 60);
+  EXPECT_GE(last, 110);
+  EXPECT_LE(last, 131);
+  EXPECT_LT(last - first, 110);
   EXPECT_EQ(stream->lastError(), "");
   EXPECT_GT(stream->counters().rejected, 0u);  // the warm-up's captures, never decoded
 
