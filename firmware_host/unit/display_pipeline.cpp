@@ -5,34 +5,32 @@
 #include <opencv2/imgproc.hpp>
 
 #include "firmware_host/unit/display_packing.hpp"
+#include "firmware_host/unit/sim_unit_codes.hpp"
 #include "render/pinhole_view.hpp"
 #include "vision/code_pattern.hpp"
 
 namespace procam::unit {
 namespace {
 
-// Pattern p = bit p of the Gray column code, then of the row code (see the header).
+// Bit p of a pixel's word is lit where pattern index p of the unit's code set is lit: the same
+// code set (sim_unit_codes.hpp) the hidden-scan stream decodes, so what the projectors hide is
+// what the cameras' decoders expect (most significant column bit first).
 std::expected<cv::Mat, std::string> codeWordsFor(cv::Size size, int patterns,
                                                  const std::string& name) {
-  vision::CodeParams params;
-  params.proj_width = size.width;
-  params.proj_height = size.height;
-  auto spec = vision::CodeSpec::make(params);
-  if (!spec) return std::unexpected("projector '" + name + "': codes: " + spec.error());
-  const int col_bits = spec->axis(vision::Axis::kCols).bits;
-  const int row_bits = spec->axis(vision::Axis::kRows).bits;
-  if (patterns > col_bits + row_bits || col_bits + row_bits > 32)
+  auto set = makeUnitCodeSet(patterns, /*references=*/false, size);
+  if (!set) return std::unexpected("projector '" + name + "': codes: " + set.error());
+  if (set->patterns.size() > 32)
     return std::unexpected("projector '" + name + "': plan code_patterns " +
-                           std::to_string(patterns) + ", expected at most " +
-                           std::to_string(std::min(col_bits + row_bits, 32)) +
-                           " (column and row bits of a " + std::to_string(size.width) + "x" +
-                           std::to_string(size.height) + " projector)");
-  const std::uint32_t keep = patterns >= 32 ? ~0u : (1u << patterns) - 1u;
-  cv::Mat words(size, CV_32SC1);
-  for (int y = 0; y < size.height; ++y) {
-    const std::uint32_t row = spec->wordAt(vision::Axis::kRows, y) << col_bits;
-    auto* w = words.ptr<std::uint32_t>(y);
-    for (int x = 0; x < size.width; ++x) w[x] = (spec->wordAt(vision::Axis::kCols, x) | row) & keep;
+                           std::to_string(patterns) + ", expected at most 32");
+  cv::Mat words(size, CV_32SC1, cv::Scalar(0));
+  for (std::size_t p = 0; p < set->patterns.size(); ++p) {
+    const cv::Mat& plane = set->patterns[p];
+    for (int y = 0; y < size.height; ++y) {
+      const auto* in = plane.ptr<std::uint8_t>(y);
+      auto* w = words.ptr<std::uint32_t>(y);
+      for (int x = 0; x < size.width; ++x)
+        if (in[x]) w[x] |= 1u << p;
+    }
   }
   return words;
 }

@@ -9,9 +9,9 @@
 // unit::rendererPlaneWord (display_packing.hpp) to read them; rendererFrameWords() converts to
 // the simulation's CV_32SC1 words where a consumer wants those.
 //
-// Code words: pattern p of the plan's code set is bit p (0 = least significant) of the projector
-// pixel's Gray-coded column code, then (for p beyond the column bits) of its row code, with as
-// many bits per axis as the projector's size needs (vision::CodeSpec, step 1). With scanning off
+// Code words: bit p of a pixel's word is pattern index p of the unit's code set
+// (sim_unit_codes.hpp: Gray-coded column bits most significant first, then the row bits), the
+// set the hidden-scan stream decodes. With scanning off
 // the words are all zero: the pattern planes still go (the plan is unchanged), carrying nothing.
 //
 // Stereo (frame-sequential, for shutter glasses): with `stereo` on, even frames are drawn for

@@ -125,6 +125,18 @@ cv::Mat medianAlongRays(const cv::Mat& cam_points, double tolerance_mm) {
   return out;
 }
 
+// True when some valid point has a valid right or lower neighbour: a map without one has no
+// triangle to give (a camera left with scattered points after an update, say).
+bool hasAdjacentPoints(const cv::Mat& points) {
+  auto valid = [&](int y, int x) { return std::isfinite(points.at<cv::Vec3f>(y, x)[2]); };
+  for (int y = 0; y < points.rows; ++y)
+    for (int x = 0; x < points.cols; ++x)
+      if (valid(y, x) &&
+          ((x + 1 < points.cols && valid(y, x + 1)) || (y + 1 < points.rows && valid(y + 1, x))))
+        return true;
+  return false;
+}
+
 std::expected<vision::TriangleMesh, std::string> meshCameras(
     const UnitCalibration& calibration, const std::vector<cv::Mat>& world_points,
     const std::vector<cv::Mat>& cam_points, double overlap_tolerance_mm,
@@ -138,7 +150,11 @@ std::expected<vision::TriangleMesh, std::string> meshCameras(
     if (vision::cloudFromPointMap(owned).size() < 4) continue;  // nothing this camera adds
     // 10 mm: four sigma of the noisiest wall's depth noise, well under the depth steps between
     // surfaces (the board stands 12 mm proud of nothing: its edges are steps of 10s of mm).
-    auto simplified = vision::simplifyPointMap(medianAlongRays(owned, 10.0), simplify);
+    const cv::Mat filtered = medianAlongRays(owned, 10.0);
+    // A camera left with a few scattered points (its pairs' last sets mostly invalid) adds
+    // nothing: the local planes the simplifier fits need neighbourhoods.
+    if (!hasAdjacentPoints(filtered) || vision::cloudFromPointMap(filtered).size() < 200) continue;
+    auto simplified = vision::simplifyPointMap(filtered, simplify);
     if (!simplified)
       return std::unexpected("mesh of camera " + calibration.cameras[c].name + ": " +
                              simplified.error());

@@ -13,6 +13,7 @@
 #include "firmware_host/unit/display_pipeline.hpp"
 #include "firmware_host/unit/display_test_patterns.hpp"
 #include "firmware_host/unit/display_true_surface.hpp"
+#include "firmware_host/unit/sim_unit_codes.hpp"
 #include "render/bitplane_decode.hpp"
 #include "tests/firmware_host/display_test_support.hpp"
 
@@ -211,8 +212,15 @@ TEST_F(DisplayPipelineOffice, HiddenPairsCarryTheCodeAndAddToOnePlane) {
         }
       ++checked;
     }
-    // Column code: pattern 0 is the Gray code's lowest bit, which changes every 2 columns.
-    EXPECT_EQ(codes.at<std::uint32_t>(0, 1) & 1u, 1u);
+    // The words are the unit's code set, the one the hidden-scan stream decodes.
+    auto set = makeUnitCodeSet(office().plan.code_patterns, false, codes.size());
+    ASSERT_TRUE(set) << set.error();
+    for (std::size_t p = 0; p < set->patterns.size(); ++p)
+      for (int y = 0; y < codes.rows; y += 7)
+        for (int x = 0; x < codes.cols; x += 5)
+          ASSERT_EQ((codes.at<std::uint32_t>(y, x) >> p) & 1u,
+                    set->patterns[p].at<std::uint8_t>(y, x) ? 1u : 0u)
+              << "pattern " << p << " at " << x << "," << y;
   }
   EXPECT_GE(checked, 3);
   // Scanning off: patterns dark, complements lit, everywhere.
