@@ -15,7 +15,7 @@ build: deps
 # The main job on the simulated default unit (no hardware needed).
 demo: build
 	$(BUILD)/firmware_host/procam plan --unit hw/units/default.yaml
-	$(BUILD)/firmware_host/procamd --unit hw/units/default.yaml --simulate --duration 10s
+	$(BUILD)/firmware_host/procamd --unit hw/units/default.yaml --simulate --out out
 
 # The test suite (everything but benchmarks; hardware tests skip without devices).
 check: build

@@ -1,6 +1,8 @@
-// procamd: the unit daemon. Loads a unit description, builds and validates its slot plan, and
-// runs the executive. With --simulate everything runs on the lockstep simulated clock (no
-// hardware needed); later stages add the simulated office's devices behind the same interfaces.
+// procamd: the unit daemon. Loads a unit description, builds and validates its slot plan and
+// runs the unit. With --simulate it runs in the simulated office (hw/installations/) on the
+// lockstep simulated clock, through the same driver code as on hardware: calibrate, scan, then
+// display to the walking viewer while scanning (docs/procamd.md). --mode timing runs the
+// executive alone, for the timing figures.
 #include <unistd.h>
 
 #include <cstdio>
@@ -10,40 +12,130 @@
 
 #include "firmware_host/cli/args.hpp"
 #include "firmware_host/cli/duration.hpp"
+#include "firmware_host/host/console_run.hpp"
 #include "firmware_host/host/daemon_run.hpp"
+#include "firmware_host/host/signals.hpp"
+#include "firmware_host/host/unit_job.hpp"
+
+namespace {
+
+bool parseCount(const std::string& option, const std::string& text, std::uint64_t& out) {
+  char* end = nullptr;
+  out = std::strtoull(text.c_str(), &end, 10);
+  if (text.empty() || *end != '\0' || text[0] == '-') {
+    std::fprintf(stderr, "procamd: %s '%s': expected a whole number\n", option.c_str(),
+                 text.c_str());
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   using namespace procam;
   cli::ArgParser args(
       "procamd",
-      "The projector-camera unit daemon: builds and validates the unit's slot plan "
-      "and runs the fixed-period executive (on the simulated clock with --simulate).");
+      "The projector-camera unit daemon. With --simulate it runs the unit in the simulated\n"
+      "office through the real driver code on the simulated clock: --mode all calibrates\n"
+      "(a chessboard at poses in the room), scans and builds the surface model, then displays a\n"
+      "test card to the walking viewer while scanning hidden in the display; the board moves half\n"
+      "way and a projector is knocked by a degree. Writes report.md with pictures, the "
+      "calibration\n"
+      "and the model into --out. --mode timing runs the executive alone for --duration;\n"
+      "--mode console serves the diagnostics console (docs/console.md) over a live simulated "
+      "unit.\n"
+      "SIGINT/SIGTERM stop cleanly (the report is still written); SIGHUP reloads the unit file.");
   args.option("--unit", "FILE", "unit description (YAML, see docs/unit_description.md)", true)
-      .flag("--simulate", "run on the simulated clock with simulated devices (no hardware)")
-      .option("--duration", "DURATION", "how long to run (simulated time with --simulate)", false,
+      .flag("--simulate", "run in the simulated office on the simulated clock (no hardware)")
+      .option("--installation", "FILE", "simulation: the office (YAML, docs/simulated_office.md)",
+              false, "hw/installations/office1998.yaml")
+      .option("--mode", "MODE", "all | calibrate | scan | run | timing | console", false, "all")
+      .option("--calib", "FILE", "scan and run modes: the calibration (from --mode calibrate)")
+      .option("--out", "DIR", "output folder (report.md, calibration.yml, model.ply, PNGs)", false,
+              "out")
+      .option("--frames", "N", "run stage: frames displayed to the walking viewer", false, "600")
+      .option("--render-every", "N",
+              "run stage: full GPU render every N frames, CPU repacking of the code planes between",
+              false, "10")
+      .option("--duration", "DURATION", "--mode timing: how long to run (simulated time)", false,
               "10s")
       .option("--latency-histogram", "FILE",
-              "simulation: inject wake latency drawn from a cyclictest histogram file")
-      .option("--seed", "N", "simulation: seed for injected randomness", false, "1");
+              "--mode timing: inject wake latency drawn from a cyclictest histogram file")
+      .option("--seed", "N", "simulation: seed for injected randomness", false, "1")
+      .option("--console", "HOST:PORT", "--mode console: where to serve the diagnostics console",
+              false, "127.0.0.1:8080")
+      .option("--console-token", "TOKEN",
+              "--mode console: token for actions (and for any access off loopback)");
   if (auto rc = args.parse(argc, argv)) return *rc;
 
-  host::DaemonOptions opts;
-  opts.unit_file = *args.get("--unit");
-  opts.simulate = args.has("--simulate");
-  auto duration = cli::parseDuration("--duration", *args.get("--duration"));
-  if (!duration) {
-    std::fprintf(stderr, "procamd: %s\n", duration.error().c_str());
+  std::uint64_t seed = 0;
+  if (!parseCount("--seed", *args.get("--seed"), seed)) return cli::kExitBadInput;
+  const std::string mode = *args.get("--mode");
+  host::installDaemonSignalHandlers();
+  const bool progress = isatty(STDERR_FILENO) != 0;
+
+  if (mode == "console" && args.has("--simulate")) {
+    host::ConsoleRunOptions copt;
+    copt.unit_file = *args.get("--unit");
+    copt.installation_file = *args.get("--installation");
+    copt.listen = *args.get("--console");
+    copt.token = args.getOr("--console-token", "");
+    return host::runConsoleUnit(copt);
+  }
+  if (mode == "timing" || !args.has("--simulate")) {
+    host::DaemonOptions opts;
+    opts.unit_file = *args.get("--unit");
+    opts.simulate = args.has("--simulate");
+    auto duration = cli::parseDuration("--duration", *args.get("--duration"));
+    if (!duration) {
+      std::fprintf(stderr, "procamd: %s\n", duration.error().c_str());
+      return cli::kExitBadInput;
+    }
+    opts.duration = *duration;
+    opts.latency_histogram = args.getOr("--latency-histogram", "");
+    opts.seed = seed;
+    opts.progress = progress;
+    return host::runDaemon(opts);
+  }
+
+  host::UnitJobOptions job;
+  if (mode == "all")
+    job.mode = host::JobMode::All;
+  else if (mode == "calibrate")
+    job.mode = host::JobMode::Calibrate;
+  else if (mode == "scan")
+    job.mode = host::JobMode::Scan;
+  else if (mode == "run")
+    job.mode = host::JobMode::Run;
+  else {
+    std::fprintf(stderr,
+                 "procamd: --mode '%s': expected all, calibrate, scan, run, timing or console\n",
+                 mode.c_str());
     return cli::kExitBadInput;
   }
-  opts.duration = *duration;
-  opts.latency_histogram = args.getOr("--latency-histogram", "");
-  char* end = nullptr;
-  const std::string seed = *args.get("--seed");
-  opts.seed = std::strtoull(seed.c_str(), &end, 10);
-  if (seed.empty() || *end != '\0') {
-    std::fprintf(stderr, "procamd: --seed '%s': expected a whole number\n", seed.c_str());
+  std::uint64_t frames = 0;
+  if (!parseCount("--frames", *args.get("--frames"), frames)) return cli::kExitBadInput;
+  if (frames < 60 || frames > 100000) {
+    std::fprintf(stderr, "procamd: --frames %llu: expected 60 to 100000\n",
+                 static_cast<unsigned long long>(frames));
     return cli::kExitBadInput;
   }
-  opts.progress = isatty(STDERR_FILENO) != 0;
-  return host::runDaemon(opts);
+  job.unit_file = *args.get("--unit");
+  job.installation_file = *args.get("--installation");
+  job.calibration_file = args.getOr("--calib", "");
+  job.out_dir = *args.get("--out");
+  job.run_frames = static_cast<std::int64_t>(frames);
+  std::uint64_t render_every = 0;
+  if (!parseCount("--render-every", *args.get("--render-every"), render_every))
+    return cli::kExitBadInput;
+  if (render_every < 1 || render_every > 600) {
+    std::fprintf(stderr, "procamd: --render-every %llu: expected 1 to 600\n",
+                 static_cast<unsigned long long>(render_every));
+    return cli::kExitBadInput;
+  }
+  job.render_every = static_cast<std::int64_t>(render_every);
+  job.seed = seed;
+  job.progress = progress;
+  return host::runUnitJob(job);
 }

@@ -247,6 +247,13 @@ std::expected<ModelUpdate, std::string> SurfaceModel::update(std::span<const Cod
   out.updated_box.assign(static_cast<std::size_t>(m.cameras), {});
   for (const CodeMaps& cm : maps) {
     const auto& pr = m.pair(cm.camera, cm.projector);
+    // A pair with no pixel valid in both sets (a projector the camera barely sees, or one gone
+    // dark) has nothing to compare: its reference stays, and a full scan redoes it.
+    if (pr.ref.col.size() == cm.col.size() &&
+        cv::countNonZero((pr.ref.col == pr.ref.col) & (cm.col == cm.col)) == 0) {
+      out.pairs.push_back({cm.camera, cm.projector, vision::ChangeReport{}});  // kNone
+      continue;
+    }
     auto report = vision::detectCodeChange(pr.ref.col, pr.ref.row, cm.col, cm.row, m.opt.change);
     if (!report)
       return std::unexpected(pairName(m.calib, cm.camera, cm.projector) + ": " + report.error());

@@ -76,14 +76,14 @@ TEST(Programs, DevicesReportsEveryKindOfDevice) {
 
 TEST(Programs, DaemonRunsTenSimulatedSecondsOnTheDefaultUnit) {
   const std::string unit = (sourceDir() / "hw/units/default.yaml").string();
-  auto r = runCommand(kProcamd + " --unit " + unit + " --simulate --duration 10s");
+  auto r = runCommand(kProcamd + " --unit " + unit + " --simulate --mode timing --duration 10s");
   ASSERT_EQ(r.exit_code, 0) << r.out;
   EXPECT_NE(r.out.find("running 600 frames"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("frames 600 (skipped 0)"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("wake latency:"), std::string::npos);
   EXPECT_NE(r.out.find("event trace hash"), std::string::npos);
   // Same config, same seed: the same trace (I9), through the whole program.
-  auto again = runCommand(kProcamd + " --unit " + unit + " --simulate --duration 10s");
+  auto again = runCommand(kProcamd + " --unit " + unit + " --simulate --mode timing --duration 10s");
   auto hash = [](const std::string& out) { return out.substr(out.find("event trace hash")); };
   EXPECT_EQ(hash(r.out), hash(again.out));
 }

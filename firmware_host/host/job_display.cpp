@@ -1,0 +1,470 @@
+// The run stage: the unit displays the test card to the walking viewer with the GPU renderer
+// while it keeps scanning with the code planes hidden in each frame's pattern pair; every decoded
+// set goes to the surface model's sparse update. Half way the board on the desk moves (the model
+// and the display must follow), then a projector is turned by a degree (change detection reports
+// a drift and autocalibration re-estimates its pose from the codes, with no board). The viewer's
+// image is measured against the desired image at several points of the walk.
+//
+// Threads: SimUnit::run makes this thread the executive's real-time thread, and the EGL context
+// is current here, so the display is rendered inside the frame source (the present task asks for
+// the next frame). On the lockstep simulated clock compute takes no simulated time, so the timing
+// figures are the task table's; on hardware the render task will render into a buffer the
+// present task only hands over (docs/ARCHITECTURE.md, departures).
+#include <cmath>
+#include <cstdio>
+#include <deque>
+#include <optional>
+
+#include "firmware_host/host/job_stages.hpp"
+#include "firmware_host/host/signals.hpp"
+#include "firmware_host/host/test_card.hpp"
+#include "firmware_host/host/viewer_probe.hpp"
+#include "firmware_host/unit/autocalibration.hpp"
+#include "firmware_host/unit/depth_truth.hpp"
+#include "firmware_host/unit/display_packing.hpp"
+#include "firmware_host/unit/display_pipeline.hpp"
+#include "firmware_host/unit/hidden_scan_stream.hpp"
+#include "firmware_host/unit/plane_scan.hpp"
+#include "firmware_host/unit/tracker_walking.hpp"
+#include "render/egl_context.hpp"
+
+namespace procam::host {
+namespace {
+
+constexpr double kDesktopDistanceMm = 2000;
+const cv::Vec3d kGazeTarget(1524, 3048, 1200);  // the north wall above the desk and board
+constexpr double kBoardShiftMm = 150;           // along the desk (x)
+constexpr double kKnockDeg = 1.0;
+
+std::string fmt(const char* f, double a = 0, double b = 0, double c = 0, double d = 0,
+                double e = 0) {
+  char buf[256];
+  std::snprintf(buf, sizeof buf, f, a, b, c, d, e);
+  return buf;
+}
+
+// Depth RMS over one installation surface, all cameras (NaN when no camera sees it).
+double surfaceRms(unit::SurfaceModel& model, hw::sim::LightTransport& light,
+                  const std::string& surface) {
+  double sum = 0;
+  std::size_t n = 0;
+  for (int cam = 0; cam < static_cast<int>(model.calibration().cameras.size()); ++cam) {
+    auto rep = unit::depthErrorInSimulation(light, cam, model.worldPoints(cam));
+    if (!rep) continue;
+    for (const auto& s : rep->surfaces)
+      if (s.surface == surface) {
+        sum += s.rms_mm * s.rms_mm * static_cast<double>(s.pixels);
+        n += s.pixels;
+      }
+  }
+  return n ? std::sqrt(sum / static_cast<double>(n)) : std::nan("");
+}
+
+struct Events {
+  std::int64_t move_at = -1, knock_at = -1;
+  bool moved = false, knocked = false;
+  std::int64_t model_correct_at = -1, display_correct_at = -1;
+  std::int64_t drift_seen_at = -1, autocalibrated_at = -1, psnr_back_at = -1;
+  double board_rms_before = 0, board_rms_after_move = 0, board_rms_recovered = 0;
+  double psnr_before_knock = 0, psnr_after_knock = 0, psnr_recovered = 0;
+  unit::PoseRecovery recovery;
+  int knocked_projector = -1;
+  std::vector<std::string> log;
+};
+
+}  // namespace
+
+std::expected<void, std::string> runDisplayStage(JobContext& c) {
+  const double t0 = c.wallSeconds();
+  auto& world = c.unit->world();
+  auto& calib = *c.calibration;
+  auto& model = *c.model;
+
+  auto egl = render::EglContext::create();
+  if (!egl) return std::unexpected("run: EGL: " + egl.error());
+  unit::DisplayOptions dopt;
+  // The simulated eye is ray cast on the CPU per pixel: 320x240 keeps a probe to seconds.
+  dopt.eye_size = {320, 240};
+  dopt.shading.lit = false;  // the card carries its own shading
+  auto made = unit::DisplayPipeline::create(**egl, calib, c.unit->plan(), dopt);
+  if (!made) return std::unexpected("run: display: " + made.error());
+  std::unique_ptr<unit::DisplayPipeline> display = std::move(*made);
+  std::uint64_t shown_version = 0;
+  auto surface = model.surface();
+  if (!surface) return std::unexpected("run: the model has no surface");
+  if (auto r = display->setSurface(surface->mesh); !r) return std::unexpected("run: " + r.error());
+  shown_version = surface->version;
+  const cv::Mat card = makeTestCard(dopt.eye_size);
+  if (auto r = display->setDesktop(card, kDesktopDistanceMm); !r)
+    return std::unexpected("run: " + r.error());
+  auto tracker = unit::WalkingViewerTracker::create(world);
+  if (!tracker) return std::unexpected("run: tracker: " + tracker.error());
+  ViewerProbe probe(world, *display, card, kDesktopDistanceMm, /*frames=*/2);
+
+  // Codes decoded while displaying, waiting for the model (worker -> this thread, lockstep).
+  std::deque<unit::CodeMaps> pending;
+  // The scan stage's decoding, so that the model's reference codes and these compare.
+  const vision::DecodeOptions decode = scanOptions().decode;
+  auto stream = unit::HiddenScanStream::forUnit(*c.unit, decode, [&](const unit::DecodedSet& s) {
+    if (model.maps(s.camera, s.projector) == nullptr) return;  // a pair the model does not use
+    pending.push_back({s.camera, s.projector, s.maps->col.clone(), s.maps->row.clone()});
+  });
+  if (!stream) return std::unexpected("run: " + stream.error());
+
+  const std::int64_t start = c.unit->nextFrame();
+  const std::int64_t end = start + c.options.run_frames;
+  Events ev;
+  if (c.options.move_board) ev.move_at = start + c.options.run_frames * 3 / 20;
+  if (c.options.knock_projector) ev.knock_at = start + c.options.run_frames * 11 / 20;
+  ev.knocked_projector = 0;  // wall_north: the projector behind the board
+  ev.board_rms_before = surfaceRms(model, c.unit->light(), "board.face");
+
+  std::vector<ViewerFigures> walk;
+  std::optional<BlendFigures> blend;
+  std::string failure;
+  const int probes = 2;
+  std::vector<std::int64_t> probe_at;
+  for (int i = 0; i < probes; ++i)
+    probe_at.push_back(start + 8 + i * (ev.move_at - start - 8) / probes);
+
+  auto gazeAt = [&](std::int64_t frame) -> std::optional<unit::Gaze> {
+    auto eyes = tracker->eyeAt(world.clock().frameStart(frame));
+    if (!eyes) return std::nullopt;
+    return unit::Gaze{eyes->centre(), kGazeTarget};
+  };
+  auto psnrNow = [&](std::int64_t frame, bool uncorrected) -> std::optional<ViewerFigures> {
+    auto gaze = gazeAt(frame);
+    if (!gaze) return std::nullopt;
+    auto fig = probe.measure(*gaze, frame, uncorrected);
+    if (!fig) {
+      failure = "run: viewer probe: " + fig.error();
+      return std::nullopt;
+    }
+    return std::move(*fig);
+  };
+
+  // One executive run for the whole stage (a new run would restart the frame lock, and the
+  // captures of its warm-up would break the hidden code sets). Work is split by thread:
+  //  - the diagnostics task (worker, every 30 frames): the model's sparse update from the sets
+  //    decoded since, change and drift, autocalibration (CPU only);
+  //  - the present task's frame source (this thread, where the EGL context is current): the
+  //    office's events, the viewer probes, display rebuilds and the frames themselves.
+  // On the lockstep clock the two never run at the same time.
+  //
+  // Frames: every render_every frames (and whenever the surface changed) the GPU renders the
+  // viewer's frame; in between the drive images of that render are packed again on the CPU with
+  // this frame's pattern planes (the GPU packer's arithmetic), because the code planes change
+  // every frame while the picture need not. On llvmpipe a full render costs about a second.
+  std::int64_t rendered_frame = -1, full_render_frame = -1, full_renders = 0;
+  std::vector<cv::Mat> words, drives;
+  const std::int64_t render_every = std::max<std::int64_t>(1, c.options.render_every);
+  std::int64_t next_probe = 0;
+  int recovery_probes = 0;  // each probe costs seconds of rendering
+  bool rebuild_display = false;
+  std::int64_t recovery_probe_at = -1;
+
+  // Diagnostics (worker): the model.
+  auto updateModel = [&]() -> std::expected<void, std::string> {
+    if (pending.empty()) return {};
+    std::vector<unit::CodeMaps> maps(pending.begin(), pending.end());
+    pending.clear();
+    auto up = model.update(maps);
+    if (!up) return std::unexpected("run: model update: " + up.error());
+    const std::int64_t at = rendered_frame;
+    std::size_t px = 0;
+    for (auto n : up->updated_pixels) px += n;
+    if (px > 0)
+      ev.log.push_back(fmt("frame %.0f: model update, %.0f pixels recomputed, surface v%.0f",
+                           static_cast<double>(at - start), static_cast<double>(px),
+                           static_cast<double>(up->version)));
+    if (ev.moved && ev.model_correct_at < 0 && px > 0) {
+      const double rms = surfaceRms(model, c.unit->light(), "board.face");
+      if (rms <= std::max(1.5 * ev.board_rms_before, ev.board_rms_before + 1.0)) {
+        ev.model_correct_at = at;
+        ev.board_rms_recovered = rms;
+      }
+    }
+    for (int j : up->drifted_projectors) {
+      if (ev.drift_seen_at < 0) ev.drift_seen_at = at;
+      std::vector<unit::CodeMaps> mine;
+      for (const auto& m : maps)
+        if (m.projector == j) mine.push_back(m);
+      auto rec = unit::recoverProjectorPose(model, j, mine);
+      if (!rec) {
+        ev.log.push_back("autocalibration of projector " + std::to_string(j) +
+                         " failed: " + rec.error());
+        continue;
+      }
+      if (auto r = model.setProjectorPose(j, rec->world_to_device, mine); !r)
+        return std::unexpected("run: autocalibration: " + r.error());
+      calib.projectors[static_cast<std::size_t>(j)].world_to_device = rec->world_to_device;
+      rebuild_display = true;
+      if (j == ev.knocked_projector) {
+        ev.autocalibrated_at = at;
+        ev.recovery = *rec;
+      }
+      ev.log.push_back(
+          fmt("frame %.0f: drift of projector %.0f; autocalibration moved it by "
+              "%.2f degree, %.1f mm (%.0f inliers)",
+              static_cast<double>(at - start), j, rec->rotation_change_deg, rec->centre_change_mm,
+              static_cast<double>(rec->inliers)));
+    }
+    return {};
+  };
+
+  // Frame source (this thread): events and probes at the frame they are due, then the frame.
+  auto beforeFrame = [&](std::int64_t now) -> std::expected<void, std::string> {
+    if (takeReloadRequest()) {
+      // What can change while the unit runs is read again and checked; a plan or device change
+      // needs a restart, and the running configuration stays in force when the file is bad.
+      auto reloaded = hw::loadUnitFile(c.options.unit_file);
+      if (!reloaded)
+        ev.log.push_back("SIGHUP: " + reloaded.error() + " (kept the running configuration)");
+      else if (reloaded->cameras.size() != c.unit_desc.cameras.size() ||
+               reloaded->projectors.size() != c.unit_desc.projectors.size())
+        ev.log.push_back("SIGHUP: " + c.options.unit_file +
+                         " now describes other devices: takes effect at the next start");
+      else {
+        c.unit_desc.viewer = reloaded->viewer;
+        ev.log.push_back("SIGHUP: " + c.options.unit_file + " reloaded");
+      }
+    }
+    if (rebuild_display) {
+      rebuild_display = false;
+      auto rebuilt = unit::DisplayPipeline::create(**egl, calib, c.unit->plan(), dopt);
+      if (!rebuilt) return std::unexpected("run: display: " + rebuilt.error());
+      display = std::move(*rebuilt);
+      probe.setDisplay(*display);
+      drives.clear();
+      if (auto r = display->setDesktop(card, kDesktopDistanceMm); !r)
+        return std::unexpected("run: " + r.error());
+      shown_version = 0;  // set the surface on the new pipeline below
+      if (ev.autocalibrated_at >= 0 && ev.psnr_back_at < 0) recovery_probe_at = now;
+    }
+    if (auto sfc = model.surface(); sfc && sfc->version != shown_version) {
+      if (auto r = display->setSurface(sfc->mesh); !r) return std::unexpected("run: " + r.error());
+      shown_version = sfc->version;
+      drives.clear();  // render in full
+      if (ev.moved && ev.model_correct_at >= 0 && ev.display_correct_at < 0)
+        ev.display_correct_at = now;
+    }
+    if (!blend && now >= start + 4) {
+      if (auto gaze = gazeAt(now)) {
+        auto b = probe.blend(*gaze, now);
+        if (!b) return std::unexpected("run: blend probe: " + b.error());
+        blend = std::move(*b);
+      }
+    }
+    if (next_probe < probes && now >= probe_at[static_cast<std::size_t>(next_probe)]) {
+      if (auto f = psnrNow(now, true)) walk.push_back(std::move(*f));
+      ++next_probe;
+    }
+    if (ev.move_at >= 0 && !ev.moved && now >= ev.move_at) {
+      const auto& scene = world.scene();
+      vision::Pose pose = scene.objectPose(scene.objectIndex("board"));
+      pose.T[0] += kBoardShiftMm;
+      if (auto r = world.moveObject("board", pose); !r) return std::unexpected("run: " + r.error());
+      ev.moved = true;
+      ev.move_at = now;
+      ev.board_rms_after_move = surfaceRms(model, c.unit->light(), "board.face");
+      ev.log.push_back(
+          fmt("frame %.0f: the board moved %.0f mm along the desk (model RMS on the "
+              "board now %.1f mm)",
+              static_cast<double>(now - start), kBoardShiftMm, ev.board_rms_after_move));
+    }
+    if (ev.knock_at >= 0 && !ev.knocked && now >= ev.knock_at) {
+      if (auto f = psnrNow(now, false)) ev.psnr_before_knock = f->corrected.psnr_db;
+      const int j = ev.knocked_projector;
+      vision::Pose p = world.projector(j).world_to_device;
+      const cv::Matx33d turn =
+          vision::Pose::fromRodrigues({0, kKnockDeg * CV_PI / 180.0, 0}, {0, 0, 0}).R;
+      p.R = turn * p.R;
+      p.T = turn * p.T;  // turned about its own centre: the centre stays where it was
+      world.setProjectorPose(j, p);
+      ev.knocked = true;
+      ev.knock_at = now;
+      if (auto f = psnrNow(now, false)) ev.psnr_after_knock = f->corrected.psnr_db;
+      ev.log.push_back(fmt("frame %.0f: projector ", static_cast<double>(now - start)) +
+                       world.projector(j).name +
+                       fmt(" turned by %.1f degree; viewer PSNR %.1f -> %.1f dB", kKnockDeg,
+                           ev.psnr_before_knock, ev.psnr_after_knock));
+    }
+    if (recovery_probe_at >= 0 && now >= recovery_probe_at && recovery_probes < 2) {
+      ++recovery_probes;
+      recovery_probe_at = -1;
+      if (auto f = psnrNow(now, false)) {
+        ev.psnr_recovered = f->corrected.psnr_db;
+        if (f->corrected.psnr_db >= ev.psnr_before_knock - 1.0)
+          ev.psnr_back_at = now;
+        else
+          recovery_probe_at = now + 60;  // the surface may still be catching up
+      }
+    }
+    return {};
+  };
+
+  unit::RunHooks hooks;
+  hooks.on_capture = [&](const unit::MatchedCapture& m) { stream->consume(m); };
+  hooks.on_diagnostics = [&](const unit::SimUnitStats&) {
+    if (!failure.empty() || stopRequested()) return;
+    c.progress.update("run", fmt("frame %.0f of %.0f", static_cast<double>(rendered_frame - start),
+                                 static_cast<double>(end - start)));
+    if (auto r = updateModel(); !r) failure = r.error();
+  };
+  hooks.frame_source = [&](const unit::FrameRequest& req) -> cv::Mat {
+    if (req.frame != rendered_frame) {
+      rendered_frame = req.frame;
+      // After an error or a stop the projectors keep their last frame: nothing more is drawn.
+      if (!failure.empty() || stopRequested()) return {};
+      if (auto r = beforeFrame(req.frame); !r) {
+        failure = r.error();
+        return {};
+      }
+      words.clear();
+      std::vector<cv::Mat> packed;
+      if (drives.empty() || req.frame - full_render_frame >= render_every) {
+        auto gaze = gazeAt(req.frame);
+        if (!gaze) {
+          failure = "run: the tracker has no position for frame " + std::to_string(req.frame);
+          return {};
+        }
+        auto f = display->renderFrame(*gaze, req.frame);
+        if (!f) {
+          failure = "run: render: " + f.error();
+          return {};
+        }
+        packed = std::move(f->packed);
+        drives.assign(static_cast<std::size_t>(display->projectorCount()), cv::Mat());
+        for (int j = 0; j < display->projectorCount(); ++j)
+          if (const int ri = display->rendererIndex(j); ri >= 0)
+            drives[static_cast<std::size_t>(j)] = display->renderer().driveImage(ri);
+        full_render_frame = req.frame;
+        ++full_renders;
+      } else {
+        auto pk = display->packDrive(drives, req.frame);
+        if (!pk) {
+          failure = "run: packing: " + pk.error();
+          return {};
+        }
+        packed = std::move(*pk);
+      }
+      for (const auto& pf : packed) words.push_back(unit::rendererFrameWords(pf));
+    }
+    if (req.projector < 0 || req.projector >= static_cast<int>(words.size())) return {};
+    return words[static_cast<std::size_t>(req.projector)];
+  };
+
+  if (auto r = c.unit->run(end - start, hooks); !r) return std::unexpected("run: " + r.error());
+  c.absorbRun(c.unit->stats().last_run);
+  if (stopRequested())
+    ev.log.push_back("stopped by a signal at frame " + std::to_string(rendered_frame - start));
+  if (!failure.empty()) return std::unexpected(failure);
+  c.progress.update("run", "writing the report");
+
+  // The report.
+  std::string md;
+  md +=
+      fmt("%.0f frames displayed (%.1f s of the unit's clock) to the walking viewer, eye image "
+          "%.0fx%.0f; the test card on a desktop plane 2 m in front of the eye. %.1f s wall.\n\n",
+          static_cast<double>(c.unit->nextFrame() - start),
+          static_cast<double>(c.unit->nextFrame() - start) / 60.0, dopt.eye_size.width,
+          dopt.eye_size.height, c.wallSeconds() - t0);
+  md +=
+      "| frame | eye (mm) | corrected PSNR (dB) | uncorrected PSNR (dB) | covered px | "
+      "scanning on/off max (levels) |\n|---|---|---|---|---|---|\n";
+  for (const auto& w : walk)
+    md += fmt("| %.0f | (%.0f, %.0f, %.0f) ", static_cast<double>(w.frame - start), w.eye_mm[0],
+              w.eye_mm[1], w.eye_mm[2]) +
+          fmt("| %.1f | %.1f | %.0f | %.3f |\n", w.corrected.psnr_db, w.uncorrected.psnr_db,
+              static_cast<double>(w.corrected.pixels), w.scanning.max_levels);
+  c.report.section("The viewer's image against the desired image", md);
+  for (std::size_t i = 0; i < walk.size(); ++i) {
+    auto r = c.report.picture(c.out, "viewer_" + std::to_string(i) + "_corrected.png",
+                              walk[i].corrected_side_by_side,
+                              "Position " + std::to_string(i) +
+                                  ": what the viewer sees (left) and the desired image (right), "
+                                  "two-pass correction");
+    if (!r) return r;
+    r = c.report.picture(c.out, "viewer_" + std::to_string(i) + "_uncorrected.png",
+                         walk[i].uncorrected_side_by_side,
+                         "Position " + std::to_string(i) + ": uncorrected single-pass projection");
+    if (!r) return r;
+  }
+  if (blend) {
+    const auto& b = blend->blended;
+    std::string bm =
+        fmt("White field as the viewer sees it, relative to the projectors' mean "
+            "single light: over %.0f overlap pixels mean %.3f (p05 %.3f, p95 %.3f), "
+            "%.1f %% within 10 %% of one",
+            static_cast<double>(b.overlap_pixels), b.overlap_mean, b.overlap_p05, b.overlap_p95,
+            100 * b.overlap_within_10pct);
+    bm +=
+        fmt("; without blending the overlap mean is %.3f. Single-projector pixels: %.0f, mean "
+            "%.3f.\n",
+            blend->unblended.overlap_mean, static_cast<double>(b.single_pixels), b.single_mean);
+    c.report.section("Blending", bm);
+    if (auto r = c.report.picture(c.out, "overlap.png", blend->overlap,
+                                  "Projectors lighting each eye pixel (grey 1, blue 2, red 3+)");
+        !r)
+      return r;
+    for (int j = 0; j < display->projectorCount(); ++j) {
+      const int ri = display->rendererIndex(j);
+      if (ri < 0) continue;
+      cv::Mat mask16 = display->renderer().blendMask16(ri);
+      if (mask16.empty()) continue;
+      const std::string name = calib.projectors[static_cast<std::size_t>(j)].name;
+      if (auto r = c.report.picture(c.out, "blend_" + name + ".png", mask16,
+                                    "Blend mask of " + name + " (16-bit alpha)");
+          !r)
+        return r;
+    }
+  }
+  std::string changes;
+  if (ev.moved) {
+    changes +=
+        fmt("- The board moved %.0f mm at frame %.0f: model RMS on the board %.1f mm before, "
+            "%.1f mm just after the move.\n",
+            kBoardShiftMm, static_cast<double>(ev.move_at - start), ev.board_rms_before,
+            ev.board_rms_after_move);
+    if (ev.model_correct_at >= 0)
+      changes +=
+          fmt("- Model correct again (board RMS %.1f mm) after %.0f frames; the display "
+              "showed the new surface %.0f frames after the move.\n",
+              ev.board_rms_recovered, static_cast<double>(ev.model_correct_at - ev.move_at),
+              static_cast<double>(
+                  (ev.display_correct_at >= 0 ? ev.display_correct_at : ev.model_correct_at) -
+                  ev.move_at));
+    else
+      changes += "- The model was NOT correct again by the end of the run.\n";
+  }
+  if (ev.knocked) {
+    changes +=
+        fmt("- Projector turned %.1f degree at frame %.0f: viewer PSNR %.1f dB before, "
+            "%.1f dB after.\n",
+            kKnockDeg, static_cast<double>(ev.knock_at - start), ev.psnr_before_knock,
+            ev.psnr_after_knock);
+    if (ev.autocalibrated_at >= 0)
+      changes += fmt("- Drift seen after %.0f frames; autocalibration after %.0f frames (pose "
+                     "change %.2f degree, reprojection RMS %.2f px); PSNR %.1f dB",
+                     static_cast<double>(ev.drift_seen_at - ev.knock_at),
+                     static_cast<double>(ev.autocalibrated_at - ev.knock_at),
+                     ev.recovery.rotation_change_deg, ev.recovery.rms_px, ev.psnr_recovered) +
+                 (ev.psnr_back_at >= 0 ? fmt(", within 1 dB of before after %.0f frames.\n",
+                                             static_cast<double>(ev.psnr_back_at - ev.knock_at))
+                                       : std::string(", NOT back within 1 dB of before.\n"));
+    else
+      changes += "- Autocalibration did NOT happen by the end of the run.\n";
+  }
+  const auto& sc = stream->counters();
+  changes +=
+      fmt("\nHidden scanning: %.0f captures decoded, %.0f invalid ones rejected, %.0f code "
+          "sets completed, %.0f restarted.\n",
+          static_cast<double>(sc.accepted), static_cast<double>(sc.rejected),
+          static_cast<double>(sc.completed), static_cast<double>(sc.restarted));
+  changes += "\nEvents:\n\n";
+  for (const auto& l : ev.log) changes += "- " + l + "\n";
+  c.report.section("Following the office", changes);
+  return {};
+}
+
+}  // namespace procam::host

@@ -1,0 +1,41 @@
+#pragma once
+// The run's output folder (out/ by default): every file is written under a temporary name and
+// renamed into place, so a reader (or a run stopped half way) never sees a half-written file.
+#include <expected>
+#include <filesystem>
+#include <string>
+#include <string_view>
+
+#include <opencv2/core.hpp>
+
+namespace procam::host {
+
+class OutputDir {
+ public:
+  static std::expected<OutputDir, std::string> open(const std::filesystem::path& dir);
+
+  const std::filesystem::path& path() const { return dir_; }
+  std::expected<void, std::string> writeText(std::string_view name, std::string_view text) const;
+  // PNG (8 or 16 bit) through OpenCV.
+  std::expected<void, std::string> writePng(std::string_view name, const cv::Mat& image) const;
+  // For writers that take a path (PLY, YAML, TIFF): `write` writes the temporary file given.
+  template <typename Write>
+  std::expected<void, std::string> writeWith(std::string_view name, Write&& write) const {
+    const auto tmp = temporaryFor(name);
+    auto r = write(tmp);
+    if (!r) {
+      std::filesystem::remove(tmp);
+      return r;
+    }
+    return commit(tmp, name);
+  }
+
+ private:
+  explicit OutputDir(std::filesystem::path dir) : dir_(std::move(dir)) {}
+  std::filesystem::path temporaryFor(std::string_view name) const;
+  std::expected<void, std::string> commit(const std::filesystem::path& tmp,
+                                          std::string_view name) const;
+  std::filesystem::path dir_;
+};
+
+}  // namespace procam::host

@@ -1,0 +1,37 @@
+#pragma once
+// procamd's main job on the simulated office: calibrate the unit's devices with a chessboard held
+// at poses in the room, scan the office with structured light and build the display-surface
+// model, then display a test scene to a viewer walking along the installation's path while the
+// unit keeps scanning with patterns hidden in the display slots; half way the board on the desk is
+// moved (the model and the display must follow), later a projector is turned by a degree
+// (autocalibration must bring it back). Everything is measured against the simulation's ground
+// truth and written to the output folder: report.md with its pictures, the calibration (YAML),
+// the model (PLY).
+#include <cstdint>
+#include <filesystem>
+#include <string>
+
+namespace procam::host {
+
+enum class JobMode { All, Calibrate, Scan, Run };
+
+struct UnitJobOptions {
+  std::string unit_file;
+  std::string installation_file;
+  std::filesystem::path out_dir = "out";
+  JobMode mode = JobMode::All;
+  std::string calibration_file;   // scan and run without calibrate: the calibration to use
+  std::int64_t run_frames = 600;  // the display phase (frames of the unit's 60 Hz)
+  std::int64_t render_every = 10;  // full GPU renders every N frames (CPU repacking between)
+  bool move_board = true;         // half way through the run
+  bool knock_projector = true;    // after the board: autocalibration
+  std::uint64_t seed = 1;
+  bool progress = false;  // a progress line on stderr
+  std::string console;    // "HOST:PORT" to serve the diagnostics console ("" none)
+  std::string console_token;
+};
+
+// The process exit code: 0 done, 1 a stage failed, 2 bad input (message on stderr).
+int runUnitJob(const UnitJobOptions& options);
+
+}  // namespace procam::host

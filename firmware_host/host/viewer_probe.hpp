@@ -1,0 +1,61 @@
+#pragma once
+// What the tracked viewer sees in the simulated office, measured while the unit runs: the eye
+// image of the frames the unit is about to show, against the desired image, normalised by the
+// eye images of a white and a black desired image through the same projectors and plan
+// (firmware_host/unit/viewer_metrics.hpp says why that cancels albedo, fall-off and blending).
+// Beside it the uncorrected figure: every projector showing the desired image directly, as a
+// plain projector would. The probe has its own light transport on the unit's world, so what it
+// shows never disturbs the frames the unit's cameras are capturing.
+#include <expected>
+#include <memory>
+#include <string>
+
+#include <opencv2/core.hpp>
+
+#include "firmware_host/unit/display_pipeline.hpp"
+#include "firmware_host/unit/viewer_metrics.hpp"
+#include "hw/sim/light_transport.hpp"
+
+namespace procam::host {
+
+struct ViewerFigures {
+  cv::Vec3d eye_mm;
+  std::int64_t frame = 0;
+  unit::PsnrFigures corrected, uncorrected;
+  unit::GreyDifference scanning;                             // scanning on against off, one frame
+  cv::Mat corrected_side_by_side, uncorrected_side_by_side;  // CV_8UC3, for the report
+};
+
+struct BlendFigures {
+  unit::BlendUniformity blended, unblended;
+  cv::Mat overlap;  // colour map of projectors per pixel
+};
+
+class ViewerProbe {
+ public:
+  // `frames`: frames averaged per figure (the display's temporal dithering spans frames).
+  ViewerProbe(hw::sim::OfficeWorld& world, unit::DisplayPipeline& display, cv::Mat content,
+              double desktop_distance_mm, int frames = 4);
+
+  std::expected<ViewerFigures, std::string> measure(const unit::Gaze& gaze, std::int64_t frame,
+                                                    bool with_uncorrected);
+  std::expected<BlendFigures, std::string> blend(const unit::Gaze& gaze, std::int64_t frame);
+  // After a recalibration the unit builds a new display pipeline.
+  void setDisplay(unit::DisplayPipeline& display) { display_ = &display; }
+
+ private:
+  std::expected<cv::Mat, std::string> corrected(const cv::Mat& image, const unit::Gaze& gaze,
+                                                std::int64_t frame, cv::Mat* desired);
+  std::expected<cv::Mat, std::string> direct(const std::vector<cv::Mat>& drive,
+                                             const unit::Gaze& gaze, std::int64_t frame);
+  std::vector<cv::Mat> uniformDrive(int level) const;
+
+  hw::sim::OfficeWorld& world_;
+  std::unique_ptr<hw::sim::LightTransport> light_;
+  unit::DisplayPipeline* display_;
+  cv::Mat content_;
+  double distance_mm_;
+  int frames_;
+};
+
+}  // namespace procam::host
