@@ -1,15 +1,15 @@
 // The run stage: the unit displays the test card to the walking viewer with the GPU renderer
 // while it keeps scanning with the code planes hidden in each frame's pattern pair; every decoded
-// set goes to the surface model's sparse update. Half way the board on the desk moves (the model
-// and the display must follow), then a projector is turned by a degree (change detection reports
-// a drift and autocalibration re-estimates its pose from the codes, with no board). The viewer's
-// image is measured against the desired image at several points of the walk.
+// set goes to the surface model's sparse update. At 15 % of the run the board on the desk moves
+// (the model and the display must follow), at 55 % a projector is turned by a degree (change
+// detection reports a drift and autocalibration re-estimates its pose from the codes, with no
+// board). The viewer's image is measured against the desired image at points of the walk.
 //
 // Threads: SimUnit::run makes this thread the executive's real-time thread, and the EGL context
 // is current here, so the display is rendered inside the frame source (the present task asks for
 // the next frame). On the lockstep simulated clock compute takes no simulated time, so the timing
-// figures are the task table's; on hardware the render task will render into a buffer the
-// present task only hands over (docs/ARCHITECTURE.md, departures).
+// figures are the task table's; on hardware rendering belongs in the render task, filling a
+// buffer the present task only hands over (docs/ARCHITECTURE.md, departures).
 #include <cmath>
 #include <cstdio>
 #include <deque>
