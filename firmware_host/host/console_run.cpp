@@ -8,7 +8,7 @@
 
 #include "firmware_host/cli/args.hpp"
 #include "firmware_host/console/console_server.hpp"
-#include "firmware_host/console/sim_unit.hpp"
+#include "firmware_host/console/simulated_console_unit.hpp"
 #include "firmware_host/host/signals.hpp"
 
 namespace procam::host {

@@ -179,7 +179,8 @@ BlendUniformity blendUniformity(const cv::Mat& white, const cv::Mat& black,
       double sum = 0, lo = 1e300, hi = 0;
       for (std::size_t j = 0; j < lit.size(); ++j) {
         const double l = lit[j].at<float>(y, x);
-        if (l < thresholds[j]) continue;
+        // A projector that lights nothing of the view has a threshold of 0: no light is not lit.
+        if (!(l > 0) || l < thresholds[j]) continue;
         ++n;
         sum += l;
         lo = std::min(lo, l);

@@ -6,7 +6,7 @@
 #include "firmware_host/console/console_json.hpp"
 #include "firmware_host/console/console_server.hpp"
 #include "firmware_host/console/executive_feed.hpp"
-#include "firmware_host/console/sim_unit.hpp"
+#include "firmware_host/console/simulated_console_unit.hpp"
 
 namespace procam::console {
 namespace {

@@ -11,7 +11,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "firmware_host/console/console_server.hpp"
-#include "firmware_host/console/sim_unit.hpp"
+#include "firmware_host/console/simulated_console_unit.hpp"
 #include "firmware_host/console/test_patterns.hpp"
 #include "tests/support/run_command.hpp"
 #include "tests/support/test_paths.hpp"

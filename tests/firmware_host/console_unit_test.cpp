@@ -12,7 +12,7 @@
 #include "firmware_host/console/console_server.hpp"
 #include "firmware_host/console/executive_feed.hpp"
 #include "firmware_host/console/images.hpp"
-#include "firmware_host/console/sim_unit.hpp"
+#include "firmware_host/console/simulated_console_unit.hpp"
 #include "firmware_host/console/test_patterns.hpp"
 
 namespace procam::console {

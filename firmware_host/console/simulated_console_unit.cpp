@@ -1,4 +1,4 @@
-#include "firmware_host/console/sim_unit.hpp"
+#include "firmware_host/console/simulated_console_unit.hpp"
 
 #include <cmath>
 
