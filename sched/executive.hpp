@@ -61,6 +61,11 @@ class Executive {
   // A consistent snapshot; safe from any thread, never blocks the real-time thread.
   ExecutiveStats stats() const;
   const FrameGrid& grid() const { return grid_; }
+  // The frame lock's state now (with an EdgeSource; without one the grid free-runs): a relaxed
+  // atomic load, safe on the real-time thread, unlike stats(), which copies under a mutex.
+  LockState lockState() const {
+    return static_cast<LockState>(lock_state_.load(std::memory_order_relaxed));
+  }
   // Real-time set-up notes from the last run (empty in simulation).
   std::string realtimeWarning() const { return realtime_warning_; }
 

@@ -20,11 +20,11 @@ struct UnitJobOptions {
   std::string installation_file;
   std::filesystem::path out_dir = "out";
   JobMode mode = JobMode::All;
-  std::string calibration_file;   // scan and run without calibrate: the calibration to use
-  std::int64_t run_frames = 600;  // the display phase (frames of the unit's 60 Hz)
+  std::string calibration_file;    // scan and run without calibrate: the calibration to use
+  std::int64_t run_frames = 600;   // the display phase (frames of the unit's 60 Hz)
   std::int64_t render_every = 10;  // full GPU renders every N frames (CPU repacking between)
-  bool move_board = true;         // half way through the run
-  bool knock_projector = true;    // after the board: autocalibration
+  bool move_board = true;          // half way through the run
+  bool knock_projector = true;     // after the board: autocalibration
   std::uint64_t seed = 1;
   bool progress = false;  // a progress line on stderr
   std::string console;    // "HOST:PORT" to serve the diagnostics console ("" none)

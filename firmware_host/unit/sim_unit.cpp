@@ -585,8 +585,7 @@ void SimUnit::Impl::presentTask(sched::Executive& executive, const sched::SlotPl
                                 hw::sim::SimFrameEdges& edges) {
   // The lock state this frame's triggers were placed with (the lock follows edges at the frame
   // start, before the triggers; this task runs after them).
-  const sched::ExecutiveStats es = executive.stats();
-  const bool locked = std::string_view(es.lock_state) == "locked";
+  const bool locked = executive.lockState() == sched::LockState::Locked;
   lock_marks[static_cast<std::size_t>(f) % kLockRing] = LockMark{f, locked};
   const std::int64_t u = base + f;
   applyWorldFaults(u, edges);

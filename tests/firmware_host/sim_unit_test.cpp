@@ -82,7 +82,7 @@ TEST(SimUnit, AssignsLinesAndBuildsTheChain) {
   EXPECT_EQ(u->triggerLine(1), 1u);
   EXPECT_EQ(u->cameraInputLine(1), 33u);
   EXPECT_EQ(u->edgeProjector(), 0);
-  EXPECT_FALSE(u->hasController(0));        // the default unit's projectors are "generic"
+  EXPECT_FALSE(u->hasController(0));         // the default unit's projectors are "generic"
   EXPECT_EQ(u->plan().frames.size(), 110u);  // 5 projectors x (20 patterns + white + black)
 }
 

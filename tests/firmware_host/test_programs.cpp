@@ -83,7 +83,8 @@ TEST(Programs, DaemonRunsTenSimulatedSecondsOnTheDefaultUnit) {
   EXPECT_NE(r.out.find("wake latency:"), std::string::npos);
   EXPECT_NE(r.out.find("event trace hash"), std::string::npos);
   // Same config, same seed: the same trace (I9), through the whole program.
-  auto again = runCommand(kProcamd + " --unit " + unit + " --simulate --mode timing --duration 10s");
+  auto again =
+      runCommand(kProcamd + " --unit " + unit + " --simulate --mode timing --duration 10s");
   auto hash = [](const std::string& out) { return out.substr(out.find("event trace hash")); };
   EXPECT_EQ(hash(r.out), hash(again.out));
 }
