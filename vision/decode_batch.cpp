@@ -1,9 +1,12 @@
 // Batch decoding: the streaming decoder's steps run band by band over every capture, so the
-// state of a band stays in cache and each capture byte is read from memory once.
+// state of a band stays in cache and each capture byte is read from memory once. 8-bit sets
+// decided by complements (the usual case) take the fused path instead (decode_fused.hpp): the
+// same per-vector steps with the state in registers.
 #include <algorithm>
 #include <limits>
 #include <vector>
 
+#include "vision/decode_fused.hpp"
 #include "vision/decode_plan.hpp"
 #include "vision/decoder.hpp"
 #include "vision/subpixel.hpp"
@@ -80,7 +83,12 @@ std::expected<void, std::string> decodeBands(const DecodePlan& plan,
                           out.mask.ptr<std::uint8_t>() + off, out.confidence.ptr<float>() + off};
     detail::finishRun(plan, state, run, scratch, n);
   }
+  return {};
+}
 
+// Sub-pixel refinement of the integer maps in `out` (when asked for), from the captures.
+std::expected<void, std::string> refine(const DecodePlan& plan, std::span<const cv::Mat> captures,
+                                        DecodeResult& out) {
   if (plan.options.subpixel) {
     SubpixelFrames frames;
     if (plan.hasReferences()) {
@@ -130,8 +138,15 @@ std::expected<void, std::string> decode(const CodeSpec& spec, std::span<const Fr
                              std::to_string(first.type()) + " like capture 0");
   }
   try {
-    return first.depth() == CV_8U ? decodeBands<std::uint8_t>(*plan, captures, out)
-                                  : decodeBands<std::uint16_t>(*plan, captures, out);
+    if (detail::fusedApplies(*plan, first)) {
+      detail::prepareResult(*plan, first.size(), out);
+      detail::decodeFused(*plan, captures, out);
+    } else if (auto ok = first.depth() == CV_8U ? decodeBands<std::uint8_t>(*plan, captures, out)
+                                                : decodeBands<std::uint16_t>(*plan, captures, out);
+               !ok) {
+      return ok;
+    }
+    return refine(*plan, captures, out);
   } catch (const cv::Exception& e) {
     return std::unexpected("decode: " + e.msg);
   } catch (const std::bad_alloc&) {

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <limits>
 
+#include "vision/decode_simd.hpp"
+
 namespace procam::vision::kernels {
 
 namespace {
@@ -32,11 +34,21 @@ void pairBit(const T* pattern, const T* complement, T* margin, std::uint8_t* cod
              std::size_t n) {
   // The bit's value as a byte constant: a per-lane variable shift would widen the lanes.
   const auto one = static_cast<std::uint8_t>(1u << shift);
-  for (std::size_t i = 0; i < n; ++i) {
+  std::size_t i = 0;
+  if constexpr (sizeof(T) == 1) {
+    const cv::v_uint8x16 bit = cv::v_setall_u8(one);
+    for (; i + simd::kLanes <= n; i += simd::kLanes) {
+      cv::v_uint8x16 m = cv::v_load(margin + i), z = cv::v_load(code + i);
+      simd::pairStep(cv::v_load(pattern + i), cv::v_load(complement + i), bit, m, z);
+      cv::v_store(margin + i, m);
+      cv::v_store(code + i, z);
+    }
+  }
+  for (; i < n; ++i) {
     const T a = pattern[i], b = complement[i];
     const T d = static_cast<T>(std::max(a, b) - std::min(a, b));
     margin[i] = std::min(margin[i], d);
-    code[i] = static_cast<std::uint8_t>(code[i] | (a > b ? one : 0));
+    code[i] = static_cast<std::uint8_t>(code[i] | (a > b ? 0 : one));
   }
 }
 
@@ -49,7 +61,7 @@ void thresholdBit(const T* pattern, const Wide<T>* sum, T* margin, std::uint8_t*
     const W a = static_cast<W>(W(pattern[i]) * 2u), s = sum[i];
     const T d = saturate<T>(static_cast<W>(std::max(a, s) - std::min(a, s)));
     margin[i] = std::min(margin[i], d);
-    code[i] = static_cast<std::uint8_t>(code[i] | (a > s ? one : 0));
+    code[i] = static_cast<std::uint8_t>(code[i] | (a > s ? 0 : one));
   }
 }
 
@@ -66,7 +78,7 @@ void bothBit(const T* pattern, const T* complement, const Wide<T>* sum, T* margi
     const T dt = saturate<T>(static_cast<W>(std::max(a2, s) - std::min(a2, s)));
     const T d = bit == (a2 > s) ? std::min(dp, dt) : T(0);
     margin[i] = std::min(margin[i], d);
-    code[i] = static_cast<std::uint8_t>(code[i] | (bit ? one : 0));
+    code[i] = static_cast<std::uint8_t>(code[i] | (bit ? 0 : one));
   }
 }
 
@@ -111,10 +123,13 @@ void validity(const T* margin, const T* range, const ValidityParams& p, std::uin
 
 void axisValues(const std::uint8_t* lo, const std::uint8_t* hi, const AxisParams& p,
                 std::uint16_t* value, std::uint8_t* valid, std::size_t n) {
+  // The planes hold the word's zero bits (and only bits of the word), so XOR inverts them.
+  const auto mask = static_cast<std::uint16_t>(p.word_mask);
   if (hi) {
-    for (std::size_t i = 0; i < n; ++i) value[i] = static_cast<std::uint16_t>(lo[i] | (hi[i] << 8));
+    for (std::size_t i = 0; i < n; ++i)
+      value[i] = static_cast<std::uint16_t>((lo[i] | (hi[i] << 8)) ^ mask);
   } else {
-    for (std::size_t i = 0; i < n; ++i) value[i] = lo[i];
+    for (std::size_t i = 0; i < n; ++i) value[i] = static_cast<std::uint16_t>(lo[i] ^ mask);
   }
   if (p.gray) {
     // Prefix XOR of the higher bits turns a Gray word into its value.

@@ -1,8 +1,11 @@
 #pragma once
 // The per-pixel work of decoding, on runs of n pixels. The streaming decoder runs them over whole
 // captures, the batch decoder over bands of every capture, so both give the same bits. Plain loops
-// written for the compiler's vectoriser (no intrinsics, no -march): one comparison, one
-// difference and one minimum per pixel and bit.
+// written for the compiler's vectoriser (no -march); the 8-bit pair decision runs the
+// universal-intrinsics step of decode_simd.hpp, which the fused batch decoder also uses.
+//
+// Code planes hold each word's ZERO bits: a kernel sets the bit where the pixel's bit is 0
+// (pattern <= complement), which is the comparison's own mask in vector code.
 #include <cstddef>
 #include <cstdint>
 #include <type_traits>
@@ -17,8 +20,8 @@ using Wide = std::conditional_t<sizeof(T) == 1, std::uint16_t, std::uint32_t>;
 template <class T>
 void references(const T* white, const T* black, T* range, Wide<T>* sum, std::size_t n);
 
-// Bit from pattern > complement; margin = min(margin, |pattern - complement|); the bit is ORed
-// into `code` at `shift` (code holds 8 bits of the word; wider words use two planes).
+// Bit from pattern > complement; margin = min(margin, |pattern - complement|); where the bit is 0
+// it is ORed into `code` at `shift` (code holds 8 bits of the word; wider words use two planes).
 template <class T>
 void pairBit(const T* pattern, const T* complement, T* margin, std::uint8_t* code, int shift,
              std::size_t n);
@@ -48,12 +51,13 @@ template <class T>
 void validity(const T* margin, const T* range /* nullable */, const ValidityParams& p,
               std::uint8_t* valid, float* confidence, std::size_t n);
 
-// Assembles one axis's words from its code planes (hi may be nullptr), converts Gray words to
-// values, and clears `valid` where the value lies outside [first, last].
+// Assembles one axis's words from its zero-bit planes (hi may be nullptr), converts Gray words
+// to values, and clears `valid` where the value lies outside [first, last].
 struct AxisParams {
   bool gray = true;
   std::uint32_t first = 0;
   std::uint32_t last = 0;
+  std::uint32_t word_mask = 0;  // (1 << bits) - 1
 };
 void axisValues(const std::uint8_t* lo, const std::uint8_t* hi, const AxisParams& p,
                 std::uint16_t* value, std::uint8_t* valid, std::size_t n);

@@ -146,16 +146,91 @@ void FinishScratch::reserve(std::size_t n) {
   for (auto& v : value) v.resize(b);
 }
 
-template <class T>
-void finishRun(const DecodePlan& plan, const StatePlanes<T>& s, const OutputRun& out,
-               FinishScratch& scratch, std::size_t n) {
-  const DecodeOptions& o = plan.options;
+namespace {
+
+// The options' thresholds in the samples' own levels.
+kernels::ValidityParams validityParams(const DecodeOptions& o, float full_scale) {
   kernels::ValidityParams vp;
   vp.min_margin = static_cast<std::uint32_t>(std::ceil(std::max(0.0, o.min_margin)));
   vp.min_range =
       o.shadow_threshold < 0 ? 0u : static_cast<std::uint32_t>(std::floor(o.shadow_threshold)) + 1u;
   vp.relative = static_cast<float>(std::max(0.0, o.min_relative_margin));
-  vp.full_scale = static_cast<float>(std::numeric_limits<T>::max());
+  vp.full_scale = full_scale;
+  return vp;
+}
+
+std::uint32_t wordMask(const AxisCode& code) {
+  return (1u << code.bits) - 1u;
+}
+
+}  // namespace
+
+bool vectorFinish(const DecodePlan& plan) {
+  return validityParams(plan.options, 255.0f).relative == 0.0f;
+}
+
+simd::FinishConsts finishConsts(const DecodePlan& plan) {
+  const kernels::ValidityParams vp = validityParams(plan.options, 255.0f);
+  simd::FinishConsts k;
+  k.refs = plan.hasReferences();
+  // Thresholds above 255 can never be met by 8-bit samples: nothing is valid then.
+  const bool never = vp.min_margin > 255 || (k.refs && vp.min_range > 255);
+  k.min_margin = cv::v_setall_u8(static_cast<std::uint8_t>(std::min(vp.min_margin, 255u)));
+  k.min_range = cv::v_setall_u8(static_cast<std::uint8_t>(std::min(vp.min_range, 255u)));
+  k.enabled = cv::v_setall_u8(never ? 0 : 0xFF);
+  k.inv_full_scale = cv::v_setall_f32(1.0f / vp.full_scale);
+  for (const Axis axis : {Axis::kCols, Axis::kRows}) {
+    const AxisCode& code = plan.spec.axis(axis);
+    simd::AxisConsts& a = k.axis[static_cast<std::size_t>(axis)];
+    a.present = code.present;
+    if (!code.present) continue;
+    a.gray = plan.spec.family() == CodeFamily::kGray;
+    a.check_range = code.first_code > 0 || code.last_code < wordMask(code);
+    a.word_mask = cv::v_setall_u16(static_cast<std::uint16_t>(wordMask(code)));
+    a.first = cv::v_setall_u16(static_cast<std::uint16_t>(code.first_code));
+    a.last = cv::v_setall_u16(static_cast<std::uint16_t>(code.last_code));
+    a.scale = cv::v_setall_f32(static_cast<float>(code.step));
+    a.bias = cv::v_setall_f32(static_cast<float>(code.centreOf(0.0)));
+  }
+  return k;
+}
+
+namespace {
+
+// The 8-bit finish in vectors; the last vector overlaps the one before when n is not a multiple
+// of 16 (the finish only writes outputs, so a pixel computed twice gets the same values).
+void finishVectors(const DecodePlan& plan, const StatePlanes<std::uint8_t>& s, const OutputRun& out,
+                   std::size_t n) {
+  const simd::FinishConsts k = finishConsts(plan);
+  const cv::v_uint8x16 zero = cv::v_setzero_u8();
+  const std::size_t lanes = simd::kLanes;
+  for (std::size_t i = 0;; i += lanes) {
+    i = std::min(i, n - lanes);
+    simd::AxisZeros z[2];
+    for (std::size_t a = 0; a < kAxisCount; ++a) {
+      z[a].lo = s.code[a][0] ? cv::v_load(s.code[a][0] + i) : zero;
+      z[a].hi = s.code[a][1] ? cv::v_load(s.code[a][1] + i) : zero;
+    }
+    simd::finishVector(k, cv::v_load(s.margin + i), s.range ? cv::v_load(s.range + i) : zero, z,
+                       out.col ? out.col + i : nullptr, out.row ? out.row + i : nullptr,
+                       out.mask + i, out.confidence + i);
+    if (i + lanes >= n) break;
+  }
+}
+
+}  // namespace
+
+template <class T>
+void finishRun(const DecodePlan& plan, const StatePlanes<T>& s, const OutputRun& out,
+               FinishScratch& scratch, std::size_t n) {
+  if constexpr (sizeof(T) == 1) {
+    if (n >= simd::kLanes && vectorFinish(plan)) {
+      finishVectors(plan, s, out, n);
+      return;
+    }
+  }
+  const kernels::ValidityParams vp =
+      validityParams(plan.options, static_cast<float>(std::numeric_limits<T>::max()));
   if (scratch.valid.size() < std::min(n, kFinishBlock)) scratch.reserve(n);
   std::uint8_t* valid = scratch.valid.data();
   for (std::size_t off = 0; off < n; off += kFinishBlock) {
@@ -167,7 +242,7 @@ void finishRun(const DecodePlan& plan, const StatePlanes<T>& s, const OutputRun&
       if (!code.present) continue;
       const auto a = static_cast<std::size_t>(axis);
       kernels::AxisParams ap{plan.spec.family() == CodeFamily::kGray, code.first_code,
-                             code.last_code};
+                             code.last_code, wordMask(code)};
       kernels::axisValues(b.code[a][0], b.code[a][1], ap, scratch.value[a].data(), valid, len);
     }
     for (const Axis axis : {Axis::kCols, Axis::kRows}) {

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "vision/decode_kernels.hpp"
+#include "vision/decode_simd.hpp"
 #include "vision/decoder.hpp"
 
 namespace procam::vision::detail {
@@ -80,6 +81,12 @@ struct OutputRun {
 template <class T>
 void finishRun(const DecodePlan& plan, const StatePlanes<T>& s, const OutputRun& out,
                FinishScratch& scratch, std::size_t n);
+
+// The finish of 8-bit samples in vectors (simd::finishVector) applies unless a relative margin
+// is asked for (margin * 1024 >= rel * range needs 32-bit lanes; the plain kernels do it). The
+// streaming finish and the fused batch decoder both use it, so their results are the same bits.
+bool vectorFinish(const DecodePlan& plan);
+simd::FinishConsts finishConsts(const DecodePlan& plan);
 
 // Allocates the result maps for an image size (keeps them where they already fit).
 void prepareResult(const DecodePlan& plan, cv::Size size, DecodeResult& out);

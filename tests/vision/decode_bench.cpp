@@ -4,6 +4,8 @@
 //   BM_BatchDecode       procam decode() of the set
 //   BM_OpenCvGetProjPixel  OpenCV contrib GrayCodePattern::getProjPixel looped over all pixels
 //   BM_StreamingSet      the streaming decoder fed one capture at a time (time per capture)
+//   BM_BatchDecodePageAligned  the same set with every capture at the same offset in its pages,
+//                        as separately allocated images are (the worst case for cache sets)
 #include <benchmark/benchmark.h>
 
 #include <cstdint>
@@ -39,7 +41,19 @@ struct Set {
       f.convertTo(c, CV_8U);
       captures.push_back(c);
     }
+    // The same bytes, each capture starting on a page boundary of one block.
+    const std::size_t pitch = (1280 * 1024 + 4095) / 4096 * 4096;
+    block.assign(pitch * captures.size() + 4096, 0);
+    auto* base = reinterpret_cast<std::uint8_t*>(
+        (reinterpret_cast<std::uintptr_t>(block.data()) + 4095) / 4096 * 4096);
+    for (std::size_t i = 0; i < captures.size(); ++i) {
+      cv::Mat m(1024, 1280, CV_8U, base + i * pitch);
+      captures[i].copyTo(m);
+      page_aligned.push_back(m);
+    }
   }
+  std::vector<std::uint8_t> block;
+  std::vector<cv::Mat> page_aligned;
 };
 
 const Set& set() {
@@ -91,6 +105,18 @@ void BM_BatchDecodeReuse(benchmark::State& state) {
   state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) * 42 * 1280 * 1024);
 }
 BENCHMARK(BM_BatchDecodeReuse)->Unit(benchmark::kMillisecond);
+
+void BM_BatchDecodePageAligned(benchmark::State& state) {
+  const Set& s = set();
+  DecodeOptions options;
+  DecodeResult out;
+  for (auto _ : state) {
+    auto ok = decode(s.spec, s.frames, s.page_aligned, options, out);
+    benchmark::DoNotOptimize(ok);
+  }
+  state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) * 42 * 1280 * 1024);
+}
+BENCHMARK(BM_BatchDecodePageAligned)->Unit(benchmark::kMillisecond);
 
 void BM_BatchDecodeSubpixel(benchmark::State& state) {
   const Set& s = set();
