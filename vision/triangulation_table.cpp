@@ -14,7 +14,14 @@ namespace procam::vision {
 namespace {
 
 constexpr float kNaNf = std::numeric_limits<float>::quiet_NaN();
-constexpr int kSingleAxisSteps = 3;  // fixed-point steps; each shrinks the error ~100x (see test)
+// Single-axis fixed-point steps: at most this many, stopping once the guess of the undecoded
+// coordinate moves by less than kSingleAxisConverged projector pixels.
+constexpr int kSingleAxisSteps = 30;
+constexpr double kSingleAxisConverged = 1e-4;
+// Largest interpolation error of the projector grid, in normalised units: at 5 m with a 75 mm
+// baseline, 1e-8 is 3 um of depth (the table's budget is 10 um); a few times float's rounding of
+// the displacement c.
+constexpr double kGridTolerance = 1e-8;
 
 }  // namespace
 
@@ -56,20 +63,7 @@ std::expected<TriangulationTable, std::string> TriangulationTable::build(const P
       }
   });
   t.proj_distorted_ = rig.projector.hasDistortion();
-  if (t.proj_distorted_) {
-    const int PW = t.proj_size_.width;
-    t.proj_delta_.resize(static_cast<std::size_t>(t.proj_size_.area()));
-    cv::parallel_for_(cv::Range(0, t.proj_size_.height), [&](const cv::Range& rows) {
-      for (int y = rows.start; y < rows.end; ++y)
-        for (int x = 0; x < PW; ++x) {
-          const cv::Point2d q = rig.projector.pixelToNormalized({double(x), double(y)});
-          if (!std::isfinite(q.x)) ok = false;
-          t.proj_delta_[static_cast<std::size_t>(y) * PW + x] =
-              cv::Vec2f(static_cast<float>(q.x - (x - t.pcx_) / t.pfx_),
-                        static_cast<float>(q.y - (y - t.pcy_) / t.pfy_));
-        }
-    });
-  }
+  if (t.proj_distorted_ && !t.buildProjectorGrid(rig.projector)) ok = false;
   if (!ok)
     return std::unexpected(
         "triangulation table: a lens model does not invert over its whole image (distortion "
@@ -83,6 +77,85 @@ void TriangulationTable::cameraRay(std::size_t i, double& rx, double& ry) const 
   ry = (double(i / W) - ccy_) / cfy_ + cdy_[i];
 }
 
+namespace {
+
+// The lens's displacement c(l) = distort(l) - l at a linear normalised point, in float, with
+// OpenCV's model written as x ((1 + N) / (1 + M) - 1) = x (N - M) / (1 + M). The vector loop in
+// projectorPoints() repeats it operation for operation, so both give the same bits.
+struct Displacement {
+  float a1, a2, a3, k4, k5, k6, tp1, tp2, p1, p2;  // a = k1..k3 minus k4..k6; tp = 2 p
+  explicit Displacement(const CameraModel& m)
+      : a1(float(m.dist[0] - m.dist[5])),
+        a2(float(m.dist[1] - m.dist[6])),
+        a3(float(m.dist[4] - m.dist[7])),
+        k4(float(m.dist[5])),
+        k5(float(m.dist[6])),
+        k6(float(m.dist[7])),
+        tp1(float(2 * m.dist[2])),
+        tp2(float(2 * m.dist[3])),
+        p1(float(m.dist[2])),
+        p2(float(m.dist[3])) {}
+  void operator()(float x, float y, float& cx, float& cy) const {
+    const float r2 = x * x + y * y;
+    const float rad = r2 * (a1 + r2 * (a2 + r2 * a3)) / (1.0f + r2 * (k4 + r2 * (k5 + r2 * k6)));
+    cx = x * rad + (tp1 * x * y + p2 * (r2 + 2.0f * x * x));
+    cy = y * rad + (p1 * (r2 + 2.0f * y * y) + tp2 * x * y);
+  }
+};
+
+}  // namespace
+
+bool TriangulationTable::buildProjectorGrid(const CameraModel& m) {
+  // q = l - c(l) + e(p): one fixed-point step of the inverse from the linear point l, plus the
+  // residual e = exact - (l - c(l)), which is second order in the distortion (about c' c), so
+  // smooth enough for bilinear interpolation over a coarse grid. The grid is the coarsest (down
+  // from 32 pixels) whose interpolation error, checked at every cell's centre and edge
+  // midpoints, is under kGridTolerance.
+  const Displacement disp(m);
+  const double W = proj_size_.width - 1, H = proj_size_.height - 1;
+  auto residual = [&](double px, double py, cv::Vec2d& e) {
+    const cv::Point2d exact = m.pixelToNormalized({px, py});
+    const double lx = (px - pcx_) / pfx_, ly = (py - pcy_) / pfy_;
+    float cx, cy;
+    disp(float(lx), float(ly), cx, cy);
+    e = cv::Vec2d(exact.x - (lx - double(cx)), exact.y - (ly - double(cy)));
+    return std::isfinite(exact.x);
+  };
+  for (int cell = 32;; cell /= 2) {
+    grid_nx_ = std::max(1, static_cast<int>(std::ceil(W / cell)));
+    grid_ny_ = std::max(1, static_cast<int>(std::ceil(H / cell)));
+    const double sx = W / grid_nx_, sy = H / grid_ny_;  // pixels a cell
+    grid_ux_ = static_cast<float>(grid_nx_ / W);
+    grid_uy_ = static_cast<float>(grid_ny_ / H);
+    const int NX = grid_nx_ + 1;
+    proj_grid_.assign(static_cast<std::size_t>(NX) * (grid_ny_ + 1), cv::Vec2f(0, 0));
+    std::atomic<bool> ok{true};
+    cv::parallel_for_(cv::Range(0, grid_ny_ + 1), [&](const cv::Range& rows) {
+      for (int j = rows.start; j < rows.end; ++j)
+        for (int i = 0; i < NX; ++i) {
+          cv::Vec2d e;
+          if (!residual(std::min(i * sx, W), std::min(j * sy, H), e)) ok = false;
+          proj_grid_[static_cast<std::size_t>(j) * NX + i] = cv::Vec2f(e);
+        }
+    });
+    if (!ok) return false;
+    std::atomic<bool> fine{true};
+    cv::parallel_for_(cv::Range(0, grid_ny_), [&](const cv::Range& rows) {
+      for (int j = rows.start; j < rows.end && fine; ++j)
+        for (int i = 0; i < grid_nx_; ++i)
+          for (const auto& f : {cv::Vec2d(0.5, 0.5), cv::Vec2d(0.5, 0), cv::Vec2d(0, 0.5)}) {
+            const double px = (i + f[0]) * sx, py = (j + f[1]) * sy;
+            const cv::Point2d exact = m.pixelToNormalized({px, py});
+            double qx, qy;
+            if (!std::isfinite(exact.x) || !undistortProjector(px, py, qx, qy)) continue;
+            if (std::abs(qx - exact.x) > kGridTolerance || std::abs(qy - exact.y) > kGridTolerance)
+              fine = false;
+          }
+    });
+    if (fine || cell == 1) return true;
+  }
+}
+
 bool TriangulationTable::undistortProjector(double px, double py, double& xn, double& yn) const {
   // Written so that NaN fails the test.
   if (!(px >= 0 && py >= 0 && px <= double(proj_size_.width - 1) &&
@@ -91,24 +164,30 @@ bool TriangulationTable::undistortProjector(double px, double py, double& xn, do
   xn = (px - pcx_) / pfx_;
   yn = (py - pcy_) / pfy_;
   if (!proj_distorted_) return true;
-  const int W = proj_size_.width;
-  const int x0 = std::min(static_cast<int>(px), proj_size_.width - 2);
-  const int y0 = std::min(static_cast<int>(py), proj_size_.height - 2);
-  const float fx = static_cast<float>(px - x0), fy = static_cast<float>(py - y0);
-  const cv::Vec2f* p = proj_delta_.data() + static_cast<std::size_t>(y0) * W + x0;
-  const cv::Vec2f top = p[0] + (p[1] - p[0]) * fx;
-  const cv::Vec2f bot = p[W] + (p[W + 1] - p[W]) * fx;
-  const cv::Vec2f v = top + (bot - top) * fy;
-  xn += v[0];
-  yn += v[1];
+  float cx, cy;
+  Displacement{projector_}(float(xn), float(yn), cx, cy);
+  const double u = px * grid_ux_, v = py * grid_uy_;
+  const int i = std::min(static_cast<int>(u), grid_nx_ - 1);
+  const int j = std::min(static_cast<int>(v), grid_ny_ - 1);
+  const double fu = u - i, fv = v - j;
+  const int NX = grid_nx_ + 1;
+  const cv::Vec2f* g = proj_grid_.data() + static_cast<std::size_t>(j) * NX + i;
+  const cv::Vec2d top = cv::Vec2d(g[0]) + (cv::Vec2d(g[1]) - cv::Vec2d(g[0])) * fu;
+  const cv::Vec2d bot = cv::Vec2d(g[NX]) + (cv::Vec2d(g[NX + 1]) - cv::Vec2d(g[NX])) * fu;
+  const cv::Vec2d e = top + (bot - top) * fv;
+  xn += e[0] - double(cx);
+  yn += e[1] - double(cy);
   return true;
 }
 
 namespace {
 
 // Ray-ray for one pixel from its camera ray r = (rx, ry, 1) and undistorted projector point
-// q = (qx, qy, 1): a = R r, u = a x q, v = q x T, t = (v . u) / (u . u). The scalar form of the
-// vector loop in runBoth() (tails, and targets without 64-bit float SIMD).
+// q = (qx, qy, 1): a = R r, u = a x q, v = q x T, t = (v . u) / (u . u). The two dot products
+// are where the precision goes (u is a small cross product of near-parallel rays), so they are
+// double; their quotient and everything after it only need float's relative precision (6e-8:
+// 0.3 um at 5 m), so the division and the outputs are float. The scalar form of the vector loops
+// below, operation for operation (tails, and targets without 64-bit float SIMD).
 struct RayRay {
   cv::Matx33d R;
   double Tx, Ty, Tz;
@@ -119,11 +198,11 @@ struct RayRay {
     const double ux = ay - az * qy, uy = az * qx - ax, uz = ax * qy - ay * qx;
     const double vx = qy * Tz - Ty, vy = Tx - qx * Tz, vz = qx * Ty - qy * Tx;
     const double uu = ux * ux + uy * uy + uz * uz;
-    double t = (vx * ux + vy * uy + vz * uz) / uu;
+    const double vu = vx * ux + vy * uy + vz * uz;
+    float t = static_cast<float>(vu) / static_cast<float>(uu);
     // In front of both devices (NaN fails the test).
-    if (!(t > 0 && t * az + Tz > 0)) t = std::numeric_limits<double>::quiet_NaN();
-    out = cv::Vec3f(static_cast<float>(t * rx), static_cast<float>(t * ry), static_cast<float>(t));
-    // The gap in float, as the vector loop computes it, so full and sparse updates agree.
+    if (!(t > 0 && t * static_cast<float>(az) + static_cast<float>(Tz) > 0)) t = kNaNf;
+    out = cv::Vec3f(t * static_cast<float>(rx), t * static_cast<float>(ry), t);
     if (gap)
       *gap = std::isnan(t) ? kNaNf
                            : std::abs(static_cast<float>(Tx * ux + Ty * uy + Tz * uz)) /
@@ -131,40 +210,185 @@ struct RayRay {
   }
 };
 
+#if CV_SIMD128_64F
+// The same in two double lanes (SSE2, NEON on AArch64) up to the dot products, then four float
+// lanes. Four pixels a call, so the outputs are whole float vectors.
+struct RayRayVec {
+  cv::v_float64x2 R00, R01, R02, R10, R11, R12, R20, R21, R22, Tx, Ty, Tz;
+  cv::v_float32x4 fTz, fzero, fnan;
+  explicit RayRayVec(const cv::Matx33d& R, const cv::Vec3d& T)
+      : R00(cv::v_setall_f64(R(0, 0))),
+        R01(cv::v_setall_f64(R(0, 1))),
+        R02(cv::v_setall_f64(R(0, 2))),
+        R10(cv::v_setall_f64(R(1, 0))),
+        R11(cv::v_setall_f64(R(1, 1))),
+        R12(cv::v_setall_f64(R(1, 2))),
+        R20(cv::v_setall_f64(R(2, 0))),
+        R21(cv::v_setall_f64(R(2, 1))),
+        R22(cv::v_setall_f64(R(2, 2))),
+        Tx(cv::v_setall_f64(T[0])),
+        Ty(cv::v_setall_f64(T[1])),
+        Tz(cv::v_setall_f64(T[2])),
+        fTz(cv::v_setall_f32(static_cast<float>(T[2]))),
+        fzero(cv::v_setzero_f32()),
+        fnan(cv::v_setall_f32(kNaNf)) {}
+
+  struct Two {
+    cv::v_float64x2 az, vu, uu, tu;
+  };
+  template <bool kGap>
+  Two two(cv::v_float64x2 rx, cv::v_float64x2 ry, cv::v_float64x2 qx, cv::v_float64x2 qy) const {
+    const cv::v_float64x2 ax = R00 * rx + R01 * ry + R02;
+    const cv::v_float64x2 ay = R10 * rx + R11 * ry + R12;
+    const cv::v_float64x2 az = R20 * rx + R21 * ry + R22;
+    const cv::v_float64x2 ux = ay - az * qy, uy = az * qx - ax, uz = ax * qy - ay * qx;
+    const cv::v_float64x2 vx = qy * Tz - Ty, vy = Tx - qx * Tz, vz = qx * Ty - qy * Tx;
+    Two o{az, vx * ux + vy * uy + vz * uz, ux * ux + uy * uy + uz * uz, {}};
+    if (kGap) o.tu = Tx * ux + Ty * uy + Tz * uz;
+    return o;
+  }
+  // Four pixels: rays (rx0, ry0) for the first two, (rx1, ry1) for the last two; q from qx/qy.
+  template <bool kGap>
+  void four(cv::v_float64x2 rx0, cv::v_float64x2 ry0, cv::v_float64x2 rx1, cv::v_float64x2 ry1,
+            const double* qx, const double* qy, cv::Vec3f* out, float* gap) const {
+    const Two a = two<kGap>(rx0, ry0, cv::v_load(qx), cv::v_load(qy));
+    const Two b = two<kGap>(rx1, ry1, cv::v_load(qx + 2), cv::v_load(qy + 2));
+    const cv::v_float32x4 uu = cv::v_cvt_f32(a.uu, b.uu);
+    cv::v_float32x4 t = cv::v_cvt_f32(a.vu, b.vu) / uu;
+    t = cv::v_select((t > fzero) & (t * cv::v_cvt_f32(a.az, b.az) + fTz > fzero), t, fnan);
+    cv::v_store_interleave(&out[0][0], t * cv::v_cvt_f32(rx0, rx1), t * cv::v_cvt_f32(ry0, ry1), t);
+    if (kGap) {
+      // The gap is a quality figure: float is plenty.
+      const cv::v_float32x4 g = cv::v_abs(cv::v_cvt_f32(a.tu, b.tu)) / cv::v_sqrt(uu);
+      cv::v_store(gap, cv::v_select(t == t, g, fnan));
+    }
+  }
+  void four(cv::v_float64x2 rx0, cv::v_float64x2 ry0, cv::v_float64x2 rx1, cv::v_float64x2 ry1,
+            const double* qx, const double* qy, cv::Vec3f* out, float* gap) const {
+    if (gap)
+      four<true>(rx0, ry0, rx1, ry1, qx, qy, out, gap);
+    else
+      four<false>(rx0, ry0, rx1, ry1, qx, qy, out, gap);
+  }
+};
+#endif
+
 }  // namespace
+
+void TriangulationTable::projectorPoints(std::size_t n, const float* col, const float* row,
+                                         double* qxs, double* qys) const {
+  // q = l - c(l) + e(p) (see buildProjectorGrid): the displacement c and the bilinear residual e
+  // in float, in the same order in both loops, added to the linear part l in double, so a pixel
+  // gets the same bits whichever loop computes it (full and sparse updates must agree). The
+  // correction is below 0.1, so float's rounding of it is ~1e-9. Invalid pixels get a NaN
+  // correction, which makes q NaN.
+  const float maxx = float(proj_size_.width - 1), maxy = float(proj_size_.height - 1);
+  const double ipfx = 1.0 / pfx_, ipfy = 1.0 / pfy_;
+  const float fpcx = float(pcx_), fpcy = float(pcy_), fipfx = float(ipfx), fipfy = float(ipfy);
+  const Displacement disp(projector_);
+  const bool distorted = proj_distorted_;
+  const float* grid = distorted ? &proj_grid_[0][0] : nullptr;
+  const int NX = grid_nx_ + 1;
+  std::size_t k = 0;
+#if CV_SIMD128_64F
+  {
+    // Four pixels an iteration. The grid is small enough to stay in cache (a few hundred KB at
+    // most); the four nodes a pixel needs are two pairs of adjacent (ex, ey) entries, one 16-byte
+    // load each, and a 4x4 transpose of four pixels' loads gives them as vectors, so all of the
+    // interpolation is vector arithmetic (x86-64's baseline, SSE2, has no gather).
+    using cv::v_float32x4;
+    using cv::v_float64x2;
+    using cv::v_int32x4;
+    const v_float32x4 fzero = cv::v_setzero_f32(), fnan = cv::v_setall_f32(kNaNf);
+    const v_float32x4 one = cv::v_setall_f32(1.0f), two = cv::v_setall_f32(2.0f);
+    const v_float32x4 vmaxx = cv::v_setall_f32(maxx), vmaxy = cv::v_setall_f32(maxy);
+    const v_float32x4 vfpcx = cv::v_setall_f32(fpcx), vfpcy = cv::v_setall_f32(fpcy);
+    const v_float32x4 vfipfx = cv::v_setall_f32(fipfx), vfipfy = cv::v_setall_f32(fipfy);
+    const v_float32x4 a1 = cv::v_setall_f32(disp.a1), a2 = cv::v_setall_f32(disp.a2),
+                      a3 = cv::v_setall_f32(disp.a3), k4 = cv::v_setall_f32(disp.k4),
+                      k5 = cv::v_setall_f32(disp.k5), k6 = cv::v_setall_f32(disp.k6),
+                      tp1 = cv::v_setall_f32(disp.tp1), tp2 = cv::v_setall_f32(disp.tp2),
+                      p1 = cv::v_setall_f32(disp.p1), p2 = cv::v_setall_f32(disp.p2);
+    const v_float32x4 ux = cv::v_setall_f32(grid_ux_), uy = cv::v_setall_f32(grid_uy_);
+    const v_int32x4 ilast = cv::v_setall_s32(grid_nx_ - 1), jlast = cv::v_setall_s32(grid_ny_ - 1);
+    const v_float64x2 pcx = cv::v_setall_f64(pcx_), pcy = cv::v_setall_f64(pcy_);
+    const v_float64x2 vipfx = cv::v_setall_f64(ipfx), vipfy = cv::v_setall_f64(ipfy);
+    const std::size_t row_stride = 2 * static_cast<std::size_t>(NX);
+    alignas(16) int ii[4], jj[4];
+    for (; k + 4 <= n; k += 4) {
+      v_float32x4 px = cv::v_load(col + k), py = cv::v_load(row + k);
+      // NaN fails every comparison, so NaN inputs are invalid too.
+      const v_float32x4 ok = (px >= fzero) & (py >= fzero) & (px <= vmaxx) & (py <= vmaxy);
+      px = cv::v_select(ok, px, fzero);  // keeps the grid loads inside the grid
+      py = cv::v_select(ok, py, fzero);
+      v_float32x4 dx = fzero, dy = fzero;
+      if (distorted) {
+        const v_float32x4 x = (px - vfpcx) * vfipfx, y = (py - vfpcy) * vfipfy;
+        const v_float32x4 r2 = x * x + y * y;
+        const v_float32x4 rad =
+            r2 * (a1 + r2 * (a2 + r2 * a3)) / (one + r2 * (k4 + r2 * (k5 + r2 * k6)));
+        const v_float32x4 cx = x * rad + (tp1 * x * y + p2 * (r2 + two * x * x));
+        const v_float32x4 cy = y * rad + (p1 * (r2 + two * y * y) + tp2 * x * y);
+        const v_float32x4 u = px * ux, v = py * uy;
+        const v_int32x4 i = cv::v_min(cv::v_trunc(u), ilast);
+        const v_int32x4 j = cv::v_min(cv::v_trunc(v), jlast);
+        const v_float32x4 fu = u - cv::v_cvt_f32(i), fv = v - cv::v_cvt_f32(j);
+        cv::v_store_aligned(ii, i);
+        cv::v_store_aligned(jj, j);
+        v_float32x4 top[4], bot[4];
+        for (int m = 0; m < 4; ++m) {
+          const float* g = grid + 2 * (static_cast<std::size_t>(jj[m]) * NX + ii[m]);
+          top[m] = cv::v_load(g);  // ex, ey at node (i, j), then at (i + 1, j)
+          bot[m] = cv::v_load(g + row_stride);
+        }
+        v_float32x4 tx0, ty0, tx1, ty1, bx0, by0, bx1, by1;
+        cv::v_transpose4x4(top[0], top[1], top[2], top[3], tx0, ty0, tx1, ty1);
+        cv::v_transpose4x4(bot[0], bot[1], bot[2], bot[3], bx0, by0, bx1, by1);
+        const v_float32x4 tx = tx0 + (tx1 - tx0) * fu, ty = ty0 + (ty1 - ty0) * fu;
+        const v_float32x4 bx = bx0 + (bx1 - bx0) * fu, by = by0 + (by1 - by0) * fu;
+        dx = (tx + (bx - tx) * fv) - cx;
+        dy = (ty + (by - ty) * fv) - cy;
+      }
+      dx = cv::v_select(ok, dx, fnan);
+      dy = cv::v_select(ok, dy, fnan);
+      cv::v_store(qxs + k, (cv::v_cvt_f64(px) - pcx) * vipfx + cv::v_cvt_f64(dx));
+      cv::v_store(qxs + k + 2, (cv::v_cvt_f64_high(px) - pcx) * vipfx + cv::v_cvt_f64_high(dx));
+      cv::v_store(qys + k, (cv::v_cvt_f64(py) - pcy) * vipfy + cv::v_cvt_f64(dy));
+      cv::v_store(qys + k + 2, (cv::v_cvt_f64_high(py) - pcy) * vipfy + cv::v_cvt_f64_high(dy));
+    }
+  }
+#endif
+  for (; k < n; ++k) {
+    float px = col[k], py = row[k];
+    const bool ok = px >= 0 && py >= 0 && px <= maxx && py <= maxy;  // NaN fails too
+    if (!ok) px = py = 0;
+    float dx = 0, dy = 0;
+    if (distorted) {
+      float cx, cy;
+      disp((px - fpcx) * fipfx, (py - fpcy) * fipfy, cx, cy);
+      const float u = px * grid_ux_, v = py * grid_uy_;
+      const int i = std::min(static_cast<int>(u), grid_nx_ - 1);
+      const int j = std::min(static_cast<int>(v), grid_ny_ - 1);
+      const float fu = u - float(i), fv = v - float(j);
+      const float* g = grid + 2 * (static_cast<std::size_t>(j) * NX + i);
+      const float* b = g + 2 * NX;
+      const float tx = g[0] + (g[2] - g[0]) * fu, ty = g[1] + (g[3] - g[1]) * fu;
+      const float bx = b[0] + (b[2] - b[0]) * fu, by = b[1] + (b[3] - b[1]) * fu;
+      dx = (tx + (bx - tx) * fv) - cx;
+      dy = (ty + (by - ty) * fv) - cy;
+    }
+    if (!ok) dx = dy = kNaNf;
+    qxs[k] = (double(px) - pcx_) * ipfx + double(dx);
+    qys[k] = (double(py) - pcy_) * ipfy + double(dy);
+  }
+}
 
 void TriangulationTable::runBoth(std::size_t first, std::size_t n, const float* col,
                                  const float* row, cv::Vec3f* out, float* gap, double* q) const {
-  // Pass 1: projector undistortion (table gathers) into q, as two planes qx = q[k], qy = q[n + k]
-  // for the vector loads of pass 2. Written out here rather than calling undistortProjector():
-  // this loop is the hot path and the call did not inline.
+  // Pass 1: projector undistortion into q, as two planes qx = q[k], qy = q[n + k].
   double* qxs = q;
   double* qys = q + n;
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  const float maxx = float(proj_size_.width - 1), maxy = float(proj_size_.height - 1);
-  const int PW = proj_size_.width;
-  const double ipfx = 1.0 / pfx_, ipfy = 1.0 / pfy_;
-  for (std::size_t k = 0; k < n; ++k) {
-    const float px = col[k], py = row[k];
-    if (!(px >= 0 && py >= 0 && px <= maxx && py <= maxy)) {  // NaN fails too
-      qxs[k] = qys[k] = nan;
-      continue;
-    }
-    double qx = (double(px) - pcx_) * ipfx, qy = (double(py) - pcy_) * ipfy;
-    if (proj_distorted_) {
-      const int x0 = std::min(static_cast<int>(px), PW - 2);
-      const int y0 = std::min(static_cast<int>(py), proj_size_.height - 2);
-      const float fx = px - float(x0), fy = py - float(y0);
-      const float* p = &proj_delta_[static_cast<std::size_t>(y0) * PW + x0][0];
-      const float* b = p + 2 * PW;
-      const float tx = p[0] + (p[2] - p[0]) * fx, ty = p[1] + (p[3] - p[1]) * fx;
-      const float bx = b[0] + (b[2] - b[0]) * fx, by = b[1] + (b[3] - b[1]) * fx;
-      qx += tx + (bx - tx) * fy;
-      qy += ty + (by - ty) * fy;
-    }
-    qxs[k] = qx;
-    qys[k] = qy;
-  }
+  projectorPoints(n, col, row, qxs, qys);
   // Pass 2: the arithmetic, one image row segment at a time so the camera pixel's x advances
   // without a test (a division per pixel would cost more than the rest).
   const RayRay one{R_, T_[0], T_[1], T_[2]};
@@ -172,57 +396,25 @@ void TriangulationTable::runBoth(std::size_t first, std::size_t n, const float* 
   const double inv_fx = 1.0 / cfx_;
   const float* cdx = cdx_.data() + first;
   const float* cdy = cdy_.data() + first;
+#if CV_SIMD128_64F
+  const RayRayVec vec(R_, T_);
+  const cv::v_float64x2 ccx = cv::v_setall_f64(ccx_), ifx = cv::v_setall_f64(inv_fx);
+#endif
   for (std::size_t k0 = 0; k0 < n;) {
     const std::size_t x0 = (first + k0) % W, y = (first + k0) / W;
     const std::size_t k1 = std::min(n, k0 + (W - x0));
     const double lin_y = (double(y) - ccy_) / cfy_;
     std::size_t k = k0;
 #if CV_SIMD128_64F
-    // Four pixels an iteration in two double lanes (SSE2, NEON on AArch64): double precision is
-    // what keeps the table within 0.01 mm of exact (see the header); the results go out as float.
-    {
-      using cv::v_float32x4;
-      using cv::v_float64x2;
-      const v_float64x2 R00 = cv::v_setall_f64(R_(0, 0)), R01 = cv::v_setall_f64(R_(0, 1)),
-                        R02 = cv::v_setall_f64(R_(0, 2)), R10 = cv::v_setall_f64(R_(1, 0)),
-                        R11 = cv::v_setall_f64(R_(1, 1)), R12 = cv::v_setall_f64(R_(1, 2)),
-                        R20 = cv::v_setall_f64(R_(2, 0)), R21 = cv::v_setall_f64(R_(2, 1)),
-                        R22 = cv::v_setall_f64(R_(2, 2));
-      const v_float64x2 Tx = cv::v_setall_f64(T_[0]), Ty = cv::v_setall_f64(T_[1]),
-                        Tz = cv::v_setall_f64(T_[2]);
-      const v_float64x2 zero = cv::v_setzero_f64(), vnan = cv::v_setall_f64(nan);
-      const v_float64x2 ccx = cv::v_setall_f64(ccx_), ifx = cv::v_setall_f64(inv_fx),
-                        ly = cv::v_setall_f64(lin_y);
-      struct Two {
-        v_float64x2 x, y, z, tu, uu;
-      };
-      auto two = [&](std::size_t kk, double xs) {
-        const v_float64x2 rx =
-            (v_float64x2(xs, xs + 1) - ccx) * ifx + cv::v_cvt_f64(cv::v_load_low(cdx + kk));
-        const v_float64x2 ry = ly + cv::v_cvt_f64(cv::v_load_low(cdy + kk));
-        const v_float64x2 ax = R00 * rx + R01 * ry + R02;
-        const v_float64x2 ay = R10 * rx + R11 * ry + R12;
-        const v_float64x2 az = R20 * rx + R21 * ry + R22;
-        const v_float64x2 qx = cv::v_load(qxs + kk), qy = cv::v_load(qys + kk);
-        const v_float64x2 ux = ay - az * qy, uy = az * qx - ax, uz = ax * qy - ay * qx;
-        const v_float64x2 vx = qy * Tz - Ty, vy = Tx - qx * Tz, vz = qx * Ty - qy * Tx;
-        const v_float64x2 uu = ux * ux + uy * uy + uz * uz;
-        v_float64x2 t = (vx * ux + vy * uy + vz * uz) / uu;
-        t = cv::v_select((t > zero) & (t * az + Tz > zero), t, vnan);
-        return Two{t * rx, t * ry, t, Tx * ux + Ty * uy + Tz * uz, uu};
-      };
-      const v_float32x4 fnan = cv::v_setall_f32(kNaNf);
-      for (double xs = double(x0); k + 4 <= k1; k += 4, xs += 4) {
-        const Two a = two(k, xs), b = two(k + 2, xs + 2);
-        const v_float32x4 z = cv::v_cvt_f32(a.z, b.z);
-        cv::v_store_interleave(&out[k][0], cv::v_cvt_f32(a.x, b.x), cv::v_cvt_f32(a.y, b.y), z);
-        if (gap) {
-          // The gap is a quality figure: float is plenty.
-          const v_float32x4 g =
-              cv::v_abs(cv::v_cvt_f32(a.tu, b.tu)) / cv::v_sqrt(cv::v_cvt_f32(a.uu, b.uu));
-          cv::v_store(gap + k, cv::v_select(z == z, g, fnan));
-        }
-      }
+    const cv::v_float64x2 ly = cv::v_setall_f64(lin_y);
+    for (double xs = double(x0); k + 4 <= k1; k += 4, xs += 4) {
+      const cv::v_float64x2 rx0 =
+          (cv::v_float64x2(xs, xs + 1) - ccx) * ifx + cv::v_cvt_f64(cv::v_load_low(cdx + k));
+      const cv::v_float64x2 rx1 = (cv::v_float64x2(xs + 2, xs + 3) - ccx) * ifx +
+                                  cv::v_cvt_f64(cv::v_load_low(cdx + k + 2));
+      const cv::v_float64x2 ry0 = ly + cv::v_cvt_f64(cv::v_load_low(cdy + k));
+      const cv::v_float64x2 ry1 = ly + cv::v_cvt_f64(cv::v_load_low(cdy + k + 2));
+      vec.four(rx0, ry0, rx1, ry1, qxs + k, qys + k, out + k, gap ? gap + k : nullptr);
     }
 #endif
     for (; k < k1; ++k) {
@@ -230,6 +422,47 @@ void TriangulationTable::runBoth(std::size_t first, std::size_t n, const float* 
       one(rx, lin_y + cdy[k], qxs[k], qys[k], out[k], gap ? gap + k : nullptr);
     }
     k0 = k1;
+  }
+}
+
+void TriangulationTable::runBothListed(std::span<const std::int32_t> pixels, const float* col,
+                                       const float* row, cv::Vec3f* out, float* gap) const {
+  // The listed pixels are packed into short contiguous batches (their projector coordinates and
+  // camera rays, computed exactly as runBoth() computes them), run through the same kernels, and
+  // the results scattered back. Listed in image order, the packing reads every table in order.
+  constexpr std::size_t kBatch = 256;
+  alignas(16) float pc[kBatch], pr[kBatch], gb[kBatch];
+  alignas(16) double q[2 * kBatch], rx[kBatch], ry[kBatch];
+  alignas(16) cv::Vec3f ob[kBatch];
+  const RayRay one{R_, T_[0], T_[1], T_[2]};
+  const std::size_t W = static_cast<std::size_t>(cam_size_.width);
+  const double inv_fx = 1.0 / cfx_;
+#if CV_SIMD128_64F
+  const RayRayVec vec(R_, T_);
+#endif
+  for (std::size_t b0 = 0; b0 < pixels.size(); b0 += kBatch) {
+    const std::size_t n = std::min(kBatch, pixels.size() - b0);
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::size_t i = static_cast<std::size_t>(pixels[b0 + k]);
+      pc[k] = col[i];
+      pr[k] = row[i];
+      rx[k] = (double(i % W) - ccx_) * inv_fx + double(cdx_[i]);
+      ry[k] = (double(i / W) - ccy_) / cfy_ + double(cdy_[i]);
+    }
+    projectorPoints(n, pc, pr, q, q + n);
+    float* g = gap ? gb : nullptr;
+    std::size_t k = 0;
+#if CV_SIMD128_64F
+    for (; k + 4 <= n; k += 4)
+      vec.four(cv::v_load(rx + k), cv::v_load(ry + k), cv::v_load(rx + k + 2),
+               cv::v_load(ry + k + 2), q + k, q + n + k, ob + k, g ? g + k : nullptr);
+#endif
+    for (; k < n; ++k) one(rx[k], ry[k], q[k], q[n + k], ob[k], g ? g + k : nullptr);
+    for (k = 0; k < n; ++k) {
+      const std::size_t i = static_cast<std::size_t>(pixels[b0 + k]);
+      out[i] = ob[k];
+      if (gap) gap[i] = gb[k];
+    }
   }
 }
 
@@ -257,7 +490,9 @@ cv::Vec3f TriangulationTable::pixel(std::size_t i, float c_col, float c_row, Tri
   // outside the image), then refine along the pixel's epipolar line.
   double other = cols ? pcy_ : pcx_;
   if (!(other >= 0 && other <= other_max)) other = 0.5 * other_max;
-  const int steps = proj_distorted_ ? kSingleAxisSteps : 0;
+  // Fixed-point steps until the guess moves by less than kSingleAxisConverged (a mild lens needs
+  // two or three; a strong one up to a dozen).
+  int steps = proj_distorted_ ? kSingleAxisSteps : 0;
   double t = std::numeric_limits<double>::quiet_NaN();
   for (int s = 0; s <= steps; ++s) {
     double qx, qy;
@@ -273,7 +508,10 @@ cv::Vec3f TriangulationTable::pixel(std::size_t i, float c_col, float c_row, Tri
     // Where this point lands in the projector image, distorted: the next guess of `other`.
     const double pz = t * az + Tz;
     const cv::Point2d d = projector_.normalizedToPixel({(t * ax + Tx) / pz, (t * ay + Ty) / pz});
-    other = std::clamp(cols ? d.y : d.x, 0.0, other_max);
+    const double next = std::clamp(cols ? d.y : d.x, 0.0, other_max);
+    const bool converged = std::abs(next - other) < kSingleAxisConverged;
+    other = next;
+    if (converged) steps = s + 1;  // one more step with the converged guess
   }
   if (gap) *gap = kNaNf;
   if (!(t > 0) || !(t * az + Tz > 0)) return {kNaNf, kNaNf, kNaNf};
@@ -344,15 +582,41 @@ std::expected<void, std::string> TriangulationTable::update(const cv::Mat& col, 
     if (p < 0 || p >= n)
       return std::unexpected(
           detail::format("triangulation update: pixel index {} outside 0..{}", p, n - 1));
+  // Scattered pixels taken in list order miss every cache level in all five tables (~270 ns a
+  // pixel); in image order they read each table front to back.
+  std::vector<std::int32_t> sorted;
+  if (!std::is_sorted(pixels.begin(), pixels.end())) {
+    sorted = sortedByRow(pixels);
+    pixels = sorted;
+  }
   const float* c = axis == TriangulationAxis::kRows ? nullptr : col.ptr<float>();
   const float* r = axis == TriangulationAxis::kColumns ? nullptr : row.ptr<float>();
   cv::Vec3f* out = points.ptr<cv::Vec3f>();
   float* g = gap && axis == TriangulationAxis::kBoth ? gap->ptr<float>() : nullptr;
+  if (axis == TriangulationAxis::kBoth) {
+    runBothListed(pixels, c, r, out, g);
+    return {};
+  }
   for (const std::int32_t p : pixels) {
     const std::size_t i = static_cast<std::size_t>(p);
-    out[i] = pixel(i, c ? c[i] : kNaNf, r ? r[i] : kNaNf, axis, g ? g + i : nullptr);
+    out[i] = pixel(i, c ? c[i] : kNaNf, r ? r[i] : kNaNf, axis, nullptr);
   }
   return {};
+}
+
+std::vector<std::int32_t> TriangulationTable::sortedByRow(
+    std::span<const std::int32_t> pixels) const {
+  // A counting sort on the image row: two passes over the list, where a comparison sort would
+  // cost more than the update itself. Within a row the list order is kept, which is enough: a
+  // row's pixels share the table rows they touch.
+  const std::size_t W = static_cast<std::size_t>(cam_size_.width);
+  std::vector<std::int32_t> start(static_cast<std::size_t>(cam_size_.height) + 1, 0);
+  for (const std::int32_t p : pixels) ++start[static_cast<std::size_t>(p) / W + 1];
+  for (std::size_t y = 1; y < start.size(); ++y) start[y] += start[y - 1];
+  std::vector<std::int32_t> out(pixels.size());
+  for (const std::int32_t p : pixels)
+    out[static_cast<std::size_t>(start[static_cast<std::size_t>(p) / W]++)] = p;
+  return out;
 }
 
 cv::Vec3f TriangulationTable::point(int x, int y, float col, float row, TriangulationAxis axis,

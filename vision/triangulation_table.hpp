@@ -6,10 +6,11 @@
 //   ray-plane (columns): t = (x T_z - T_x) / (a_x - x a_z), X = t r, with x the undistorted
 //   normalised projector column (rows alike with y);
 //   ray-ray:  u = a x q, t = ((q x T) . u) / (u . u), gap = |T . u| / |u|, q = (x, y, 1).
-// Projector distortion is removed through a second table over the projector's pixels (bilinear
-// between pixel centres; the correction is smooth, so the interpolation error is far below the
-// decoding noise). A single decoded axis under projector distortion needs the other coordinate,
-// which is found by three fixed-point steps along the pixel's epipolar line.
+// Projector distortion is removed with vector arithmetic and a small grid that stays in cache:
+// one fixed-point step of the inverse lens model, plus a bilinear residual (see
+// buildProjectorGrid), within 1e-8 of the exact inverse where the lens allows a grid of at least
+// one pixel a cell. A single decoded axis under projector distortion needs the other coordinate,
+// which is found by fixed-point steps along the pixel's epipolar line until they converge.
 #include <cstddef>
 #include <cstdint>
 #include <expected>
@@ -37,7 +38,9 @@ class TriangulationTable {
                                                TriangulationAxis axis, cv::Mat& points,
                                                cv::Mat* gap = nullptr) const;
   // Sparse update: recomputes only the listed pixels (index y * width + x) of an existing output
-  // (as made by triangulate(); same sizes), leaving the others untouched.
+  // (as made by triangulate(); same sizes), leaving the others untouched; the results are the
+  // same bits a full update gives. Any order is accepted; a list in image order (as a scan of the
+  // changed-pixel mask makes it) is used as it is, any other is bucketed by row first.
   std::expected<void, std::string> update(const cv::Mat& col, const cv::Mat& row,
                                           std::span<const std::int32_t> pixels,
                                           TriangulationAxis axis, cv::Mat& points,
@@ -49,19 +52,32 @@ class TriangulationTable {
 
   cv::Size cameraSize() const { return cam_size_; }
   cv::Size projectorSize() const { return proj_size_; }
+  // Cells of the projector undistortion grid (1x1 without projector distortion).
+  cv::Size projectorGridCells() const { return {grid_nx_, grid_ny_}; }
 
  private:
   TriangulationTable() = default;
   std::expected<void, std::string> checkInputs(const cv::Mat& col, const cv::Mat& row,
                                                TriangulationAxis axis) const;
   // Ray-ray for the `n` consecutive camera pixels from `first`; col/row/out/gap point at the
-  // first one's entries. Two passes: projector undistortion (table gathers) into q, then the
-  // arithmetic, free of gathers so the compiler can vectorise it.
+  // first one's entries. Two passes: projector undistortion (vectorised table loads) into q, then
+  // the ray arithmetic in double vectors. qbuf holds 2 n doubles.
   void runBoth(std::size_t first, std::size_t n, const float* col, const float* row, cv::Vec3f* out,
                float* gap, double* qbuf) const;
+  // Ray-ray for listed pixels (indices into the whole maps), bit for bit as runBoth() computes
+  // them: packed into short batches, run through the same kernels, scattered back.
+  void runBothListed(std::span<const std::int32_t> pixels, const float* col, const float* row,
+                     cv::Vec3f* out, float* gap) const;
+  // Distorted projector pixels -> undistorted normalised coordinates (NaN outside the image).
+  void projectorPoints(std::size_t n, const float* col, const float* row, double* qx,
+                       double* qy) const;
+  // The list in image-row order (stable within a row).
+  std::vector<std::int32_t> sortedByRow(std::span<const std::int32_t> pixels) const;
   cv::Vec3f pixel(std::size_t i, float col, float row, TriangulationAxis axis, float* gap) const;
   // Undistorted normalised projector point of a distorted projector pixel; false outside.
   bool undistortProjector(double px, double py, double& xn, double& yn) const;
+  // Fills the projector grid; false where the lens model does not invert.
+  bool buildProjectorGrid(const CameraModel& projector);
   void cameraRay(std::size_t i, double& rx, double& ry) const;
 
   cv::Size cam_size_, proj_size_;
@@ -74,8 +90,14 @@ class TriangulationTable {
   cv::Vec3d T_{0, 0, 0};
   double pfx_ = 1, pfy_ = 1, pcx_ = 0, pcy_ = 0;  // projector intrinsics
   bool proj_distorted_ = false;
-  std::vector<cv::Vec2f> proj_delta_;  // per projector pixel, the same kind of correction
-  CameraModel projector_;              // for the forward distortion in single-axis steps
+  // Projector undistortion q = l - c(l) + e(p) (see buildProjectorGrid): the residual e on a
+  // coarse grid of (grid_nx_ + 1) x (grid_ny_ + 1) nodes over the projector image, grid_u* cells
+  // a pixel. A few hundred KB where a per-pixel table (25 MB for 2048x1536) streamed from memory
+  // on every pass.
+  int grid_nx_ = 1, grid_ny_ = 1;
+  float grid_ux_ = 1, grid_uy_ = 1;
+  std::vector<cv::Vec2f> proj_grid_;
+  CameraModel projector_;  // for the forward distortion in single-axis steps
 };
 
 }  // namespace procam::vision

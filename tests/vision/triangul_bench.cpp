@@ -2,6 +2,7 @@
 // against cv::triangulatePoints on the same correspondences; sparse update of 1% against full.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <limits>
 
 #include <opencv2/calib3d.hpp>
@@ -18,8 +19,9 @@ struct Fixture {
   std::optional<TriangulationTable> table;
   cv::Mat col, row;
   // The same correspondences for OpenCV: undistorted normalised points (undistortion not timed).
-  cv::Mat cam_norm, proj_norm;  // 2 x N, CV_64F
-  std::vector<std::int32_t> sparse;
+  cv::Mat cam_norm, proj_norm;              // 2 x N, CV_64F
+  std::vector<std::int32_t> sparse;         // random order
+  std::vector<std::int32_t> sparse_sorted;  // the same pixels in image order (a mask scan's order)
 
   Fixture() {
     cv::setNumThreads(1);
@@ -48,6 +50,8 @@ struct Fixture {
     cv::RNG rng(1);
     for (int i = 0; i < col.rows * col.cols / 100; ++i)
       sparse.push_back(rng.uniform(0, col.rows * col.cols));
+    sparse_sorted = sparse;
+    std::sort(sparse_sorted.begin(), sparse_sorted.end());
   }
 };
 
@@ -92,15 +96,22 @@ void BM_OpenCvTriangulatePoints(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * f.col.total());
 }
 
-void BM_SparseUpdate1Percent(benchmark::State& state) {
+void sparseBench(benchmark::State& state, const std::vector<std::int32_t>& pixels) {
   Fixture& f = fixture();
   cv::Mat points;
   (void)f.table->triangulate(f.col, f.row, TriangulationAxis::kBoth, points);
   for (auto _ : state) {
-    auto r = f.table->update(f.col, f.row, f.sparse, TriangulationAxis::kBoth, points);
+    auto r = f.table->update(f.col, f.row, pixels, TriangulationAxis::kBoth, points);
     benchmark::DoNotOptimize(r);
   }
-  state.SetItemsProcessed(state.iterations() * f.sparse.size());
+  state.SetItemsProcessed(state.iterations() * pixels.size());
+}
+
+void BM_SparseUpdate1Percent(benchmark::State& s) {
+  sparseBench(s, fixture().sparse);
+}
+void BM_SparseUpdate1PercentInImageOrder(benchmark::State& s) {
+  sparseBench(s, fixture().sparse_sorted);
 }
 
 BENCHMARK(BM_TableRayRay)->Unit(benchmark::kMillisecond)->Repetitions(5)->ReportAggregatesOnly();
@@ -111,6 +122,10 @@ BENCHMARK(BM_OpenCvTriangulatePoints)
     ->Repetitions(5)
     ->ReportAggregatesOnly();
 BENCHMARK(BM_SparseUpdate1Percent)
+    ->Unit(benchmark::kMillisecond)
+    ->Repetitions(5)
+    ->ReportAggregatesOnly();
+BENCHMARK(BM_SparseUpdate1PercentInImageOrder)
     ->Unit(benchmark::kMillisecond)
     ->Repetitions(5)
     ->ReportAggregatesOnly();

@@ -2,6 +2,7 @@
 // exact triangulation across the working volume, sparse updates, and noisy planes (label unit).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -91,19 +92,24 @@ VolumeMaps volumeMaps(const ProCamRig& rig, std::uint64_t seed) {
   return m;
 }
 
-TEST(Triangulation, TableMatchesExactAcrossWorkingVolume) {
-  const ProCamRig rig = test::syntheticRig();
+// The table against exact triangulation of the same float inputs, every 3rd pixel in both
+// directions, for each axis.
+void expectTableMatchesExact(const ProCamRig& rig, std::uint64_t seed,
+                             std::vector<TriangulationAxis> axes = {TriangulationAxis::kBoth,
+                                                                    TriangulationAxis::kColumns,
+                                                                    TriangulationAxis::kRows}) {
   const Triangulator tri(rig);
   auto table = TriangulationTable::build(rig);
   ASSERT_TRUE(table) << table.error();
-  const VolumeMaps m = volumeMaps(rig, 3);
-  for (auto axis :
-       {TriangulationAxis::kBoth, TriangulationAxis::kColumns, TriangulationAxis::kRows}) {
+  const cv::Size cells = table->projectorGridCells();
+  std::printf("projector grid %dx%d cells (%zu KB)\n", cells.width, cells.height,
+              std::size_t(cells.width + 1) * (cells.height + 1) * sizeof(cv::Vec2f) / 1024);
+  const VolumeMaps m = volumeMaps(rig, seed);
+  for (auto axis : axes) {
     cv::Mat points, gap;
     ASSERT_TRUE(table->triangulate(m.col, m.row, axis, points, &gap));
     double worst = 0;
     int compared = 0, missing = 0;
-    // Every 3rd pixel in both directions: ~145k comparisons per axis.
     for (int y = 0; y < points.rows; y += 3)
       for (int x = 0; x < points.cols; x += 3) {
         const float c = m.col.at<float>(y, x), r = m.row.at<float>(y, x);
@@ -129,6 +135,28 @@ TEST(Triangulation, TableMatchesExactAcrossWorkingVolume) {
     EXPECT_EQ(missing, 0);
     EXPECT_LT(worst, 0.01);
   }
+}
+
+TEST(Triangulation, TableMatchesExactAcrossWorkingVolume) {
+  const ProCamRig rig = test::syntheticRig();
+  expectTableMatchesExact(rig, 3);
+  // For this lens the projector grid is coarse enough to stay in cache (8-pixel cells, 127 KB,
+  // where a per-pixel table would be 8 MB).
+  auto table = TriangulationTable::build(rig);
+  ASSERT_TRUE(table) << table.error();
+  EXPECT_LE(64 * table->projectorGridCells().area(), rig.projector.size.area());
+}
+
+// A strong projector lens (barrel distortion of a wide-angle lens, tangential terms, and the
+// rational model's k4..k6): the undistortion grid (which refines itself down to one pixel for
+// such a lens) must still hold the table to 0.01 mm. Rows alone are left out: on this rig the
+// rows' fixed-point search along the epipolar line fails on ~2% of pixels (a known limit, see
+// docs/calibration.md); columns and ray-ray are what scans use.
+TEST(Triangulation, TableMatchesExactWithStrongRationalProjectorLens) {
+  ProCamRig rig = test::syntheticRig();
+  rig.projector.dist = {-0.25, 0.15, 0.001, -0.0015, -0.03, 0.05, -0.02, 0.01};
+  rig.projector.dist_count = 8;
+  expectTableMatchesExact(rig, 7, {TriangulationAxis::kBoth, TriangulationAxis::kColumns});
 }
 
 TEST(Triangulation, SparseUpdateRecomputesOnlyTheListedPixels) {
@@ -161,6 +189,31 @@ TEST(Triangulation, SparseUpdateRecomputesOnlyTheListedPixels) {
         cv::norm(full.at<cv::Vec3f>(p) - before.at<cv::Vec3f>(p)) > 0)
       ++moved;
   EXPECT_GT(moved, static_cast<int>(changed.size()) / 2);
+  cv::Mat gdiff = (gap != full_gap) & (full_gap == full_gap);
+  EXPECT_EQ(cv::countNonZero(gdiff), 0);
+  // The same list in image order, with repeats, as a changed-pixel mask scan plus a second
+  // report of some pixels makes it: used as it is, same result.
+  std::vector<std::int32_t> ordered = changed;
+  ordered.insert(ordered.end(), changed.begin(), changed.begin() + 100);
+  std::sort(ordered.begin(), ordered.end());
+  cv::Mat again = before.clone(), again_gap = full_gap.clone();
+  again_gap.setTo(0);
+  ASSERT_TRUE(table->update(m.col, m.row, ordered, TriangulationAxis::kBoth, again, &again_gap));
+  cv::Mat adiff = (again != full) & (full == full);
+  EXPECT_EQ(cv::countNonZero(adiff.reshape(1)), 0);
+  int gap_ok = 0;
+  for (std::int32_t p : changed)
+    gap_ok += again_gap.at<float>(p) == full_gap.at<float>(p) ||
+              (std::isnan(again_gap.at<float>(p)) && std::isnan(full_gap.at<float>(p)));
+  EXPECT_EQ(gap_ok, static_cast<int>(changed.size()));
+  // Single-axis updates agree with a full single-axis pass too.
+  cv::Mat cols_full, cols_sparse;
+  ASSERT_TRUE(table->triangulate(m.col, m.row, TriangulationAxis::kColumns, cols_full));
+  cols_sparse = cols_full.clone();
+  for (std::int32_t p : changed) cols_sparse.at<cv::Vec3f>(p) = cv::Vec3f(1, 2, 3);
+  ASSERT_TRUE(table->update(m.col, m.row, changed, TriangulationAxis::kColumns, cols_sparse));
+  cv::Mat cdiff = (cols_sparse != cols_full) & (cols_full == cols_full);
+  EXPECT_EQ(cv::countNonZero(cdiff.reshape(1)), 0);
   // Bad indices are refused without touching the output.
   const std::int32_t bad[] = {n};
   EXPECT_FALSE(table->update(m.col, m.row, bad, TriangulationAxis::kBoth, points, &gap));
