@@ -6,6 +6,7 @@
 
 #include "hw/unit_description.hpp"
 #include "hw/unit_description_reader.hpp"
+#include "hw/yaml_sections.hpp"  // isName, kNameExpected, section, forEachItem
 
 namespace procam::hw {
 
@@ -22,9 +23,5 @@ void readTask(MapReader& m, sched::TaskSpec& task);
 double framePeriodMicros(const sched::UnitTiming& t);
 // The shortest slot of the grid (I1 makes slots floor(P/S) or one nanosecond longer).
 double slotMicros(const sched::UnitTiming& t);
-
-// Names of units, devices and tasks: letters, digits, '_', '-', '.', 1 to 64 characters.
-bool isName(const std::string& s);
-inline constexpr const char* kNameExpected = "a name of 1 to 64 letters, digits, '_', '-' or '.'";
 
 }  // namespace procam::hw

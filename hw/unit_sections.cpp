@@ -14,13 +14,6 @@ double slotMicros(const sched::UnitTiming& t) {
   return static_cast<double>(period / std::max(t.slots_per_frame, 1)) / 1e3;
 }
 
-bool isName(const std::string& s) {
-  if (s.empty() || s.size() > 64) return false;
-  return std::all_of(s.begin(), s.end(), [](unsigned char c) {
-    return std::isalnum(c) || c == '_' || c == '-' || c == '.';
-  });
-}
-
 void readTiming(MapReader& m, sched::UnitTiming& t) {
   m.number("frame_rate_hz", t.frame_rate_hz, 1, 1000);
   m.integer("slots_per_frame", t.slots_per_frame, 1, 64);

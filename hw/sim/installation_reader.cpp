@@ -1,52 +1,13 @@
 // Top level of an installation file: the document, the room, the clock, and the cross-checks
-// between sections (unique names). Objects and devices are read in their own files.
-#include <cerrno>
-#include <cstring>
+// between sections (unique names). Objects and devices are read in their own files; the file,
+// document, section and list handling is hw/yaml_sections.hpp's, shared with unit files.
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
 #include "hw/sim/installation.hpp"
 #include "hw/sim/installation_sections.hpp"
 
 namespace procam::hw::sim {
 namespace detail {
-
-std::optional<MapReader> section(MapReader& m, const std::string& key, bool required) {
-  auto node = m.find(key, required, "a map of settings");
-  if (!node) return std::nullopt;
-  MapReader s(m.diagnostics(), *node, m.keyPath(key), m.keyMark(key));
-  if (!s.isMap()) return std::nullopt;
-  return s;
-}
-
-void forEachItem(MapReader& m, const std::string& key, bool required, std::size_t lo,
-                 std::size_t hi, const std::string& expected,
-                 const std::function<void(MapReader&)>& fn) {
-  auto node = m.find(key, required, expected);
-  if (!node) return;
-  if (!isListOrReport(m.diagnostics(), *node, m.keyPath(key), m.keyMark(key), expected)) return;
-  if (node->size() < lo || node->size() > hi) {
-    m.reject(key, expected + " (" + std::to_string(node->size()) + " given)");
-    return;
-  }
-  for (std::size_t i = 0; i < node->size(); ++i) {
-    const YAML::Node item = (*node)[i];
-    MapReader r(m.diagnostics(), item, m.keyPath(key) + "[" + std::to_string(i) + "]",
-                item.Mark().is_null() ? m.keyMark(key) : item.Mark());
-    if (r.isMap()) fn(r);
-  }
-}
-
-bool isName(const std::string& s) {
-  if (s.empty() || s.size() > 64) return false;
-  for (char ch : s) {
-    const bool ok = (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') ||
-                    (ch >= '0' && ch <= '9') || ch == '_' || ch == '-' || ch == '.';
-    if (!ok) return false;
-  }
-  return true;
-}
 
 bool readVec3(MapReader& m, const std::string& key, cv::Vec3d& out, double lo, double hi,
               bool required) {
@@ -62,21 +23,7 @@ namespace {
 
 using namespace detail;
 
-constexpr std::uintmax_t kMaxFileBytes = 1 << 20;
 constexpr double kMaxCoord = 100000;  // 100 m: far beyond any office, still catches unit slips
-
-// Reports a name an earlier item already has; `seen` holds (name, "list[i]") pairs.
-void checkUnique(MapReader& m, std::vector<std::pair<std::string, std::string>>& seen,
-                 const std::string& name, const std::string& where) {
-  if (name.empty()) return;
-  for (const auto& [other, at] : seen)
-    if (other == name) {
-      m.reject("name", "a name no other " + where + " has ('" + name + "' is already " + at + ")");
-      return;
-    }
-  const std::string path = m.keyPath("");
-  seen.emplace_back(name, path.substr(0, path.size() - 1));
-}
 
 void readRoom(MapReader& m, RoomSpec& r) {
   readVec3(m, "size_mm", r.size_mm, 500, kMaxCoord, true);
@@ -149,45 +96,20 @@ std::expected<Installation, std::string> parseInstallationText(const std::string
   Diagnostics diag(name_for_messages);
   Installation inst;
   inst.source_file = name_for_messages;
-  try {
-    const std::vector<YAML::Node> docs = YAML::LoadAll(text);
-    if (docs.empty() || (docs.size() == 1 && docs[0].IsNull())) {
-      diag.addAt(1, "document", "empty",
-                 "a map of installation settings with at least 'name', 'room', 'projectors' and "
-                 "'cameras'");
-    } else {
-      if (docs.size() > 1)
-        diag.add(docs[1].Mark(), "document", "a second YAML document",
-                 "one document (no second '---')");
-      MapReader top(diag, docs[0], "", docs[0].Mark());
-      if (top.isMap()) readDocument(top, base_dir, inst);
-    }
-  } catch (const YAML::Exception& e) {
-    diag.add(e.mark, "YAML syntax (column " + std::to_string(e.mark.column + 1) + ")", e.msg,
-             "well-formed YAML");
-  } catch (const std::exception& e) {
-    diag.addAt(1, "document", e.what(), "an installation description that can be read");
-  }
+  parseDocument(text, diag,
+                "a map of installation settings with at least 'name', 'room', 'projectors' and "
+                "'cameras'",
+                "an installation description that can be read",
+                [&](MapReader& top) { readDocument(top, base_dir, inst); });
   if (!diag.empty()) return std::unexpected(diag.text());
   return inst;
 }
 
 std::expected<Installation, std::string> loadInstallationFile(const std::string& path) {
-  auto fail = [&](const std::string& why) {
-    return std::unexpected(path + ": " + why + ": expected a readable YAML installation file");
-  };
-  std::error_code ec;
-  const auto status = std::filesystem::status(path, ec);
-  if (ec) return fail("cannot read (" + ec.message() + ")");
-  if (std::filesystem::is_directory(status)) return fail("is a directory");
-  const auto size = std::filesystem::file_size(path, ec);
-  if (!ec && size > kMaxFileBytes) return fail("is " + std::to_string(size) + " bytes, over 1 MiB");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return fail("cannot read (" + std::string(std::strerror(errno)) + ")");
-  std::ostringstream text;
-  text << in.rdbuf();
+  auto text = readDescriptionFile(path, "a readable YAML installation file");
+  if (!text) return std::unexpected(text.error());
   const std::string base = std::filesystem::path(path).parent_path().string();
-  return parseInstallationText(text.str(), path, base);
+  return parseInstallationText(*text, path, base);
 }
 
 std::expected<void, std::string> checkAgainstUnit(const Installation& inst,

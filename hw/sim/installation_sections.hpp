@@ -8,18 +8,15 @@
 
 #include "hw/sim/installation.hpp"
 #include "hw/unit_description_reader.hpp"
+#include "hw/yaml_sections.hpp"
 
 namespace procam::hw::sim::detail {
 
-// A nested map `key` of `m`, or nullopt (reported) when it is something else, or absent.
-std::optional<MapReader> section(MapReader& m, const std::string& key, bool required = false);
-// Calls `fn` on each map of the list `key`, checking its length against [lo, hi].
-void forEachItem(MapReader& m, const std::string& key, bool required, std::size_t lo,
-                 std::size_t hi, const std::string& expected,
-                 const std::function<void(MapReader&)>& fn);
-
-bool isName(const std::string& s);
-inline constexpr const char* kNameExpected = "a name of 1 to 64 letters, digits, '_', '-' or '.'";
+// The readers shared with unit descriptions (hw/yaml_sections.hpp).
+using hw::forEachItem;
+using hw::isName;
+using hw::kNameExpected;
+using hw::section;
 
 bool readVec3(MapReader& m, const std::string& key, cv::Vec3d& out, double lo, double hi,
               bool required);

@@ -1,0 +1,106 @@
+#include "hw/yaml_sections.hpp"
+
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace procam::hw {
+namespace {
+
+constexpr std::uintmax_t kMaxFileBytes = 1 << 20;
+
+}  // namespace
+
+bool isName(const std::string& s) {
+  if (s.empty() || s.size() > 64) return false;
+  for (char ch : s) {
+    const bool ok = (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') ||
+                    (ch >= '0' && ch <= '9') || ch == '_' || ch == '-' || ch == '.';
+    if (!ok) return false;
+  }
+  return true;
+}
+
+std::expected<std::string, std::string> readDescriptionFile(const std::string& path,
+                                                            const std::string& expected) {
+  auto fail = [&](const std::string& why) {
+    return std::unexpected(path + ": " + why + ": expected " + expected);
+  };
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (ec) return fail("cannot read (" + ec.message() + ")");
+  if (std::filesystem::is_directory(status)) return fail("is a directory");
+  const auto size = std::filesystem::file_size(path, ec);
+  if (!ec && size > kMaxFileBytes) return fail("is " + std::to_string(size) + " bytes, over 1 MiB");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return fail("cannot read (" + std::string(std::strerror(errno)) + ")");
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) return fail("cannot read (" + std::string(std::strerror(errno)) + ")");
+  return text.str();
+}
+
+void parseDocument(const std::string& text, Diagnostics& diag, const std::string& empty_expected,
+                   const std::string& readable_expected,
+                   const std::function<void(MapReader&)>& read) {
+  try {
+    const std::vector<YAML::Node> docs = YAML::LoadAll(text);
+    if (docs.empty() || (docs.size() == 1 && docs[0].IsNull())) {
+      diag.addAt(1, "document", "empty", empty_expected);
+      return;
+    }
+    if (docs.size() > 1)
+      diag.add(docs[1].Mark(), "document", "a second YAML document",
+               "one document (no second '---')");
+    MapReader top(diag, docs[0], "", docs[0].Mark());
+    if (top.isMap()) read(top);
+  } catch (const YAML::Exception& e) {
+    diag.add(e.mark, "YAML syntax (column " + std::to_string(e.mark.column + 1) + ")", e.msg,
+             "well-formed YAML");
+  } catch (const std::exception& e) {
+    diag.addAt(1, "document", e.what(), readable_expected);
+  }
+}
+
+std::optional<MapReader> section(MapReader& m, std::string_view key, bool required) {
+  auto node = m.find(key, required, "a map of settings");
+  if (!node) return std::nullopt;
+  MapReader s(m.diagnostics(), *node, m.keyPath(key), m.keyMark(key));
+  if (!s.isMap()) return std::nullopt;
+  return s;
+}
+
+bool forEachItem(MapReader& m, std::string_view key, bool required, std::size_t lo, std::size_t hi,
+                 const std::string& expected, const std::function<void(MapReader&)>& fn) {
+  auto node = m.find(key, required, expected);
+  if (!node) return false;
+  if (!isListOrReport(m.diagnostics(), *node, m.keyPath(key), m.keyMark(key), expected))
+    return false;
+  if (node->size() < lo || node->size() > hi) {
+    m.reject(key, expected + " (" + std::to_string(node->size()) + " given)");
+    return false;
+  }
+  for (std::size_t i = 0; i < node->size(); ++i) {
+    const YAML::Node item = (*node)[i];
+    MapReader r(m.diagnostics(), item, m.keyPath(key) + "[" + std::to_string(i) + "]",
+                item.Mark().is_null() ? m.keyMark(key) : item.Mark());
+    if (r.isMap()) fn(r);
+  }
+  return true;
+}
+
+void checkUnique(MapReader& m, std::vector<std::pair<std::string, std::string>>& seen,
+                 const std::string& name, const std::string& noun) {
+  if (name.empty()) return;
+  for (const auto& [other, at] : seen)
+    if (other == name) {
+      m.reject("name", "a name no other " + noun + " has ('" + name + "' is already " + at + ")");
+      return;
+    }
+  const std::string path = m.keyPath("");
+  seen.emplace_back(name, path.substr(0, path.size() - 1));  // "projectors[1]." -> "projectors[1]"
+}
+
+}  // namespace procam::hw
