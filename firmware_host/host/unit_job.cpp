@@ -41,7 +41,7 @@ const char* modeName(JobMode m) {
 // technician asks them to, as one would on a real installation.
 void holdPeopleStill(hw::sim::Installation& inst) {
   for (auto& o : inst.objects)
-    if (!o.path.waypoints.empty() && !o.movable) {
+    if (!o.path.waypoints.empty()) {  // a path makes an object movable (installation_objects.cpp)
       o.position_mm = o.path.waypoints[0].position_mm;
       o.path = {};
     }

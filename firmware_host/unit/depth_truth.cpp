@@ -53,6 +53,10 @@ cv::Mat depthEdges(const cv::Mat& depth, const cv::Mat& surfaces) {
 
 }  // namespace
 
+cv::Mat depthEdgeMask(const cv::Mat& true_depth, const cv::Mat& true_surfaces) {
+  return depthEdges(true_depth, true_surfaces);
+}
+
 const DepthErrorStats* DepthErrorReport::find(const std::string& surface) const {
   for (const auto& s : surfaces)
     if (s.surface == surface) return &s;

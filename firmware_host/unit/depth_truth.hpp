@@ -62,6 +62,10 @@ std::expected<DepthErrorReport, std::string> depthErrorInSimulation(hw::sim::Lig
 std::expected<void, std::string> writeDepthErrorPng(const std::filesystem::path& path,
                                                     const cv::Mat& error_mm, double range_mm);
 
+// 255 where a pixel is on a depth edge (see DepthErrorReport), 0 elsewhere: CV_8U of the size of
+// `true_depth` (CV_32F) and `true_surfaces` (CV_32S).
+cv::Mat depthEdgeMask(const cv::Mat& true_depth, const cv::Mat& true_surfaces);
+
 // A Markdown table (surface, pixels, mean, RMS, p99) of one or more reports, for report.md.
 std::string depthErrorTable(const std::vector<DepthErrorReport>& reports);
 

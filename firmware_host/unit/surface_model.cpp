@@ -93,7 +93,12 @@ struct SurfaceModel::Impl {
     std::vector<detail::PairPoints> out;
     for (int p = 0; p < projectors; ++p) {
       const Pair& pr = pair(c, p);
-      if (pr.present) out.push_back({&pr.points, &pr.gap});
+      if (!pr.present) continue;
+      const auto& proj = calib.projectors[static_cast<std::size_t>(p)];
+      // The projector's centre in the camera frame: X_proj = R X_cam + T gives C = -R^T T.
+      const vision::Pose cam_to_proj = calib.rig(c, p).cam_to_proj;
+      const cv::Vec3d centre = -(cam_to_proj.R.t() * cam_to_proj.T);
+      out.push_back({&pr.points, &pr.gap, centre, 0.5 * (proj.model.fx() + proj.model.fy())});
     }
     return out;
   }
@@ -115,7 +120,11 @@ struct SurfaceModel::Impl {
       pixels = {};  // a new map is computed whole
     }
     detail::fusePixels(pp, dev.world_to_device.inverse(), pixels,
-                       {opt.max_ray_gap_mm, opt.fuse_tolerance_mm}, cp, wp);
+                       {.max_gap_mm = opt.max_ray_gap_mm,
+                        .tolerance_mm = opt.fuse_tolerance_mm,
+                        .code_sigma_px = opt.code_sigma_px,
+                        .agree_sigmas = opt.agree_sigmas},
+                       cp, wp);
   }
 
   std::expected<std::uint64_t, std::string> publish() {
@@ -195,6 +204,10 @@ std::expected<SurfaceModel, std::string> SurfaceModel::create(const UnitCalibrat
     return std::unexpected(
         "surface model options: max_ray_gap_mm, fuse_tolerance_mm and overlap_tolerance_mm must "
         "be positive");
+  if (!(options.code_sigma_px > 0) || !(options.agree_sigmas > 0))
+    return std::unexpected("surface model options: code_sigma_px " +
+                           std::to_string(options.code_sigma_px) + ", agree_sigmas " +
+                           std::to_string(options.agree_sigmas) + ": expected positive values");
   for (const auto& c : calibration.cameras)
     if (c.model.size.area() <= 0)
       return std::unexpected("surface model: camera " + c.name +

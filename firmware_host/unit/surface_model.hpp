@@ -12,11 +12,13 @@
 // a shared_ptr to a finished, immutable surface while the next one is made, and each publication
 // carries a version one higher than the last.
 //
-// Fusion. Per camera pixel, every projector that lit it gives a point on the pixel's ray; depths
-// within fuse_tolerance_mm of their median are averaged (a wrong decode of one projector is
-// dropped, not averaged in). Across cameras, a point a lower-numbered camera already models
-// (within overlap_tolerance_mm of that camera's point at the pixel it projects to) is left out
-// of the later camera's mesh, so overlapping views are not doubled in the display surface.
+// Fusion. Per camera pixel, every projector that lit it gives a point on the pixel's ray, weighted
+// by the inverse variance of its depth (triangulation angle, distance); the points that agree
+// with the most projectors are averaged with those weights, a minority that disagrees is
+// dropped, and a pixel where two disagreeing groups are equally many is left out. Across
+// cameras, a point a lower-numbered camera already models (within overlap_tolerance_mm of that
+// camera's point at the pixel it projects to) is left out of the later camera's mesh, so
+// overlapping views are not doubled in the display surface.
 #include <cstddef>
 #include <cstdint>
 #include <expected>
@@ -48,6 +50,15 @@ struct SurfaceModelOptions {
   // Ray-ray: camera and projector rays further apart than this are a wrong decode.
   double max_ray_gap_mm = 4.0;
   double fuse_tolerance_mm = 6.0;
+  // Fusion weights: each pair's point counts with the inverse variance of its depth, from the
+  // triangulation angle and the projector's distance at that pixel (surface_model_fuse.hpp).
+  // code_sigma_px: one sigma of a decoded coordinate (0.41 px measured at stripe centres).
+  double code_sigma_px = 0.4;
+  // Points agree within max(fuse_tolerance_mm, agree_sigmas x their difference's sigma).
+  // Within that, the group with the most projectors wins; a pixel where two disagreeing groups
+  // are equally many is left out: the office changed between their scans or one decode is
+  // wrong, and depth cannot tell which.
+  double agree_sigmas = 3.0;
   double overlap_tolerance_mm = 15.0;
   // The runtime mesh. The simplifier's bound holds on the raw points, so it must sit well above
   // the depth noise (up to 2.6 mm RMS on the far walls, docs/surface_model_runtime.md) to

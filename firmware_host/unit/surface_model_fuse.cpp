@@ -15,10 +15,22 @@ bool finite(const cv::Vec3f& p) {
   return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]);
 }
 
-// One pixel: the points of the pairs that agree with their median depth, averaged.
+struct Candidate {
+  cv::Vec3f p;
+  float z = 0;
+  double var = 0;  // of z, mm^2 (0: unweighted pair)
+};
+
+// One pixel. The points are grouped by agreement; the group that most projectors agree with is
+// taken (ties: the more precise one), and averaged with each point weighted by the inverse
+// variance of its depth. Projectors that disagree beyond their noise measured different things:
+// a decode gone wrong, or an office that changed between their scans (a person walking through
+// one projector's sequence leaves that person at pixels where another projector saw the floor).
+// Precision cannot say which is right (a nearer surface is usually measured more precisely), only
+// the count of independent projectors can: so a pixel where two groups are equally many is left
+// out rather than guessed.
 cv::Vec3f fuseOne(std::span<const PairPoints> pairs, std::size_t i, const FuseLimits& limits) {
-  std::array<cv::Vec3f, kMaxPairs> pts;
-  std::array<float, kMaxPairs> z;
+  std::array<Candidate, kMaxPairs> c;
   std::size_t n = 0;
   for (const PairPoints& pp : pairs) {
     if (n == kMaxPairs) break;
@@ -28,28 +40,69 @@ cv::Vec3f fuseOne(std::span<const PairPoints> pairs, std::size_t i, const FuseLi
       const float g = pp.gap->ptr<float>(0)[i];
       if (!(g <= limits.max_gap_mm)) continue;
     }
-    pts[n] = p;
-    z[n] = p[2];
-    ++n;
+    const double s = depthSigmaMm(p, pp, limits.code_sigma_px);
+    if (!std::isfinite(s)) continue;  // parallel rays: no depth from this pair
+    c[n++] = {p, p[2], s * s};
   }
   if (n == 0) return {kNaN, kNaN, kNaN};
-  std::array<float, kMaxPairs> sorted = z;
-  std::sort(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(n));
-  // Lower median for even counts: with two disagreeing projectors the nearer one is kept, the
-  // safer choice for a display surface (the far one is usually a reflection or a decoding error).
-  const float median = sorted[(n - 1) / 2];
-  cv::Vec3d sum(0, 0, 0);
-  int used = 0;
+  if (n == 1) return c[0].p;
+  // Unweighted pairs (no focal length) weigh as much as the most precise weighted one.
+  double min_var = std::numeric_limits<double>::infinity();
   for (std::size_t k = 0; k < n; ++k)
-    if (std::abs(z[k] - median) <= limits.tolerance_mm) {
-      sum += cv::Vec3d(pts[k]);
-      ++used;
+    if (c[k].var > 0) min_var = std::min(min_var, c[k].var);
+  if (!std::isfinite(min_var)) min_var = 1.0;
+  for (std::size_t k = 0; k < n; ++k)
+    if (!(c[k].var > 0)) c[k].var = min_var;
+  auto agree = [&](std::size_t a, std::size_t b) {
+    const double d = std::abs(double(c[a].z) - double(c[b].z));
+    return d <= std::max(limits.tolerance_mm, limits.agree_sigmas * std::sqrt(c[a].var + c[b].var));
+  };
+  // Votes and weight of the group around each point.
+  std::array<int, kMaxPairs> votes{};
+  std::array<double, kMaxPairs> weight{};
+  for (std::size_t a = 0; a < n; ++a)
+    for (std::size_t b = 0; b < n; ++b)
+      if (agree(a, b)) ++votes[a], weight[a] += 1.0 / c[b].var;
+  std::size_t best = 0;
+  for (std::size_t a = 1; a < n; ++a)
+    if (votes[a] > votes[best] || (votes[a] == votes[best] && weight[a] > weight[best])) best = a;
+  std::array<char, kMaxPairs> in{};
+  for (std::size_t b = 0; b < n; ++b) in[b] = agree(best, b) ? 1 : 0;
+  // The largest group among the points left out: as many as those taken is a contradiction.
+  int rival = 0;
+  for (std::size_t a = 0; a < n; ++a) {
+    if (in[a]) continue;
+    int v = 0;
+    for (std::size_t b = 0; b < n; ++b) v += !in[b] && agree(a, b);
+    rival = std::max(rival, v);
+  }
+  int taken = 0;
+  double sum_w = 0;
+  cv::Vec3d sum(0, 0, 0);
+  for (std::size_t b = 0; b < n; ++b)
+    if (in[b]) {
+      const double w = 1.0 / c[b].var;
+      sum += w * cv::Vec3d(c[b].p);
+      sum_w += w;
+      ++taken;
     }
-  sum *= 1.0 / used;
-  return cv::Vec3f(sum);
+  if (rival >= taken) return {kNaN, kNaN, kNaN};
+  return cv::Vec3f(sum * (1.0 / sum_w));
 }
 
 }  // namespace
+
+double depthSigmaMm(const cv::Vec3f& p, const PairPoints& pair, double code_sigma_px) {
+  if (!(pair.projector_focal_px > 0)) return 0;
+  const cv::Vec3d X(p);
+  const cv::Vec3d v = X - pair.projector_centre;
+  const double dx = cv::norm(X), dv = cv::norm(v);
+  if (!(dx > 0) || !(dv > 0)) return std::numeric_limits<double>::infinity();
+  const double sin_angle = cv::norm(X.cross(v)) / (dx * dv);
+  if (!(sin_angle > 1e-6)) return std::numeric_limits<double>::infinity();
+  const double along_ray = dv * (code_sigma_px / pair.projector_focal_px) / sin_angle;
+  return along_ray * X[2] / dx;
+}
 
 void fusePixels(std::span<const PairPoints> pairs, const vision::Pose& camera_to_world,
                 std::span<const std::int32_t> pixels, const FuseLimits& limits, cv::Mat& cam_points,
