@@ -4,7 +4,10 @@
 #include <cmath>
 #include <cstdio>
 #include <optional>
+#include <tuple>
+#include <utility>
 
+#include "firmware_host/unit/unit_calibration_corners.hpp"
 #include "vision/calib_camera.hpp"
 #include "vision/calib_projector.hpp"
 #include "vision/decoder.hpp"
@@ -49,6 +52,7 @@ struct View {
   int projector = 0;
   std::string name;
   std::vector<vision::BoardDetection> detection;  // per camera
+  std::vector<cv::Mat> white;                     // per camera: the 8-bit white frame
   std::vector<vision::DecodedView> decoded;       // per camera
 };
 
@@ -58,6 +62,52 @@ struct Pair {
   vision::ProCamCalibration result;
   int views = 0;
 };
+
+// White, black, then each axis's bits from the most significant; only the `complement_bits`
+// finest carry their complement (the coarse stripes are wide, so thresholding them against the
+// white/black midpoint decides them as surely; the finest ones set the sub-stripe boundaries).
+std::string codeLayout(const vision::CodeSpec& spec, int complement_bits) {
+  std::string s = "white, black";
+  for (auto [axis, name] : {std::pair{vision::Axis::kCols, "col"}, {vision::Axis::kRows, "row"}})
+    for (int b = spec.axis(axis).bits - 1; b >= 0; --b) {
+      s += std::string(", ") + name + std::to_string(b);
+      if (b < complement_bits) s += std::string(", ") + name + std::to_string(b) + "~";
+    }
+  return s;
+}
+
+// Camera a -> camera b by minimising both cameras' corner reprojection errors over every board
+// pose both used, with their lenses fixed: cv::stereoCalibrate. Averaging the per-view board
+// poses (relateThroughBoard) weights each view's depth error, which is largest along the line of
+// sight; the reprojection fit weights the image evidence itself.
+std::optional<vision::Pose> stereoLink(const vision::BoardSpec& board,
+                                       const vision::CameraCalibration& a,
+                                       const vision::CameraCalibration& b, std::size_t views,
+                                       const vision::Pose& guess) {
+  std::vector<std::vector<cv::Point3f>> obj;
+  std::vector<std::vector<cv::Point2f>> ia, ib;
+  for (std::size_t g = 0; g < views; ++g)
+    if (a.views[g].used && b.views[g].used) {
+      obj.push_back(board.objectPoints());
+      ia.push_back(a.views[g].corners);
+      ib.push_back(b.views[g].corners);
+    }
+  if (obj.size() < 2) return std::nullopt;
+  cv::Mat Ka(a.model.K), Kb(b.model.K), Da = a.model.distortionMat(), Db = b.model.distortionMat();
+  cv::Mat R(guess.R), T(guess.T), E, F;
+  try {
+    cv::stereoCalibrate(obj, ia, ib, Ka, Da, Kb, Db, a.model.size, R, T, E, F,
+                        cv::CALIB_FIX_INTRINSIC | cv::CALIB_USE_EXTRINSIC_GUESS,
+                        {cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 100, 1e-12});
+  } catch (const cv::Exception&) {
+    return std::nullopt;  // the board-frame average stands
+  }
+  vision::Pose p;
+  p.R = cv::Matx33d(R.ptr<double>());
+  p.T = cv::Vec3d(T.ptr<double>());
+  if (!p.validate("stereo link")) return std::nullopt;
+  return p;
+}
 
 }  // namespace
 
@@ -113,7 +163,7 @@ std::expected<UnitCalibrationResult, std::string> calibrateUnit(PlaneCapture& ca
     auto spec = vision::CodeSpec::make(
         {.proj_width = pd.width, .proj_height = pd.height, .step = opt.step});
     if (!spec) return std::unexpected("calibrate: projector '" + pd.name + "': " + spec.error());
-    auto frames = vision::parseLayout("white, black, cols, rows", *spec);
+    auto frames = vision::parseLayout(codeLayout(*spec, opt.complement_bits), *spec);
     if (!frames) return std::unexpected("calibrate: " + frames.error());
     const std::vector<cv::Mat> planes = vision::renderSequence(*spec, *frames);
     for (int v = 0; v < session.views[p]; ++v) {
@@ -143,6 +193,7 @@ std::expected<UnitCalibrationResult, std::string> calibrateUnit(PlaneCapture& ca
                              : "no board (" + det.failure + ")") +
                 ", " + fmt("%.1f%% decoded", 100.0 * maps->validFraction()) + ";";
         view.detection.push_back(std::move(det));
+        view.white.push_back(grey);
         view.decoded.push_back({view.name, maps->col, maps->row});
       }
       line.pop_back();
@@ -155,6 +206,7 @@ std::expected<UnitCalibrationResult, std::string> calibrateUnit(PlaneCapture& ca
   struct LensView {
     std::string name;
     std::vector<vision::BoardDetection> detection;  // per camera
+    std::vector<cv::Mat> white;                     // per camera
   };
   std::vector<LensView> lens_views;
   for (std::size_t i = 0; i < session.intrinsics_views.size(); ++i) {
@@ -183,6 +235,7 @@ std::expected<UnitCalibrationResult, std::string> calibrateUnit(PlaneCapture& ca
       line += " " + unit.cameras[c].name +
               (det.found() ? " " + std::to_string(det.corners.size()) + " corners;" : " no board;");
       view.detection.push_back(std::move(det));
+      view.white.push_back(grey);
     }
     line.pop_back();
     say(line);
@@ -194,13 +247,33 @@ std::expected<UnitCalibrationResult, std::string> calibrateUnit(PlaneCapture& ca
   const std::size_t all_views = views.size() + lens_views.size();
   std::vector<std::optional<vision::CameraCalibration>> cams(static_cast<std::size_t>(ncam));
   for (int c = 0; c < ncam; ++c) {
-    std::vector<vision::BoardDetection> dets;
-    for (const auto& v : views) dets.push_back(v.detection[c]);
-    for (const auto& v : lens_views) dets.push_back(v.detection[c]);
+    std::vector<vision::BoardDetection> found;
+    std::vector<const cv::Mat*> whites;
+    for (const auto& v : views) {
+      found.push_back(v.detection[c]);
+      whites.push_back(&v.white[c]);
+    }
+    for (const auto& v : lens_views) {
+      found.push_back(v.detection[c]);
+      whites.push_back(&v.white[c]);
+    }
     const cv::Size size{unit.cameras[c].width, unit.cameras[c].height};
     vision::CameraCalibrationOptions copt;
     copt.flags = opt.camera_flags;
-    auto cal = vision::calibrateCamera(session.board, dets, size, copt);
+    auto cal = vision::calibrateCamera(session.board, found, size, copt);
+    // The detector's corners, then corners from whole grid lines under the lens just fitted,
+    // and the lens again (unit_calibration_corners.hpp): each round straightens the lines
+    // with a better distortion estimate.
+    for (int round = 0; cal && round < opt.corner_refinement_rounds; ++round) {
+      std::vector<vision::BoardDetection> refined = found;
+      for (std::size_t g = 0; g < refined.size(); ++g)
+        if (refined[g].found())
+          refined[g].corners =
+              refineCornersAlongLines(session.board, *whites[g], cal->model, found[g].corners);
+      auto again = vision::calibrateCamera(session.board, refined, size, copt);
+      if (!again) break;
+      cal = std::move(again);
+    }
     auto& rep = out.cameras[c];
     if (!cal) {
       rep.detail = "camera calibration failed: " + cal.error();
@@ -283,6 +356,11 @@ std::expected<UnitCalibrationResult, std::string> calibrateUnit(PlaneCapture& ca
       }
     if (!a.empty()) {
       auto rel = vision::relateThroughBoard(session.board, a, b);
+      if (rel && a.size() >= 2) {
+        // The least-squares fit of the corners' reprojections in both cameras (OpenCV's
+        // stereoCalibrate with both lenses held), started from the board-frame average.
+        if (auto st = stereoLink(session.board, *cams[0], *cams[c], all_views, *rel)) rel = *st;
+      }
       if (rel) {
         world_to_cam[c] = world_to_cam[0]->then(*rel);
         out.cameras[c].detail = "through " + std::to_string(a.size()) +
@@ -314,11 +392,13 @@ std::expected<UnitCalibrationResult, std::string> calibrateUnit(PlaneCapture& ca
     const Pair* best = nullptr;
     for (const auto& pr : pairs) {
       if (pr.projector != p || !world_to_cam[pr.camera]) continue;
-      // Camera 0's pair needs no second link; otherwise the best-fitting pair.
-      if (!best || (pr.camera == 0 && best->camera != 0) ||
-          (best->camera != 0 &&
-           pr.result.joint_projector_rms_px < best->result.joint_projector_rms_px))
-        best = &pr;
+      // The pair with the most board views (a view more moved wall_east's principal point by
+      // 8 px, more than the link between the cameras costs: 2-3 mm, 0.06 deg), then camera
+      // 0's pair (no second link), then the best-fitting one.
+      auto key = [](const Pair& q) {
+        return std::tuple(-q.views, q.camera != 0, q.result.joint_projector_rms_px);
+      };
+      if (!best || key(pr) < key(*best)) best = &pr;
     }
     auto& rep = out.projectors[p];
     auto& dev = out.calibration.projectors[p];

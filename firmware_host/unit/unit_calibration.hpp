@@ -47,16 +47,18 @@ struct UnitCalibration {
 // ---- Calibrating a unit (procamd's calibrate mode) ----------------------------------------
 //
 // The technician holds a chessboard at poses in each projector's light; at each pose the unit
-// shows white, black and the Gray-coded columns and rows (each with its complement) on that
-// projector alone and every camera captures each plane. Then:
+// shows white, black and the Gray-coded columns and rows (the finest bits with their
+// complements) on that projector alone and every camera captures each plane. Then:
 //  1. every camera's intrinsics from all the poses it saw the board at (the white frame lights
-//     the board; vision::calibrateCamera);
+//     the board; vision::calibrateCamera), with the corners refined along the board's grid
+//     lines under the lens just fitted and the lens fitted again (unit_calibration_corners.hpp);
 //  2. every camera-projector pair with enough shared views: dense correspondences and
 //     vision::calibrateProCam with its joint refinement;
 //  3. one world frame: camera 0 sits at its surveyed mounting pose (measured when the unit was
-//     installed); the other cameras through board poses they saw together with camera 0 (else
-//     through a projector both calibrated with); each projector through camera 0's pair when
-//     there is one, else the pair with the smallest joint projector RMS.
+//     installed); the other cameras through board poses they saw together with camera 0
+//     (cv::stereoCalibrate with the lenses held, from the board-frame average; else through a
+//     projector both calibrated with); each projector through the pair with the most views,
+//     then camera 0's, then the smallest joint projector RMS.
 // A device without enough views is reported as not calibrated, with the reason.
 
 // The technician: how many poses are planned for each projector and how to hold the board at
@@ -75,9 +77,18 @@ struct BoardSession {
 struct UnitCalibrationOptions {
   vision::Pose camera0_world_to_device;  // the surveyed mounting pose of camera 0
   int step = 2;                          // projector pixels per code stripe (both axes)
+  // The finest bits of each axis shown with their complement as well (16: all of them); the
+  // coarser ones are decided against the white/black midpoint. 2 gives 24 planes a pose
+  // instead of 38 (493 instead of 773 in the shipped office) but up to 13% more decoding
+  // error and twice the desk projector's rotation error (docs/unit_calibration.md): all by
+  // default.
+  int complement_bits = 16;
   // Extra cv::calibrateCamera flags for the cameras (e.g. cv::CALIB_FIX_K3). None by default:
   // fixing k3 changed the shipped office's figures by under 0.05 px, so the lens keeps it.
   int camera_flags = 0;
+  // Rounds of corner refinement along the board's grid lines, each followed by the lens fit
+  // again (unit_calibration_corners.hpp); 0 keeps the detector's corners.
+  int corner_refinement_rounds = 2;
   bool subpixel = true;          // sub-stripe decoding (vision/subpixel.hpp)
   double shadow_threshold = 10;  // white - black, capture levels
   int min_pair_views = 3;        // board poses a camera-projector pair needs

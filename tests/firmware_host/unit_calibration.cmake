@@ -6,3 +6,6 @@ procam_add_test(NAME unit_calibration_io_test LABEL unit
 procam_add_test(NAME unit_calibration_test LABEL sim TIMEOUT 900
   SOURCES ${CMAKE_CURRENT_LIST_DIR}/unit_calibration_test.cpp
   LIBS procam_host)
+procam_add_test(NAME unit_calibration_accuracy_test LABEL sim TIMEOUT 900
+  SOURCES ${CMAKE_CURRENT_LIST_DIR}/unit_calibration_accuracy_test.cpp
+  LIBS procam_host)

@@ -96,7 +96,9 @@ class UnitCalibrationSim : public ::testing::Test {
     const BoardSession session = simBoardSession(*o.world, o.board, o.poses, o.lens_poses);
     UnitCalibrationOptions opt;
     opt.camera0_world_to_device = surveyedCamera0(*o.world);
-    opt.progress = [](const std::string& line) { std::printf("calibrate: %s\n", line.c_str()); };
+    opt.progress = [cpu0](const std::string& line) {
+      std::printf("calibrate [%.1f s CPU]: %s\n", cpuSeconds() - cpu0, line.c_str());
+    };
     o.result = calibrateUnit(capture, o.unit, session, opt);
     o.seconds = std::chrono::duration<double>(clock.now() - t0).count();
     o.cpu_seconds = cpuSeconds() - cpu0;
@@ -131,21 +133,21 @@ TEST_F(UnitCalibrationSim, CamerasMatchTheTrueLenses) {
   for (const char* name : {"cam_left", "cam_right"}) {
     const DeviceError& d = device(name);
     ASSERT_TRUE(d.calibrated) << name << ": " << d.detail;
-    // Measured (docs/unit_calibration.md): focal 0.04-0.42 %, principal point 1.9-3.8 px over
-    // the configurations tried; the brief's 1 px is not reached (see the doc for why).
-    EXPECT_LT(d.focalPct(), 0.5) << name;
-    EXPECT_LT(d.principal_px, 5.0) << name;
-    EXPECT_LT(d.rms_px, 0.5) << name;
+    // Measured (docs/unit_calibration.md): focal within 0.08 %, principal point 0.60-0.95 px
+    // with the corners refined along the grid lines (3.0-3.8 px before).
+    EXPECT_LT(d.focalPct(), 0.15) << name;
+    EXPECT_LT(d.principal_px, 1.0) << name;
+    EXPECT_LT(d.rms_px, 0.1) << name;
   }
 }
 
 TEST_F(UnitCalibrationSim, SecondCameraPoseThroughSharedBoards) {
   const DeviceError& d = device("cam_right");
   ASSERT_TRUE(d.calibrated) << d.detail;
-  // Measured 15-20 mm, 0.3-0.6 deg: the two cameras' opposite focal errors move their board
-  // depths apart (0.3 % of 2.5 m is 8 mm each).
-  EXPECT_LT(d.position_mm, 30.0);
-  EXPECT_LT(d.rotation_deg, 1.0);
+  // Measured 2.6-3.2 mm, 0.056-0.069 deg through cv::stereoCalibrate over the shared poses
+  // (15.9 mm, 0.62 deg before); the 0.5 mm / 0.05 deg is not reached.
+  EXPECT_LT(d.position_mm, 5.0);
+  EXPECT_LT(d.rotation_deg, 0.1);
   // Camera 0 is the surveyed anchor: its pose is the survey's, exactly.
   EXPECT_LT(device("cam_left").position_mm, 1e-9);
 }
@@ -159,12 +161,13 @@ TEST_F(UnitCalibrationSim, ProjectorsTheCamerasSeeAreCalibrated) {
       continue;
     }
     ++calibrated;
-    // Measured: focal <= 0.50 %, principal point 3-8.5 px, position 3-21 mm, rotation
-    // <= 0.36 deg (3-5 views of a board covering a fifth of the projector's image).
-    EXPECT_LT(d.focalPct(), 1.0) << d.name;
-    EXPECT_LT(d.principal_px, 12.0) << d.name;
-    EXPECT_LT(d.position_mm, 35.0) << d.name;
-    EXPECT_LT(d.rotation_deg, 0.6) << d.name;
+    // Measured with every complement (the default): focal <= 0.2 %, principal point
+    // 0.9-3.2 px, position 1-10.6 mm, rotation <= 0.27 deg (before: 3-8.4 px, 3-21 mm,
+    // 0.34 deg); complement_bits 2 doubles the desk's rotation error (0.55 deg).
+    EXPECT_LT(d.focalPct(), 0.5) << d.name;
+    EXPECT_LT(d.principal_px, 5.0) << d.name;
+    EXPECT_LT(d.position_mm, 15.0) << d.name;
+    EXPECT_LT(d.rotation_deg, 0.4) << d.name;
   }
   // The north wall and desk projectors light the cameras' main view.
   EXPECT_TRUE(device("wall_north").calibrated) << device("wall_north").detail;

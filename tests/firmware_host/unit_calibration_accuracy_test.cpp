@@ -1,0 +1,226 @@
+// Where the calibrate mode's error comes from, measured part by part against the simulated
+// office's truth (issue 8): the chessboard corners detected in the rendered white frame against
+// the true projection of the board's corners, the decoded projector coordinates against the
+// projector pixel that truly lights each camera pixel, and the cameras' lenses fitted from the
+// planned poses with perfect corners (what the pose plan alone allows).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <memory>
+
+#include <unistd.h>
+
+#include "firmware_host/unit/calibration_board_poses.hpp"
+#include "firmware_host/unit/sim_calibration_board.hpp"
+#include "firmware_host/unit/sim_light_plane_capture.hpp"
+#include "firmware_host/unit/unit_calibration_corners.hpp"
+#include "hw/sim/light_transport.hpp"
+#include "vision/calib_camera.hpp"
+#include "vision/decoder.hpp"
+
+namespace procam::unit {
+namespace {
+
+std::filesystem::path sourceDir() {
+  if (const char* s = std::getenv("PROCAM_SOURCE_DIR")) return s;
+  return std::filesystem::current_path();
+}
+
+struct Stats {
+  double sx = 0, sy = 0, sxx = 0, syy = 0;
+  std::size_t n = 0;
+  void add(double dx, double dy) {
+    sx += dx;
+    sy += dy;
+    sxx += dx * dx;
+    syy += dy * dy;
+    ++n;
+  }
+  double meanX() const { return n ? sx / static_cast<double>(n) : 0; }
+  double meanY() const { return n ? sy / static_cast<double>(n) : 0; }
+  double rms() const { return n ? std::sqrt((sxx + syy) / static_cast<double>(n)) : 0; }
+};
+
+class CalibrationAccuracy : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ =
+        std::filesystem::temp_directory_path() / ("procam_calib_acc_" + std::to_string(::getpid()));
+    auto inst =
+        hw::sim::loadInstallationFile((sourceDir() / "hw/installations/office1998.yaml").string());
+    ASSERT_TRUE(inst) << inst.error();
+    for (auto& obj : inst->objects)
+      if (obj.name == "person") {
+        obj.position_mm = obj.path.waypoints[0].position_mm;
+        obj.path = {};
+      }
+    ASSERT_TRUE(addSimChessboard(*inst, board_, dir_));
+    auto world = hw::sim::OfficeWorld::create(*inst);
+    ASSERT_TRUE(world) << world.error();
+    world_ = std::move(*world);
+    light_ = std::make_unique<hw::sim::LightTransport>(*world_);
+    capture_ = std::make_unique<SimLightPlaneCapture>(*light_);
+  }
+  void TearDown() override {
+    std::error_code ec;
+    std::filesystem::remove_all(dir_, ec);
+  }
+
+  // The board's inner corners as camera c truly sees them at `pose`.
+  std::vector<cv::Point2f> trueCorners(int c, const vision::Pose& pose) const {
+    std::vector<cv::Point2f> out;
+    for (const auto& q : board_.board.objectPoints()) {
+      const cv::Point2d px =
+          hw::sim::projectToDevice(world_->camera(c), pose.apply({q.x, q.y, q.z}));
+      out.emplace_back(static_cast<float>(px.x), static_cast<float>(px.y));
+    }
+    return out;
+  }
+
+  std::filesystem::path dir_;
+  SimChessboard board_;
+  std::unique_ptr<hw::sim::OfficeWorld> world_;
+  std::unique_ptr<hw::sim::LightTransport> light_;
+  std::unique_ptr<SimLightPlaneCapture> capture_;
+};
+
+// Detection orders corners from either end; pairs it with the truth in the nearer order.
+void alignOrder(const std::vector<cv::Point2f>& truth, std::vector<cv::Point2f>& det) {
+  if (det.size() != truth.size() || det.empty()) return;
+  if (cv::norm(det.front() - truth.front()) > cv::norm(det.back() - truth.front()))
+    std::reverse(det.begin(), det.end());
+}
+
+// The detector's corners and the line-refined ones (under the true lens, so that only the
+// corner method is measured) against the true projection, over the lens poses and the coded
+// poses' white frames: no pixel-centre offset (the light transport and OpenCV both put pixel
+// centres at integers), and the refinement cuts the error about fourfold. Perfect corners at
+// the same poses give the true lenses back exactly: the distortion model matches and the poses
+// constrain the principal point; what is left is corner error.
+TEST_F(CalibrationAccuracy, DetectedCornersMatchTheTrueProjection) {
+  auto lens = planIntrinsicsPoses(*world_, board_);
+  ASSERT_FALSE(lens.empty());
+  const auto coded = planBoardPoses(*world_, board_);
+  for (int p = 0; p < static_cast<int>(coded.size()); ++p)
+    for (const auto& pose : coded[static_cast<std::size_t>(p)].board_to_world)
+      lens.push_back({pose, 0, p});
+  Stats detected, refined;
+  std::vector<std::vector<vision::BoardDetection>> perfect(2);
+  for (std::size_t i = 0; i < lens.size(); ++i) {
+    ASSERT_TRUE(world_->moveObject(board_.object, lens[i].board_to_world));
+    const cv::Mat white(world_->projector(lens[i].projector).model.size, CV_8UC1, cv::Scalar(255));
+    auto shots = capture_->capturePlanes(lens[i].projector, std::span<const cv::Mat>(&white, 1));
+    ASSERT_TRUE(shots) << shots.error();
+    for (int c = 0; c < std::min(2, world_->cameraCount()); ++c) {
+      const cv::Mat& grey = (*shots)[0][static_cast<std::size_t>(c)];
+      auto det = vision::detectBoard(board_.board, grey, "view");
+      if (!det.found()) continue;
+      const auto truth = trueCorners(c, lens[i].board_to_world);
+      alignOrder(truth, det.corners);
+      const auto ref =
+          refineCornersAlongLines(board_.board, grey, world_->camera(c).model, det.corners);
+      for (std::size_t k = 0; k < truth.size(); ++k) {
+        detected.add(det.corners[k].x - truth[k].x, det.corners[k].y - truth[k].y);
+        refined.add(ref[k].x - truth[k].x, ref[k].y - truth[k].y);
+      }
+      vision::BoardDetection t;
+      t.corners = truth;
+      perfect[static_cast<std::size_t>(c)].push_back(t);
+    }
+  }
+  std::printf("detector: bias %+.3f %+.3f px, RMS %.3f px over %zu corners\n", detected.meanX(),
+              detected.meanY(), detected.rms(), detected.n);
+  std::printf("refined along lines: bias %+.3f %+.3f px, RMS %.3f px\n", refined.meanX(),
+              refined.meanY(), refined.rms());
+  ASSERT_GT(detected.n, 1000u);
+  // Measured: detector bias -0.002 / +0.017 px, RMS 0.167 px; refined RMS 0.045 px.
+  EXPECT_LT(std::abs(detected.meanX()), 0.05);
+  EXPECT_LT(std::abs(detected.meanY()), 0.05);
+  EXPECT_LT(std::abs(refined.meanX()), 0.02);
+  EXPECT_LT(std::abs(refined.meanY()), 0.02);
+  EXPECT_LT(refined.rms(), 0.07);
+  EXPECT_LT(refined.rms(), 0.5 * detected.rms());
+  for (int c = 0; c < 2; ++c) {
+    const auto& truth = world_->camera(c).model;
+    auto cal =
+        vision::calibrateCamera(board_.board, perfect[static_cast<std::size_t>(c)], truth.size);
+    ASSERT_TRUE(cal) << cal.error();
+    EXPECT_LT(std::abs(cal->model.fx() / truth.fx() - 1), 1e-4) << c;
+    EXPECT_LT(std::abs(cal->model.fy() / truth.fy() - 1), 1e-4) << c;
+    EXPECT_LT(std::hypot(cal->model.cx() - truth.cx(), cal->model.cy() - truth.cy()), 0.05) << c;
+  }
+}
+
+// The decoded projector coordinates against the projector pixel that truly lights each camera
+// pixel, at one planned pose per projector: no offset; with only the two finest bits'
+// complements (UnitCalibrationOptions::complement_bits = 2) as many pixels decode, a little
+// less exactly.
+TEST_F(CalibrationAccuracy, DecodedCodesMatchTheTrueProjectorPixels) {
+  const auto poses = planBoardPoses(*world_, board_);
+  for (int p = 0; p < world_->projectorCount(); ++p) {
+    const auto& plan = poses[static_cast<std::size_t>(p)];
+    if (plan.board_to_world.empty()) continue;
+    const auto& pd = world_->projector(p);
+    auto spec = vision::CodeSpec::make(
+        {.proj_width = pd.model.size.width, .proj_height = pd.model.size.height, .step = 2});
+    ASSERT_TRUE(spec) << spec.error();
+    auto frames = vision::parseLayout("white, black, cols, rows", *spec);
+    ASSERT_TRUE(frames) << frames.error();
+    const auto planes = vision::renderSequence(*spec, *frames);
+    ASSERT_TRUE(world_->moveObject(board_.object, plan.board_to_world[0]));
+    auto shots = capture_->capturePlanes(p, planes);
+    ASSERT_TRUE(shots) << shots.error();
+    for (int c = 0; c < world_->cameraCount(); ++c) {
+      std::vector<cv::Mat> per_plane;
+      for (auto& s : *shots) per_plane.push_back(s[static_cast<std::size_t>(c)]);
+      vision::DecodeOptions dopt;
+      dopt.shadow_threshold = 10;
+      dopt.subpixel = true;
+      // All bits with complements, and (the calibrate mode's default) only the two finest:
+      // the same captures, the coarse complements left out.
+      std::vector<vision::FrameTag> fewer_tags;
+      std::vector<cv::Mat> fewer_planes;
+      for (std::size_t k = 0; k < frames->size(); ++k)
+        if ((*frames)[k].role != vision::FrameRole::kComplement || (*frames)[k].bit < 2) {
+          fewer_tags.push_back((*frames)[k]);
+          fewer_planes.push_back(per_plane[k]);
+        }
+      const cv::Mat truth = light_->trueProjectorPixels(c, p);
+      Stats s, few;
+      for (int pass = 0; pass < 2; ++pass) {
+        auto maps = pass == 0 ? vision::decode(*spec, *frames, per_plane, dopt)
+                              : vision::decode(*spec, fewer_tags, fewer_planes, dopt);
+        ASSERT_TRUE(maps) << maps.error();
+        Stats& st = pass == 0 ? s : few;
+        for (int y = 0; y < truth.rows; ++y)
+          for (int x = 0; x < truth.cols; ++x) {
+            const auto t = truth.at<cv::Vec2f>(y, x);
+            const float dc = maps->col.at<float>(y, x), dr = maps->row.at<float>(y, x);
+            if (!std::isfinite(t[0]) || !std::isfinite(dc) || !std::isfinite(dr)) continue;
+            if (std::abs(dc - t[0]) > 3 || std::abs(dr - t[1]) > 3) continue;  // edge decodes
+            st.add(dc - t[0], dr - t[1]);
+          }
+      }
+      std::printf(
+          "%s#1 cam %d: %zu px, bias %+.3f %+.3f, RMS %.3f projector px; "
+          "2 complements: %zu px, RMS %.3f\n",
+          pd.name.c_str(), c, s.n, s.meanX(), s.meanY(), s.rms(), few.n, few.rms());
+      if (s.n > 500) {
+        EXPECT_GT(few.n, 0.95 * static_cast<double>(s.n)) << pd.name;
+        // Measured: 1.02-1.13 times the RMS with every complement (the desk and the north
+        // wall), which is why the calibrate mode keeps them all by default.
+        EXPECT_LT(few.rms(), 1.2 * s.rms()) << pd.name;
+        // Measured: biases within 0.022 projector px (stripe centres at +0.5 for step 2 agree
+        // with the light transport's nearest mirror).
+        EXPECT_LT(std::abs(s.meanX()), 0.1) << pd.name;
+        EXPECT_LT(std::abs(s.meanY()), 0.1) << pd.name;
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace procam::unit
