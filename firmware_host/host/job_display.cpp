@@ -21,7 +21,7 @@
 #include "firmware_host/host/viewer_probe.hpp"
 #include "firmware_host/unit/autocalibration.hpp"
 #include "firmware_host/unit/depth_truth.hpp"
-#include "firmware_host/unit/display_packing.hpp"
+#include "firmware_host/unit/display_frame_source.hpp"
 #include "firmware_host/unit/display_pipeline.hpp"
 #include "firmware_host/unit/hidden_scan_stream.hpp"
 #include "firmware_host/unit/plane_scan.hpp"
@@ -35,6 +35,12 @@ constexpr double kDesktopDistanceMm = 2000;
 const cv::Vec3d kGazeTarget(1524, 3048, 1200);  // the north wall above the desk and board
 constexpr double kBoardShiftMm = 150;           // along the desk (x)
 constexpr double kKnockDeg = 1.0;
+// The head-locked desktop follows the head: redraw when it moved this far (the walking viewer
+// moves about 4 mm a frame, so every 25 frames or so), else when the surface or the display
+// changed, and at least every --render-every frames. Between drawings the desktop lags the head
+// by up to this much; what the cameras decode does not depend on it (the hidden pairs cancel the
+// picture) and neither do the viewer figures (each probe draws afresh).
+constexpr double kRerenderMoveMm = 100;
 
 std::string fmt(const char* f, double a = 0, double b = 0, double c = 0, double d = 0,
                 double e = 0) {
@@ -100,6 +106,7 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
   auto tracker = unit::WalkingViewerTracker::create(world);
   if (!tracker) return std::unexpected("run: tracker: " + tracker.error());
   ViewerProbe probe(world, *display, card, kDesktopDistanceMm, /*frames=*/2);
+  StageTimes times;  // where the run's wall time goes (the report's table)
 
   // Codes decoded while displaying, waiting for the model (worker -> this thread, lockstep).
   std::deque<unit::CodeMaps> pending;
@@ -135,6 +142,7 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
   auto psnrNow = [&](std::int64_t frame, bool uncorrected) -> std::optional<ViewerFigures> {
     auto gaze = gazeAt(frame);
     if (!gaze) return std::nullopt;
+    StageTimes::Scope timed(times, "viewer probes (PSNR)");
     auto fig = probe.measure(*gaze, frame, uncorrected);
     if (!fig) {
       failure = "run: viewer probe: " + fig.error();
@@ -151,13 +159,23 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
   //    office's events, the viewer probes, display rebuilds and the frames themselves.
   // On the lockstep clock the two never run at the same time.
   //
-  // Frames: every render_every frames (and whenever the surface changed) the GPU renders the
-  // viewer's frame; in between the drive images of that render are packed again on the CPU with
-  // this frame's pattern planes (the GPU packer's arithmetic), because the code planes change
-  // every frame while the picture need not. On llvmpipe a full render costs about a second.
-  std::int64_t rendered_frame = -1, full_render_frame = -1, full_renders = 0;
-  std::vector<cv::Mat> words, drives;
-  const std::int64_t render_every = std::max<std::int64_t>(1, c.options.render_every);
+  // Frames (unit::DisplayFrameSource): the GPU draws the viewer's picture when the surface or
+  // the display changed, when the head moved kRerenderMoveMm, and at least every render_every
+  // frames; every frame packs the last picture on the CPU with that frame's code planes (the
+  // GPU packer's arithmetic, bit for bit), because the code planes change every frame while the
+  // picture need not. On llvmpipe a full render costs about a second, a CPU packing milliseconds.
+  std::int64_t rendered_frame = -1;
+  unit::FrameSourceOptions fso;
+  fso.render_every = std::max<std::int64_t>(1, c.options.render_every);
+  fso.rerender_move_mm = kRerenderMoveMm;
+  unit::DisplayFrameSource source(
+      *display,
+      [&](sched::TimePoint t) -> std::optional<unit::Gaze> {
+        auto eyes = tracker->eyeAt(t);
+        if (!eyes) return std::nullopt;
+        return unit::Gaze{eyes->centre(), kGazeTarget};
+      },
+      fso);
   std::int64_t next_probe = 0;
   int recovery_probes = 0;  // each probe costs seconds of rendering
   bool rebuild_display = false;
@@ -166,6 +184,7 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
   // Diagnostics (worker): the model.
   auto updateModel = [&]() -> std::expected<void, std::string> {
     if (pending.empty()) return {};
+    StageTimes::Scope timed(times, "model update, change detection, autocalibration");
     std::vector<unit::CodeMaps> maps(pending.begin(), pending.end());
     pending.clear();
     auto up = model.update(maps);
@@ -230,26 +249,29 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
       }
     }
     if (rebuild_display) {
+      StageTimes::Scope timed(times, "display rebuild after autocalibration");
       rebuild_display = false;
       auto rebuilt = unit::DisplayPipeline::create(**egl, calib, c.unit->plan(), dopt);
       if (!rebuilt) return std::unexpected("run: display: " + rebuilt.error());
       display = std::move(*rebuilt);
       probe.setDisplay(*display);
-      drives.clear();
+      source.setDisplay(*display);
       if (auto r = display->setDesktop(card, kDesktopDistanceMm); !r)
         return std::unexpected("run: " + r.error());
       shown_version = 0;  // set the surface on the new pipeline below
       if (ev.autocalibrated_at >= 0 && ev.psnr_back_at < 0) recovery_probe_at = now;
     }
     if (auto sfc = model.surface(); sfc && sfc->version != shown_version) {
+      StageTimes::Scope timed(times, "new surface to the display (blend masks)");
       if (auto r = display->setSurface(sfc->mesh); !r) return std::unexpected("run: " + r.error());
       shown_version = sfc->version;
-      drives.clear();  // render in full
+      source.invalidate();  // render in full
       if (ev.moved && ev.model_correct_at >= 0 && ev.display_correct_at < 0)
         ev.display_correct_at = now;
     }
     if (!blend && now >= start + 4) {
       if (auto gaze = gazeAt(now)) {
+        StageTimes::Scope timed(times, "blend probe");
         auto b = probe.blend(*gaze, now);
         if (!b) return std::unexpected("run: blend probe: " + b.error());
         blend = std::move(*b);
@@ -304,7 +326,10 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
   };
 
   unit::RunHooks hooks;
-  hooks.on_capture = [&](const unit::MatchedCapture& m) { stream->consume(m); };
+  hooks.on_capture = [&](const unit::MatchedCapture& m) {
+    StageTimes::Scope timed(times, "hidden-scan decode");
+    stream->consume(m);
+  };
   hooks.on_diagnostics = [&](const unit::SimUnitStats&) {
     if (!failure.empty() || stopRequested()) return;
     c.progress.update("run", fmt("frame %.0f of %.0f", static_cast<double>(rendered_frame - start),
@@ -320,41 +345,20 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
         failure = r.error();
         return {};
       }
-      words.clear();
-      std::vector<cv::Mat> packed;
-      if (drives.empty() || req.frame - full_render_frame >= render_every) {
-        auto gaze = gazeAt(req.frame);
-        if (!gaze) {
-          failure = "run: the tracker has no position for frame " + std::to_string(req.frame);
-          return {};
-        }
-        auto f = display->renderFrame(*gaze, req.frame);
-        if (!f) {
-          failure = "run: render: " + f.error();
-          return {};
-        }
-        packed = std::move(f->packed);
-        drives.assign(static_cast<std::size_t>(display->projectorCount()), cv::Mat());
-        for (int j = 0; j < display->projectorCount(); ++j)
-          if (const int ri = display->rendererIndex(j); ri >= 0)
-            drives[static_cast<std::size_t>(j)] = display->renderer().driveImage(ri);
-        full_render_frame = req.frame;
-        ++full_renders;
-      } else {
-        auto pk = display->packDrive(drives, req.frame);
-        if (!pk) {
-          failure = "run: packing: " + pk.error();
-          return {};
-        }
-        packed = std::move(*pk);
-      }
-      for (const auto& pf : packed) words.push_back(unit::rendererFrameWords(pf));
     }
-    if (req.projector < 0 || req.projector >= static_cast<int>(words.size())) return {};
-    return words[static_cast<std::size_t>(req.projector)];
+    StageTimes::Scope timed(times, "frames: GPU draws and CPU packing");
+    const cv::Mat words = source(req);
+    if (words.empty() && failure.empty()) failure = "run: display: " + source.lastError();
+    return words;
   };
 
+  const double run_t0 = c.wallSeconds();
+  times.add("setup: EGL, display pipeline, tracker, stream", run_t0 - t0);
   if (auto r = c.unit->run(end - start, hooks); !r) return std::unexpected("run: " + r.error());
+  const double run_wall = c.wallSeconds() - run_t0;
+  // What the hooks did not take: the executive, the drivers and the light transport's captures.
+  times.add("executive, drivers, simulated captures", run_wall - times.total(), 0);
+  const double pictures_t0 = c.wallSeconds();
   c.absorbRun(c.unit->stats().last_run);
   if (stopRequested())
     ev.log.push_back("stopped by a signal at frame " + std::to_string(rendered_frame - start));
@@ -455,6 +459,7 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
     else
       changes += "- Autocalibration did NOT happen by the end of the run.\n";
   }
+  times.add("report figures and pictures", c.wallSeconds() - pictures_t0);
   const auto& sc = stream->counters();
   changes +=
       fmt("\nHidden scanning: %.0f captures decoded, %.0f invalid ones rejected, %.0f code "
@@ -464,6 +469,21 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
   changes += "\nEvents:\n\n";
   for (const auto& l : ev.log) changes += "- " + l + "\n";
   c.report.section("Following the office", changes);
+  const auto& fc = source.counts();
+  c.report.section(
+      "Where the run's time went",
+      fmt("%.1f s wall for the run stage (%.1f s in the executive's run).\n\n",
+          c.wallSeconds() - t0, run_wall) +
+          fmt("Frames: %.0f packed on the CPU (%.1f s); %.0f full GPU drawings (%.1f s): ",
+              static_cast<double>(fc.packs), fc.pack_s, static_cast<double>(fc.renders),
+              fc.render_s) +
+          fmt("%.0f for a new surface or display, %.0f because the viewer's head moved %.0f mm, "
+              "%.0f on the %.0f-frame cadence. Between drawings every frame is the last "
+              "drawing packed with its own code planes.\n\n",
+              static_cast<double>(fc.renders_changed), static_cast<double>(fc.renders_moved),
+              kRerenderMoveMm, static_cast<double>(fc.renders_cadence),
+              static_cast<double>(fso.render_every)) +
+          times.table(c.wallSeconds() - t0));
   return {};
 }
 

@@ -22,7 +22,7 @@ struct UnitJobOptions {
   JobMode mode = JobMode::All;
   std::string calibration_file;    // scan and run without calibrate: the calibration to use
   std::int64_t run_frames = 600;   // the display phase (frames of the unit's 60 Hz)
-  std::int64_t render_every = 10;  // full GPU renders every N frames (CPU repacking between)
+  std::int64_t render_every = 60;  // full GPU renders at least every N frames (job_display)
   bool move_board = true;          // half way through the run
   bool knock_projector = true;     // after the board: autocalibration
   std::uint64_t seed = 1;

@@ -1,34 +1,31 @@
 #include "firmware_host/host/viewer_probe.hpp"
 
-#include "firmware_host/unit/display_packing.hpp"
+#include <array>
+#include <optional>
 
 namespace procam::host {
 
 ViewerProbe::ViewerProbe(hw::sim::OfficeWorld& world, unit::DisplayPipeline& display,
                          cv::Mat content, double desktop_distance_mm, int frames)
     : world_(world),
-      light_(std::make_unique<hw::sim::LightTransport>(world, unit::rendererPlaneWord)),
+      eye_(world),
       display_(&display),
       content_(std::move(content)),
       distance_mm_(desktop_distance_mm),
       frames_(std::max(1, frames)) {}
 
-std::expected<cv::Mat, std::string> ViewerProbe::corrected(const cv::Mat& image,
-                                                           const unit::Gaze& gaze,
-                                                           std::int64_t frame, cv::Mat* desired) {
+std::expected<unit::DisplayDrives, std::string> ViewerProbe::draw(const cv::Mat& image,
+                                                                  const unit::Gaze& gaze,
+                                                                  std::int64_t frame) {
   if (auto r = display_->setDesktop(image, distance_mm_); !r) return std::unexpected(r.error());
-  auto f = display_->renderFrame(gaze, frame);
-  if (!f) return std::unexpected(f.error());
-  if (desired) *desired = f->desired;
-  return unit::viewFrame(*light_, f->packed, unit::simEye(f->view), frame);
+  return display_->renderDrives(gaze, frame);
 }
 
-std::expected<cv::Mat, std::string> ViewerProbe::direct(const std::vector<cv::Mat>& drive,
-                                                        const unit::Gaze& gaze,
-                                                        std::int64_t frame) {
-  auto packed = display_->packDrive(drive, frame);
-  if (!packed) return std::unexpected(packed.error());
-  return unit::viewFrame(*light_, *packed, unit::simEye(display_->eyeView(gaze, frame)), frame);
+std::expected<cv::Mat, std::string> ViewerProbe::look(const std::vector<cv::Mat>& drive,
+                                                      const unit::Gaze& gaze, std::int64_t frame) {
+  auto words = display_->packWords(drive, frame);
+  if (!words) return std::unexpected(words.error());
+  return eye_.image(unit::simEye(display_->eyeView(gaze, frame)), *words, frame);
 }
 
 std::vector<cv::Mat> ViewerProbe::uniformDrive(int level) const {
@@ -53,25 +50,39 @@ std::expected<ViewerFigures, std::string> ViewerProbe::measure(const unit::Gaze&
                                                                bool with_uncorrected) {
   const cv::Size eye_size = display_->eyeView(gaze, frame).size();
   const cv::Mat white(eye_size, CV_8UC3, cv::Scalar::all(255));
-  const cv::Mat black(eye_size, CV_8UC3, cv::Scalar::all(0));
+  const std::vector<cv::Mat> black = uniformDrive(0);
   ViewerFigures out;
   out.eye_mm = gaze.head_mm;
   out.frame = frame;
+  // The pictures per eye (stereo alternates them by frame; mono draws once).
+  std::array<std::optional<unit::DisplayDrives>, 2> content, whites;
   cv::Mat desired, content_sum, white_sum, black_sum, unc_sum, unc_white_sum;
   cv::Mat on_first, off_first, white_first, black_first;
   std::vector<cv::Mat> unc_drive;
+  const std::vector<cv::Mat> full = uniformDrive(255);
   for (int k = 0; k < frames_; ++k) {
     const std::int64_t f = frame + k;
-    auto c = corrected(content_, gaze, f, &desired);
+    const auto e = static_cast<std::size_t>(display_->eyeOf(f));
+    if (!content[e]) {
+      auto c = draw(content_, gaze, f);
+      if (!c) return std::unexpected(c.error());
+      content[e] = std::move(*c);
+      auto w = draw(white, gaze, f);
+      if (!w) return std::unexpected(w.error());
+      whites[e] = std::move(*w);
+    }
+    if (desired.empty()) desired = content[e]->desired;
+    auto c = look(content[e]->drive, gaze, f);
     if (!c) return std::unexpected(c.error());
-    auto w = corrected(white, gaze, f, nullptr);
+    auto w = look(whites[e]->drive, gaze, f);
     if (!w) return std::unexpected(w.error());
-    auto b = corrected(black, gaze, f, nullptr);
+    auto b = look(black, gaze, f);
     if (!b) return std::unexpected(b.error());
     if (k == 0) {
       on_first = *c, white_first = *w, black_first = *b;
+      // The same picture with the code words zeroed: only the pattern planes differ.
       display_->setScanning(false);
-      auto off = corrected(content_, gaze, f, nullptr);
+      auto off = look(content[e]->drive, gaze, f);
       display_->setScanning(true);
       if (!off) return std::unexpected(off.error());
       off_first = *off;
@@ -83,9 +94,9 @@ std::expected<ViewerFigures, std::string> ViewerProbe::measure(const unit::Gaze&
       if (unc_drive.empty())
         for (int j = 0; j < display_->projectorCount(); ++j)
           unc_drive.push_back(unit::srgbToDrive(desired, display_->projectorSize(j)));
-      auto u = direct(unc_drive, gaze, f);
+      auto u = look(unc_drive, gaze, f);
       if (!u) return std::unexpected(u.error());
-      auto uw = direct(uniformDrive(255), gaze, f);
+      auto uw = look(full, gaze, f);
       if (!uw) return std::unexpected(uw.error());
       accumulate(unc_sum, *u);
       accumulate(unc_white_sum, *uw);
@@ -116,26 +127,33 @@ std::expected<BlendFigures, std::string> ViewerProbe::blend(const unit::Gaze& ga
                                                             std::int64_t frame) {
   const cv::Size eye_size = display_->eyeView(gaze, frame).size();
   const cv::Mat white_img(eye_size, CV_8UC3, cv::Scalar::all(255));
-  const cv::Mat black_img(eye_size, CV_8UC3, cv::Scalar::all(0));
+  std::array<std::optional<unit::DisplayDrives>, 2> whites;
   cv::Mat white;
   for (int k = 0; k < frames_; ++k) {
-    auto w = corrected(white_img, gaze, frame + k, nullptr);
+    const std::int64_t f = frame + k;
+    const auto e = static_cast<std::size_t>(display_->eyeOf(f));
+    if (!whites[e]) {
+      auto w = draw(white_img, gaze, f);
+      if (!w) return std::unexpected(w.error());
+      whites[e] = std::move(*w);
+    }
+    auto w = look(whites[e]->drive, gaze, f);
     if (!w) return std::unexpected(w.error());
     accumulate(white, *w);
   }
   white /= frames_;
-  auto black = corrected(black_img, gaze, frame, nullptr);
+  auto black = look(uniformDrive(0), gaze, frame);
   if (!black) return std::unexpected(black.error());
   std::vector<cv::Mat> singles;
   for (int j = 0; j < display_->projectorCount(); ++j) {
     std::vector<cv::Mat> drive = uniformDrive(0);
     if (display_->rendererIndex(j) >= 0)
       drive[static_cast<std::size_t>(j)].setTo(cv::Scalar::all(255));
-    auto s = direct(drive, gaze, frame);
+    auto s = look(drive, gaze, frame);
     if (!s) return std::unexpected(s.error());
     singles.push_back(std::move(*s));
   }
-  auto unblended = direct(uniformDrive(255), gaze, frame);
+  auto unblended = look(uniformDrive(255), gaze, frame);
   if (!unblended) return std::unexpected(unblended.error());
   if (auto r = display_->setDesktop(content_, distance_mm_); !r) return std::unexpected(r.error());
   const cv::Mat surface =

@@ -4,14 +4,19 @@
 // eye images of a white and a black desired image through the same projectors and plan
 // (firmware_host/unit/viewer_metrics.hpp says why that cancels albedo, fall-off and blending).
 // Beside it the uncorrected figure: every projector showing the desired image directly, as a
-// plain projector would. The probe has its own light transport on the unit's world, so what it
-// shows never disturbs the frames the unit's cameras are capturing.
+// plain projector would. The probe's frames go to its own eye-image cache on the unit's world
+// (unit/display_eye_cache.hpp), never to the light transport the unit's cameras capture through.
+//
+// Cost: the pictures are drawn once per eye (DisplayPipeline::renderDrives: content and white;
+// black is the all-zero drive, which lights no display plane whatever the blend) and packed on
+// the CPU for each frame averaged; the eye's rays are cast once per probe, not once per image.
 #include <expected>
 #include <memory>
 #include <string>
 
 #include <opencv2/core.hpp>
 
+#include "firmware_host/unit/display_eye_cache.hpp"
 #include "firmware_host/unit/display_pipeline.hpp"
 #include "firmware_host/unit/viewer_metrics.hpp"
 #include "hw/sim/light_transport.hpp"
@@ -44,14 +49,16 @@ class ViewerProbe {
   void setDisplay(unit::DisplayPipeline& display) { display_ = &display; }
 
  private:
-  std::expected<cv::Mat, std::string> corrected(const cv::Mat& image, const unit::Gaze& gaze,
-                                                std::int64_t frame, cv::Mat* desired);
-  std::expected<cv::Mat, std::string> direct(const std::vector<cv::Mat>& drive,
-                                             const unit::Gaze& gaze, std::int64_t frame);
+  // The drive images of `image` on the desktop for the eye of `frame`.
+  std::expected<unit::DisplayDrives, std::string> draw(const cv::Mat& image, const unit::Gaze& gaze,
+                                                       std::int64_t frame);
+  // The eye image of frame `frame` showing `drive` (packed with that frame's code planes).
+  std::expected<cv::Mat, std::string> look(const std::vector<cv::Mat>& drive,
+                                           const unit::Gaze& gaze, std::int64_t frame);
   std::vector<cv::Mat> uniformDrive(int level) const;
 
   hw::sim::OfficeWorld& world_;
-  std::unique_ptr<hw::sim::LightTransport> light_;
+  unit::EyeImageCache eye_;
   unit::DisplayPipeline* display_;
   cv::Mat content_;
   double distance_mm_;

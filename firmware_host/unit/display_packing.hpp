@@ -36,4 +36,14 @@ std::expected<cv::Mat, std::string> packDriveImage(const cv::Mat& drive,
                                                    const std::vector<sched::Slot>& slots,
                                                    std::int64_t frame, const cv::Mat& codes);
 
+// The same packing straight into slot words (CV_32SC1, bit k = slot k): equal to
+// rendererFrameWords(packDriveImage(drive, slots, frame, codes)) bit for bit, without the byte
+// format in between. The frame source of the run stage packs every frame this way (the code
+// planes change every frame, the picture need not), so it is made cheap: per frame a table of
+// levels per dither cell and drive sum (filled by render::quantizeLevel itself, so the arithmetic
+// stays the shared one) and one word per lit-plane count, then per pixel a few look-ups.
+std::expected<cv::Mat, std::string> packDriveWords(const cv::Mat& drive,
+                                                   const std::vector<sched::Slot>& slots,
+                                                   std::int64_t frame, const cv::Mat& codes);
+
 }  // namespace procam::unit

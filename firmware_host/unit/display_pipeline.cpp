@@ -182,6 +182,91 @@ render::PinholeView DisplayPipeline::eyeView(const Gaze& gaze, std::int64_t fram
                             options_.eye_size, options_.eye_fov_deg);
 }
 
+std::vector<int> DisplayPipeline::rendererProjectors() const {
+  std::vector<int> out;
+  for (int j = 0; j < projectorCount(); ++j)
+    if (projectors_[static_cast<std::size_t>(j)].renderer_index >= 0) out.push_back(j);
+  return out;
+}
+
+bool DisplayPipeline::anyContent() const {
+  for (const auto& p : projectors_)
+    if (p.renderer_index >= 0 && !p.pattern) return true;
+  return false;
+}
+
+std::expected<void, std::string> DisplayPipeline::prepareContent(const render::PinholeView& view) {
+  if (!has_surface_) return std::unexpected("display: no surface yet (setSurface first)");
+  if (!has_scene_) return std::unexpected("display: no content yet (setScene or setDesktop first)");
+  if (!desktop_.empty() && (!desktop_for_ || *desktop_for_ != view.world_to_device)) {
+    auto ok = renderer_->setScene(render::desktopPlane(desktop_, view, desktop_distance_mm_));
+    if (!ok) return std::unexpected("display: desktop: " + ok.error());
+    desktop_for_ = view.world_to_device;
+  }
+  // Scanning switched: upload the words (zero when off) once; the stored codes stay.
+  if (renderer_codes_on_ != scanning_) {
+    for (int j : rendererProjectors()) {
+      auto ok = renderer_->setCodes(rendererIndex(j), codeWords(j));
+      if (!ok) return std::unexpected("display: " + ok.error());
+    }
+    renderer_codes_on_ = scanning_;
+  }
+  return {};
+}
+
+std::expected<DisplayDrives, std::string> DisplayPipeline::renderDrives(const Gaze& gaze,
+                                                                        std::int64_t frame) {
+  if (frame < 0)
+    return std::unexpected("display: frame " + std::to_string(frame) + ", expected >= 0");
+  DisplayDrives out;
+  out.eye = eyeOf(frame);
+  out.view = eyeView(gaze, frame);
+  if (anyContent()) {
+    if (auto ok = prepareContent(out.view); !ok) return std::unexpected(ok.error());
+    if (auto ok = renderer_->renderDesired(out.view); !ok)
+      return std::unexpected("display: frame " + std::to_string(frame) + ": " + ok.error());
+    if (auto ok = renderer_->renderProjectors(); !ok)
+      return std::unexpected("display: frame " + std::to_string(frame) + ": " + ok.error());
+    out.desired = renderer_->desiredImage();
+  }
+  for (int j = 0; j < projectorCount(); ++j) {
+    const Projector& p = projectors_[static_cast<std::size_t>(j)];
+    if (p.renderer_index < 0)
+      out.drive.emplace_back();
+    else if (p.pattern)
+      out.drive.push_back(makeTestPattern(*p.pattern, p.size, j, options_.patterns));
+    else
+      out.drive.push_back(renderer_->driveImage(p.renderer_index));
+  }
+  return out;
+}
+
+std::expected<std::vector<cv::Mat>, std::string> DisplayPipeline::packWords(
+    const std::vector<cv::Mat>& drive, std::int64_t frame) const {
+  if (drive.size() != projectors_.size())
+    return std::unexpected("display: pack: " + std::to_string(drive.size()) +
+                           " drive images, expected one per projector (" +
+                           std::to_string(projectors_.size()) + ")");
+  const sched::FramePlan& fp = plan_.frame(frame);
+  std::vector<cv::Mat> out;
+  for (int j = 0; j < projectorCount(); ++j) {
+    const Projector& p = projectors_[static_cast<std::size_t>(j)];
+    const cv::Mat& d = drive[static_cast<std::size_t>(j)];
+    if (d.empty() || p.renderer_index < 0) {
+      out.emplace_back(p.size, CV_32SC1, cv::Scalar(0));  // dark: no plane lit
+      continue;
+    }
+    if (d.size() != p.size)
+      return std::unexpected("display: pack: projector '" + p.name + "': drive image " +
+                             std::to_string(d.cols) + "x" + std::to_string(d.rows) + ", expected " +
+                             std::to_string(p.size.width) + "x" + std::to_string(p.size.height));
+    auto words = packDriveWords(d, fp.projectors[static_cast<std::size_t>(j)], frame, codeWords(j));
+    if (!words) return std::unexpected("display: projector '" + p.name + "': " + words.error());
+    out.push_back(std::move(*words));
+  }
+  return out;
+}
+
 std::expected<DisplayFrame, std::string> DisplayPipeline::renderFrame(const Gaze& gaze,
                                                                       std::int64_t frame) {
   if (frame < 0)
@@ -192,31 +277,9 @@ std::expected<DisplayFrame, std::string> DisplayPipeline::renderFrame(const Gaze
   out.view = eyeView(gaze, frame);
   const sched::FramePlan& fp = plan_.frame(frame);
 
-  bool any_content = false;
-  std::vector<int> renderer_to_projector;
-  for (int j = 0; j < projectorCount(); ++j) {
-    const Projector& p = projectors_[static_cast<std::size_t>(j)];
-    if (p.renderer_index < 0) continue;
-    renderer_to_projector.push_back(j);
-    any_content = any_content || !p.pattern;
-  }
-  if (any_content) {
-    if (!has_surface_) return std::unexpected("display: no surface yet (setSurface first)");
-    if (!has_scene_)
-      return std::unexpected("display: no content yet (setScene or setDesktop first)");
-    if (!desktop_.empty() && (!desktop_for_ || *desktop_for_ != out.view.world_to_device)) {
-      auto ok = renderer_->setScene(render::desktopPlane(desktop_, out.view, desktop_distance_mm_));
-      if (!ok) return std::unexpected("display: desktop: " + ok.error());
-      desktop_for_ = out.view.world_to_device;
-    }
-    // Scanning switched: upload the words (zero when off) once; the stored codes stay.
-    if (renderer_codes_on_ != scanning_) {
-      for (int j : renderer_to_projector) {
-        auto ok = renderer_->setCodes(rendererIndex(j), codeWords(j));
-        if (!ok) return std::unexpected("display: " + ok.error());
-      }
-      renderer_codes_on_ = scanning_;
-    }
+  const std::vector<int> renderer_to_projector = rendererProjectors();
+  if (anyContent()) {
+    if (auto ok = prepareContent(out.view); !ok) return std::unexpected(ok.error());
     auto ok = renderer_->renderFrame(out.view, rendererPlan(fp, renderer_to_projector), frame);
     if (!ok) return std::unexpected("display: frame " + std::to_string(frame) + ": " + ok.error());
     out.desired = renderer_->desiredImage();

@@ -64,6 +64,16 @@ struct DisplayFrame {
   cv::Mat desired;              // CV_8UC3 BGR sRGB: what the eye should see
 };
 
+// A frame's drive images before packing (renderDrives): what the GPU's composite wrote per
+// projector, or its test pattern; the picture part of a frame, which packWords() turns into any
+// frame's slot words (the code planes change every frame, the picture need not).
+struct DisplayDrives {
+  int eye = 0;
+  render::PinholeView view;    // the eye they were drawn for
+  std::vector<cv::Mat> drive;  // per projector: CV_8UC3 BGR drive levels; empty: left dark
+  cv::Mat desired;             // CV_8UC3 BGR sRGB (empty when every projector shows a pattern)
+};
+
 class DisplayPipeline {
  public:
   // Projectors come from calib.projectors (their order is the plan's). The plan must have as
@@ -100,6 +110,15 @@ class DisplayPipeline {
   std::expected<std::vector<cv::Mat>, std::string> packDrive(const std::vector<cv::Mat>& drive,
                                                              std::int64_t frame) const;
 
+  // Passes 1 and 2 and the composite for the viewer, without the GPU's packing: the drive images
+  // read back (test-pattern projectors get their pattern). packWords(drives, f) of them equals
+  // renderFrame(gaze, f)'s packed frames as slot words, for every frame f drawn for the same eye.
+  std::expected<DisplayDrives, std::string> renderDrives(const Gaze& gaze, std::int64_t frame);
+  // Packs drive images (as packDrive) on the CPU straight into the simulation's slot words
+  // (CV_32SC1, bit k = slot k; packDriveWords): what the SimUnit's frame source hands over.
+  std::expected<std::vector<cv::Mat>, std::string> packWords(const std::vector<cv::Mat>& drive,
+                                                             std::int64_t frame) const;
+
   int projectorCount() const { return static_cast<int>(projectors_.size()); }
   cv::Size projectorSize(int projector) const;
   // Code words given to projector's pattern planes (CV_32SC1, bit p = pattern p); zero when off.
@@ -121,6 +140,10 @@ class DisplayPipeline {
   };
   DisplayPipeline() = default;
   cv::Mat zeroCodes(int projector) const;
+  // Content checks, the desktop placed for `view`, the renderer's code words up to date.
+  std::expected<void, std::string> prepareContent(const render::PinholeView& view);
+  std::vector<int> rendererProjectors() const;
+  bool anyContent() const;
 
   DisplayOptions options_;
   sched::SlotPlan plan_;

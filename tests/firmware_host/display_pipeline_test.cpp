@@ -322,6 +322,56 @@ TEST_F(DisplayPipelineOffice, FrameSourceRendersOncePerFrameAndHandsOutWords) {
   EXPECT_NE(source.lastError().find("differ"), std::string::npos) << source.lastError();
 }
 
+// Drawn every 8 frames or when the head moved 50 mm; the frames in between are the last
+// drawing packed with their own code planes, equal to a full render of that frame from the eye
+// the drawing was made for.
+TEST_F(DisplayPipelineOffice, FrameSourceDrawsOnCadenceAndMovementAndPacksEveryFrame) {
+  Gaze gaze = gaze_;
+  FrameSourceOptions opt;
+  opt.render_every = 8;
+  opt.rerender_move_mm = 50;
+  DisplayFrameSource source(
+      *display_, [&](sched::TimePoint) { return gaze; }, opt);
+  const auto request = [&](std::int64_t f, int j) {
+    const auto& slots = office().plan.frame(f).projectors[static_cast<std::size_t>(j)];
+    return source({j, f, &slots, {}});
+  };
+  for (std::int64_t f = 10; f <= 18; ++f) ASSERT_FALSE(request(f, 0).empty()) << source.lastError();
+  EXPECT_EQ(source.counts().renders, 2u);  // frames 10 and 18
+  EXPECT_EQ(source.counts().renders_changed, 1u);
+  EXPECT_EQ(source.counts().renders_cadence, 1u);
+  EXPECT_EQ(source.counts().packs, 9u);
+  // Frame 19, drawn at 18: every projector's words are a full render's of frame 19.
+  auto full = display_->renderFrame(gaze, 19);
+  ASSERT_TRUE(full) << full.error();
+  for (int j = 0; j < display_->projectorCount(); ++j) {
+    const cv::Mat words = request(19, j);
+    ASSERT_FALSE(words.empty()) << source.lastError();
+    cv::Mat diff;
+    cv::compare(words, rendererFrameWords(full->packed[static_cast<std::size_t>(j)]), diff,
+                cv::CMP_NE);
+    EXPECT_EQ(cv::countNonZero(diff), 0) << j;
+  }
+  EXPECT_EQ(source.counts().renders, 2u);
+  // A 30 mm step is not enough, 60 mm more is; invalidate() draws again at once.
+  gaze.head_mm[0] += 30;
+  ASSERT_FALSE(request(20, 0).empty());
+  EXPECT_EQ(source.counts().renders, 2u);
+  gaze.head_mm[0] += 60;
+  ASSERT_FALSE(request(21, 0).empty());
+  EXPECT_EQ(source.counts().renders_moved, 1u);
+  source.invalidate();
+  ASSERT_FALSE(request(22, 0).empty());
+  EXPECT_EQ(source.counts().renders_changed, 2u);
+  EXPECT_EQ(source.counts().renders, 4u);
+  // No viewer position: the frame fails, named.
+  DisplayFrameSource lost(*display_, [](sched::TimePoint) { return std::optional<Gaze>(); });
+  const auto& slots = office().plan.frame(3).projectors[0];
+  EXPECT_TRUE(lost({0, 3, &slots, {}}).empty());
+  EXPECT_NE(lost.lastError().find("no viewer position for frame 3"), std::string::npos)
+      << lost.lastError();
+}
+
 TEST_F(DisplayPipelineOffice, RefusesAMismatchedPlan) {
   auto plan = office().plan;
   plan.projectors = 3;

@@ -1,0 +1,166 @@
+// The run stage's fast paths against the slow ones they replace, on real inputs:
+//  - packDriveWords (CPU packing straight into slot words, table-driven) equals
+//    rendererFrameWords(packDriveImage(...)) bit for bit, for every frame of the default unit's
+//    plan cycle and for a colour plan with embedded code planes, random drives and codes;
+//  - EyeImageCache (the eye's rays cast once) gives LightTransport::eyeImage's image exactly,
+//    casts once for many images from one eye, and casts again when the board moves.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "firmware_host/unit/display_eye_cache.hpp"
+#include "firmware_host/unit/display_packing.hpp"
+#include "firmware_host/unit/viewer_metrics.hpp"
+#include "tests/firmware_host/display_test_support.hpp"
+
+namespace procam::unit {
+namespace {
+
+using sched::SlotRole;
+
+cv::Mat randomDrive(cv::Size size, std::uint64_t seed) {
+  cv::Mat d(size, CV_8UC3);
+  cv::RNG rng(seed);
+  rng.fill(d, cv::RNG::UNIFORM, 0, 256);
+  return d;
+}
+
+cv::Mat randomCodes(cv::Size size, int patterns, std::uint64_t seed) {
+  std::mt19937 rng(static_cast<std::uint32_t>(seed));
+  cv::Mat c(size, CV_32SC1);
+  for (int y = 0; y < size.height; ++y)
+    for (int x = 0; x < size.width; ++x)
+      c.at<std::uint32_t>(y, x) = static_cast<std::uint32_t>(rng()) & ((1u << patterns) - 1u);
+  return c;
+}
+
+int differing(const cv::Mat& a, const cv::Mat& b) {
+  cv::Mat diff;
+  cv::compare(a, b, diff, cv::CMP_NE);
+  return cv::countNonZero(diff);
+}
+
+TEST(DisplayWordPacking, EqualsTheBytePackerOverTheDefaultPlansCycle) {
+  auto office = test::loadOffice();
+  ASSERT_TRUE(office) << office.error();
+  const cv::Size size(61, 37);  // not a multiple of the 8x8 dither cell
+  int checked = 0;
+  for (std::size_t f = 0; f < office->plan.frames.size(); ++f) {
+    const auto& fp = office->plan.frames[f];
+    for (std::size_t j = 0; j < fp.projectors.size(); ++j) {
+      const auto& slots = fp.projectors[j];
+      const cv::Mat drive = randomDrive(size, f * 7 + j);
+      const cv::Mat codes = randomCodes(size, office->plan.code_patterns, f * 11 + j);
+      const auto frame = static_cast<std::int64_t>(f + 3 * j);  // dither phases vary
+      auto bytes = packDriveImage(drive, slots, frame, codes);
+      ASSERT_TRUE(bytes) << bytes.error();
+      auto words = packDriveWords(drive, slots, frame, codes);
+      ASSERT_TRUE(words) << words.error();
+      ASSERT_EQ(words->type(), CV_32SC1);
+      ASSERT_EQ(differing(*words, rendererFrameWords(*bytes)), 0) << "frame " << f << " proj " << j;
+      ++checked;
+    }
+  }
+  EXPECT_EQ(checked, static_cast<int>(office->plan.frames.size() * 5));
+}
+
+TEST(DisplayWordPacking, EqualsTheBytePackerWithColourGroupsAndEmbeddedPlanes) {
+  // 7 green and 6 red display planes, a hidden pair, two embedded code planes in the green
+  // group, a white and a black reference, a dark slot: 21 slots.
+  std::vector<sched::Slot> slots;
+  for (int i = 0; i < 7; ++i)
+    slots.push_back({SlotRole::Display, sched::kLedGreen, static_cast<std::int16_t>(i)});
+  for (int i = 0; i < 6; ++i)
+    slots.push_back({SlotRole::Display, sched::kLedRed, static_cast<std::int16_t>(i)});
+  slots.push_back({SlotRole::Pattern, sched::kLedGreen, 4});
+  slots.push_back({SlotRole::Complement, sched::kLedGreen, 4});
+  slots.push_back({SlotRole::Pattern, sched::kLedGreen, 1});  // embedded
+  slots.push_back({SlotRole::Pattern, sched::kLedGreen, 7});  // embedded
+  slots.push_back({SlotRole::White, sched::kLedGreen, -1});
+  slots.push_back({SlotRole::Black, sched::kLedGreen, -1});
+  slots.push_back({SlotRole::Dark, 0, -1});
+  slots.push_back({SlotRole::Dark, 0, -1});
+  const cv::Size size(40, 29);
+  for (std::int64_t frame : {0, 1, 17, 63, 64, 1001}) {
+    const cv::Mat drive = randomDrive(size, static_cast<std::uint64_t>(frame) + 5);
+    const cv::Mat codes = randomCodes(size, 10, static_cast<std::uint64_t>(frame) + 9);
+    auto bytes = packDriveImage(drive, slots, frame, codes);
+    ASSERT_TRUE(bytes) << bytes.error();
+    auto words = packDriveWords(drive, slots, frame, codes);
+    ASSERT_TRUE(words) << words.error();
+    EXPECT_EQ(differing(*words, rendererFrameWords(*bytes)), 0) << "frame " << frame;
+    // Without codes both treat every code bit as 0.
+    auto bytes0 = packDriveImage(drive, slots, frame, {});
+    auto words0 = packDriveWords(drive, slots, frame, {});
+    ASSERT_TRUE(bytes0 && words0);
+    EXPECT_EQ(differing(*words0, rendererFrameWords(*bytes0)), 0) << "frame " << frame;
+  }
+  // Bad input is named like the byte packer's.
+  auto bad = packDriveWords(cv::Mat(4, 4, CV_8UC1), slots, 0, {});
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error().find("CV_8UC3"), std::string::npos) << bad.error();
+  bad = packDriveWords(randomDrive({4, 4}, 1), slots, 0, cv::Mat(3, 4, CV_32SC1));
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error().find("4x4"), std::string::npos) << bad.error();
+}
+
+TEST(DisplayEyeCache, EqualsTheLightTransportsEyeAndCastsOncePerEye) {
+  auto office = test::loadOffice();
+  ASSERT_TRUE(office) << office.error();
+  hw::sim::OfficeWorld& world = *office->world;
+  // The person walks in this office (a step a frame): the cache casts again whenever the scene
+  // changed, and keeps the geometry while it did not.
+  const auto eye =
+      hw::sim::eyeLookingAt({1500, 500, 1650}, {1524, 3048, 1200}, cv::Size(96, 72), 60);
+  hw::sim::LightTransport words_light(world);  // reads CV_32SC1 slot words
+  EyeImageCache cache(world);
+  const std::int64_t f0 = 30;
+  std::vector<cv::Mat> frames;
+  for (int j = 0; j < world.projectorCount(); ++j) {
+    const cv::Size ps = world.projector(j).model.size;
+    frames.push_back(randomCodes(ps, 24, static_cast<std::uint64_t>(j) + 40));
+  }
+  const std::uint64_t scene_before = world.sceneVersion();
+  for (std::int64_t f = f0; f < f0 + 2; ++f) {
+    auto fast = cache.image(eye, frames, f);
+    ASSERT_TRUE(fast) << fast.error();
+    // eyeImage casts afresh, at the same world time (the frame's middle).
+    auto slow = viewFrame(words_light, frames, eye, f);
+    ASSERT_TRUE(slow) << slow.error();
+    ASSERT_EQ(fast->type(), CV_32FC1);
+    EXPECT_EQ(cv::norm(*fast, *slow, cv::NORM_INF), 0.0) << "frame " << f;
+    EXPECT_GT(cv::countNonZero(*fast > 0), eye.model.size.area() / 2);
+  }
+  // The walking person moved between the two frames' middles or not: either way the cache cast
+  // once per scene state it saw.
+  const std::uint64_t casts = cache.casts();
+  EXPECT_GE(casts, 1u);
+  EXPECT_LE(casts, 1u + (world.sceneVersion() - scene_before));
+  // Another picture from the same eye and frame: no new cast.
+  frames[0].setTo(cv::Scalar(0));
+  auto again = cache.image(eye, frames, f0 + 1);
+  ASSERT_TRUE(again);
+  EXPECT_EQ(cache.casts(), casts);
+  auto again_slow = viewFrame(words_light, frames, eye, f0 + 1);
+  ASSERT_TRUE(again_slow);
+  EXPECT_EQ(cv::norm(*again, *again_slow, cv::NORM_INF), 0.0);
+  // The board moves: cast again, still equal.
+  const auto& scene = world.scene();
+  vision::Pose pose = scene.objectPose(scene.objectIndex("board"));
+  pose.T[0] += 150;
+  ASSERT_TRUE(world.moveObject("board", pose));
+  auto moved = cache.image(eye, frames, f0 + 1);
+  ASSERT_TRUE(moved);
+  EXPECT_EQ(cache.casts(), casts + 1);
+  auto moved_slow = viewFrame(words_light, frames, eye, f0 + 1);
+  ASSERT_TRUE(moved_slow);
+  EXPECT_EQ(cv::norm(*moved, *moved_slow, cv::NORM_INF), 0.0);
+  EXPECT_GT(cv::norm(*moved, *again, cv::NORM_L1), 0.0) << "the board's move changed nothing";
+  // Wrong frames are named.
+  auto bad = cache.image(eye, {cv::Mat()}, f0);
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error().find("expected one per projector"), std::string::npos) << bad.error();
+}
+
+}  // namespace
+}  // namespace procam::unit
