@@ -23,6 +23,7 @@ struct DeviceBackend {
 struct ConsoleStatus {
   std::string unit;                     // the unit description's name
   std::string mode;                     // "display", "scanning", "calibrating", "paused", ...
+  std::string progress;                 // the last scan or calibration's progress ("" none)
   double uptime_s = 0;                  // on the unit's clock
   std::int64_t frames = 0;              // frames processed by the executive
   std::string lock_state;               // "unlocked", "locked", "holdover" (sched::FrameLock)
@@ -75,7 +76,8 @@ std::optional<ImageKind> parseImageKind(std::string_view name);
 bool imageIndexedByCamera(ImageKind kind);
 
 // The actions the console offers. The server checks names, projector numbers and pattern names
-// (test_patterns.hpp) before calling the backend, so a backend sees only well-formed requests.
+// (unit/display_test_patterns.hpp) before calling the backend, so a backend sees only well-formed
+// requests.
 //   test_pattern {projector, pattern}   pattern "none" returns the projector to normal display
 //   scan {}  calibrate {}  pause {}  resume {}
 struct ActionRequest {

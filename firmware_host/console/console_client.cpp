@@ -61,6 +61,7 @@ std::string formatStatusText(const nlohmann::json& s, const nlohmann::json& task
   out += "unit " + s.value("unit", "?") + ": mode " + s.value("mode", "?") + ", up " +
          fmt("%.1f", s.value("uptime_s", 0.0)) + " s, " +
          std::to_string(s.value("frames", std::int64_t{0})) + " frames\n";
+  if (const std::string p = s.value("progress", ""); !p.empty()) out += "progress: " + p + "\n";
   out += "frame lock: " + lock.value("state", "?") + ", phase error " +
          fmt("%.1f", lock.value("phase_error_us", 0.0)) + " us, period " +
          fmt("%.3f", lock.value("period_us", 0.0)) + " us\n";

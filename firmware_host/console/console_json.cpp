@@ -12,6 +12,7 @@ nlohmann::json statusJson(const ConsoleStatus& s) {
     backends.push_back({{"device", b.device}, {"backend", b.backend}});
   return {{"unit", s.unit},
           {"mode", s.mode},
+          {"progress", s.progress},
           {"uptime_s", s.uptime_s},
           {"frames", s.frames},
           {"frame_lock",

@@ -8,7 +8,7 @@
 
 #include "firmware_host/console/assets.hpp"
 #include "firmware_host/console/console_json.hpp"
-#include "firmware_host/console/test_patterns.hpp"
+#include "firmware_host/unit/display_test_patterns.hpp"
 #include "sched/monotonic_clock.hpp"
 
 namespace procam::console {
@@ -259,7 +259,7 @@ void ConsoleServer::routes() {
   });
   h.Get("/api/patterns", [](const httplib::Request&, httplib::Response& res) {
     json names = json::array();
-    for (auto n : testPatternNames()) names.push_back(n);
+    for (auto n : unit::testPatternNames()) names.push_back(n);
     names.push_back("none");
     sendJson(res, {{"patterns", names}});
   });
@@ -335,9 +335,9 @@ void ConsoleServer::routes() {
                              "': expected a projector number 0 to " +
                              std::to_string(int(projectors) - 1));
       const std::string pattern = field("pattern").value_or("");
-      if (pattern != "none" && !isTestPattern(pattern)) {
+      if (pattern != "none" && !unit::parseTestPattern(pattern)) {
         std::string names;
-        for (auto n : testPatternNames()) names += std::string(n) + ", ";
+        for (auto n : unit::testPatternNames()) names += std::string(n) + ", ";
         return sendError(
             res, 400,
             "action field 'pattern': value '" + pattern + "': expected one of " + names + "none");

@@ -1,6 +1,6 @@
 #include "firmware_host/console/executive_feed.hpp"
 
-#include <sstream>
+#include <algorithm>
 
 namespace procam::console {
 
@@ -12,16 +12,10 @@ LatencyView latencyView(const sched::LatencyHistogram& h) {
   v.avg_us = h.averageUs();
   v.p99_us = h.percentileUs(0.99);
   v.max_us = h.maxUs();
-  // The histogram keeps its buckets private; its cyclictest text lists exactly the non-empty
-  // ones ("<usec> <count>"), so the console reads that rather than widening sched's API.
-  std::istringstream in(h.cyclictestText());
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    std::istringstream fields(line);
-    LatencyView::Bucket b;
-    if (fields >> b.us >> b.count && b.count > 0) v.buckets.push_back(b);
-  }
+  // Only the buckets up to the largest sample can hold any (later ones go to overflow).
+  const int last = std::min(static_cast<int>(h.maxUs()), sched::LatencyHistogram::kBuckets - 1);
+  for (int us = 0; h.count() > 0 && us <= last; ++us)
+    if (const std::uint64_t n = h.bucket(us); n > 0) v.buckets.push_back({us, n});
   return v;
 }
 

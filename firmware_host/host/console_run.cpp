@@ -8,8 +8,11 @@
 
 #include "firmware_host/cli/args.hpp"
 #include "firmware_host/console/console_server.hpp"
-#include "firmware_host/console/simulated_console_unit.hpp"
+#include "firmware_host/console/sim_unit_console.hpp"
+#include "firmware_host/host/output_dir.hpp"
 #include "firmware_host/host/signals.hpp"
+#include "firmware_host/unit/sim_calibration_board.hpp"
+#include "firmware_host/unit/unit_calibration_io.hpp"
 
 namespace procam::host {
 
@@ -23,11 +26,46 @@ int runConsoleUnit(const ConsoleRunOptions& o) {
                  o.listen.c_str());
     return cli::kExitBadInput;
   }
-  console::SimUnitOptions uopt;
-  uopt.unit_file = o.unit_file;
-  uopt.installation_file = o.installation_file;
-  uopt.pace = std::chrono::microseconds(16667);  // a live unit's frame rate
-  auto unit = console::SimulatedConsoleUnit::create(uopt);
+  auto desc = hw::loadUnitFile(o.unit_file);
+  if (!desc) {
+    std::fprintf(stderr, "procamd: %s\n", desc.error().c_str());
+    return cli::kExitBadInput;
+  }
+  auto inst = hw::sim::loadInstallationFile(o.installation_file);
+  if (!inst) {
+    std::fprintf(stderr, "procamd: %s\n", inst.error().c_str());
+    return cli::kExitBadInput;
+  }
+  console::SimUnitConsoleOptions copt;
+  copt.pace = std::chrono::microseconds(16667);  // a live unit's frame rate
+  if (!o.calibration_file.empty()) {
+    auto calib = unit::readUnitCalibration(o.calibration_file);
+    if (!calib) {
+      std::fprintf(stderr, "procamd: --calib: %s\n", calib.error().c_str());
+      return cli::kExitBadInput;
+    }
+    copt.calibration = std::move(*calib);
+  }
+  auto out = OutputDir::open(o.out_dir);
+  if (!out) {
+    std::fprintf(stderr, "procamd: --out: %s\n", out.error().c_str());
+    return cli::kExitBadInput;
+  }
+  // The technician's board, parked out of sight until a calibration asks for it.
+  unit::SimChessboard board;
+  if (auto r = unit::addSimChessboard(*inst, board, o.out_dir); !r) {
+    std::fprintf(stderr, "procamd: calibration board: %s\n", r.error().c_str());
+    return cli::kExitFailure;
+  }
+  copt.board = board;
+  unit::SimUnitOptions uopt;
+  uopt.seed = o.seed;
+  auto sim = unit::SimUnit::create(std::move(*desc), std::move(*inst), uopt);
+  if (!sim) {
+    std::fprintf(stderr, "procamd: %s\n", sim.error().c_str());
+    return cli::kExitBadInput;
+  }
+  auto unit = console::SimUnitConsole::create(**sim, std::move(copt));
   if (!unit) {
     std::fprintf(stderr, "procamd: %s\n", unit.error().c_str());
     return cli::kExitBadInput;

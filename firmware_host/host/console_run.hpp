@@ -1,6 +1,9 @@
 #pragma once
 // procamd --simulate --mode console: the diagnostics console (docs/console.md) served by the
-// daemon over a simulated unit running the unit's plan in real time, until SIGINT or SIGTERM.
+// daemon over the job's simulated unit (unit::SimUnit, console::SimUnitConsole) running the
+// unit's plan in real time, until SIGINT or SIGTERM. The technician's calibration board is in
+// the office (its print is written to out_dir), so the console's calibrate action can run.
+#include <filesystem>
 #include <string>
 
 namespace procam::host {
@@ -9,6 +12,9 @@ struct ConsoleRunOptions {
   std::string unit_file, installation_file;
   std::string listen = "127.0.0.1:8080";  // HOST:PORT
   std::string token;                      // required off loopback; actions always need it
+  std::string calibration_file;           // optional: lets scan run before any calibrate
+  std::filesystem::path out_dir = "out";  // the calibration board's print
+  std::uint64_t seed = 1;
 };
 
 int runConsoleUnit(const ConsoleRunOptions& options);

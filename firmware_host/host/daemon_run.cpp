@@ -47,13 +47,6 @@ int runDaemon(const DaemonOptions& o) {
     for (const auto& v : violations) std::fprintf(stderr, "  %s\n", v.describe().c_str());
     return cli::kExitFailure;
   }
-  if (!o.simulate) {
-    std::fprintf(stderr,
-                 "procamd: hardware mode is not available in this build yet: the device drivers "
-                 "are not wired into the daemon; run with --simulate\n");
-    return cli::kExitFailure;
-  }
-
   std::unique_ptr<sched::WakeLatency> latency;
   if (!o.latency_histogram.empty()) {
     auto h = sched::HistogramWakeLatency::fromFile(o.latency_histogram, o.seed);

@@ -1,6 +1,7 @@
 #pragma once
 // The body of procamd, callable from tests: load the unit, build and validate its plan, run the
-// executive for a duration and print the timing statistics.
+// executive on the simulated clock for a duration and print the timing statistics (hardware
+// timing runs through host/hardware_run.hpp).
 #include <cstdint>
 #include <string>
 
@@ -10,7 +11,6 @@ namespace procam::host {
 
 struct DaemonOptions {
   std::string unit_file;
-  bool simulate = false;
   sched::Nanos duration{10'000'000'000};
   std::string latency_histogram;  // simulation only
   std::uint64_t seed = 1;

@@ -5,6 +5,7 @@
 // executive alone, for the timing figures.
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
@@ -14,6 +15,7 @@
 #include "firmware_host/cli/duration.hpp"
 #include "firmware_host/host/console_run.hpp"
 #include "firmware_host/host/daemon_run.hpp"
+#include "firmware_host/host/hardware_run.hpp"
 #include "firmware_host/host/signals.hpp"
 #include "firmware_host/host/unit_job.hpp"
 
@@ -51,13 +53,15 @@ int main(int argc, char** argv) {
       .option("--installation", "FILE", "simulation: the office (YAML, docs/simulated_office.md)",
               false, "hw/installations/office1998.yaml")
       .option("--mode", "MODE", "all | calibrate | scan | run | timing | console", false, "all")
-      .option("--calib", "FILE", "scan and run modes: the calibration (from --mode calibrate)")
+      .option("--calib", "FILE",
+              "scan, run and console modes: the calibration (from --mode calibrate)")
       .option("--out", "DIR", "output folder (report.md, calibration.yml, model.ply, PNGs)", false,
               "out")
       .option("--frames", "N", "run stage: frames displayed to the walking viewer", false, "600")
       .option("--render-every", "N",
-              "run stage: full GPU render every N frames, CPU repacking of the code planes between",
-              false, "10")
+              "run stage: full GPU render at least every N frames (and when the viewer moved "
+              "100 mm or the display changed), CPU packing of every frame between",
+              false, "60")
       .option("--duration", "DURATION", "--mode timing: how long to run (simulated time)", false,
               "10s")
       .option("--latency-histogram", "FILE",
@@ -66,7 +70,10 @@ int main(int argc, char** argv) {
       .option("--console", "HOST:PORT", "--mode console: where to serve the diagnostics console",
               false, "127.0.0.1:8080")
       .option("--console-token", "TOKEN",
-              "--mode console: token for actions (and for any access off loopback)");
+              "--mode console: token for actions (and for any access off loopback)")
+      .option("--trigger-control", "ID",
+              "hardware: the cameras' V4L2 vendor control id for external trigger (0x...)", false,
+              "0");
   if (auto rc = args.parse(argc, argv)) return *rc;
 
   std::uint64_t seed = 0;
@@ -81,12 +88,41 @@ int main(int argc, char** argv) {
     copt.installation_file = *args.get("--installation");
     copt.listen = *args.get("--console");
     copt.token = args.getOr("--console-token", "");
+    copt.calibration_file = args.getOr("--calib", "");
+    copt.out_dir = *args.get("--out");
+    copt.seed = seed;
     return host::runConsoleUnit(copt);
   }
-  if (mode == "timing" || !args.has("--simulate")) {
+  // Without --simulate: the unit's real devices (docs/procamd.md, "Hardware mode").
+  if (!args.has("--simulate")) {
+    host::HardwareRunOptions hopt;
+    hopt.unit_file = *args.get("--unit");
+    hopt.mode = mode;
+    auto duration = cli::parseDuration("--duration", *args.get("--duration"));
+    if (!duration) {
+      std::fprintf(stderr, "procamd: %s\n", duration.error().c_str());
+      return cli::kExitBadInput;
+    }
+    hopt.duration = *duration;
+    hopt.out_dir = *args.get("--out");
+    std::uint64_t frames = 0;
+    if (!parseCount("--frames", *args.get("--frames"), frames)) return cli::kExitBadInput;
+    hopt.frames = static_cast<std::int64_t>(std::max<std::uint64_t>(frames, 1));
+    const std::string control = *args.get("--trigger-control");
+    char* end = nullptr;
+    const unsigned long id = std::strtoul(control.c_str(), &end, 0);
+    if (control.empty() || *end != '\0' || control[0] == '-' || id > 0xffffffffUL) {
+      std::fprintf(stderr, "procamd: --trigger-control '%s': expected a V4L2 control id (0x...)\n",
+                   control.c_str());
+      return cli::kExitBadInput;
+    }
+    hopt.trigger_control = static_cast<std::uint32_t>(id);
+    hopt.progress = progress;
+    return host::runHardware(hopt);
+  }
+  if (mode == "timing") {
     host::DaemonOptions opts;
     opts.unit_file = *args.get("--unit");
-    opts.simulate = args.has("--simulate");
     auto duration = cli::parseDuration("--duration", *args.get("--duration"));
     if (!duration) {
       std::fprintf(stderr, "procamd: %s\n", duration.error().c_str());

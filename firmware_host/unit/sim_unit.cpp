@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cctype>
 #include <cstring>
 #include <optional>
@@ -12,7 +13,9 @@
 #include "drivers/frame_matcher.hpp"
 #include "drivers/gpio_trigger_sink.hpp"
 #include "drivers/v4l2_camera.hpp"
+#include "firmware_host/unit/capture_match.hpp"
 #include "firmware_host/unit/cpu_frame_composer.hpp"
+#include "firmware_host/unit/unit_task_table.hpp"
 #include "hw/sim/installation.hpp"
 #include "hw/sim/sim_dlpc350.hpp"
 #include "hw/sim/sim_frame_edges.hpp"
@@ -36,7 +39,6 @@ constexpr unsigned kInputOffset = 32;
 constexpr std::uint32_t kTriggerControl = V4L2_CID_CAMERA_CLASS_BASE + 0x100;
 // Capture runs with fired triggers but no frame before a camera counts as stalled.
 constexpr int kStallRuns = 3;
-constexpr std::size_t kLockRing = 256;
 
 std::uint64_t fnv(std::uint64_t h, std::uint64_t v) {
   for (int i = 0; i < 8; ++i) {
@@ -60,26 +62,6 @@ std::expected<std::optional<unsigned>, std::string> lineOffset(const std::string
     return std::unexpected(what + ": value '" + spec + "': expected chip:line with line under " +
                            std::to_string(kInputOffset) + " in the simulated unit");
   return v;
-}
-
-std::string_view outcomeReason(drivers::MatchOutcome o) {
-  switch (o) {
-    case drivers::MatchOutcome::Matched:
-      return "";
-    case drivers::MatchOutcome::LateTrigger:
-      return "late trigger";
-    case drivers::MatchOutcome::NoTrigger:
-      return "no trigger";
-    case drivers::MatchOutcome::Duplicate:
-      return "duplicate frame";
-    case drivers::MatchOutcome::Ambiguous:
-      return "ambiguous trigger";
-    case drivers::MatchOutcome::NotMonotonic:
-      return "timestamp not monotonic";
-    case drivers::MatchOutcome::Corrupt:
-      return "corrupt frame";
-  }
-  return "unknown";
 }
 
 }  // namespace
@@ -106,10 +88,6 @@ struct SimUnit::Impl {
     std::unique_ptr<drivers::Dlpc350> driver;
     bool lost = false;
   };
-  struct LockMark {
-    std::int64_t frame = -1;
-    bool locked = false;
-  };
 
   hw::UnitDescription unit;
   SimUnitOptions opt;
@@ -131,7 +109,7 @@ struct SimUnit::Impl {
   std::int64_t next_frame = 0;
   std::vector<cv::Mat> last_shown;
   std::vector<bool> absent;
-  std::array<LockMark, kLockRing> lock_marks{};
+  LockMarks lock_marks;                          // capture_match.hpp, shared with the hardware unit
   std::optional<sched::FrameGrid> carried_grid;  // the last run's grid, when it ended locked
   std::string failure;
 
@@ -151,6 +129,8 @@ struct SimUnit::Impl {
   }
   const RunHooks* hooks = nullptr;
   sched::Executive* exec = nullptr;
+  std::atomic<bool> stop_asked{false};
+  bool stopped_early = false;  // the run ended on requestStop()
 };
 
 std::expected<std::unique_ptr<SimUnit>, std::string> SimUnit::create(
@@ -373,6 +353,7 @@ std::expected<void, std::string> SimUnit::Impl::execute(const sched::SlotPlan& p
   if (frames < 1)
     return std::unexpected("run: " + std::to_string(frames) + " frames: expected at least 1");
   failure.clear();
+  stopped_early = false;
   const std::int64_t base = next_frame;
   const Nanos period = sched::framePeriodForRate(unit.timing.frame_rate_hz);
   sched::ExecutiveConfig ec;
@@ -396,24 +377,12 @@ std::expected<void, std::string> SimUnit::Impl::execute(const sched::SlotPlan& p
   sched::Executive executive(clock, ec, sink.get(), &edges);
   exec = &executive;
   hooks = &run_hooks;
-  for (auto& m : lock_marks) m = LockMark{};
+  lock_marks.clear();
 
-  const auto has = [&](const char* name) {
-    return std::any_of(unit.timing.tasks.begin(), unit.timing.tasks.end(),
-                       [&](const auto& t) { return t.name == name; });
-  };
-  // The display hand-off: "present", else the table's first essential real-time task.
-  std::string present = "present";
-  if (!has("present"))
-    for (const auto& t : unit.timing.tasks)
-      if (t.thread == sched::TaskThread::Realtime && t.essential) {
-        present = t.name;
-        break;
-      }
-  if (!has("capture") || !has(present.c_str()))
-    return std::unexpected(unit.source_file +
-                           ": tasks: expected a 'capture' task and a 'present' task (or an "
-                           "essential real-time one): the tasks the simulated unit binds");
+  // The task table's bindings, as the hardware unit makes them (unit_task_table.hpp).
+  auto task_names = unitTaskNames(unit);
+  if (!task_names) return std::unexpected(task_names.error());
+  const std::string& present = task_names->present;
   FrameSource source = run_hooks.frame_source;
   if (!source)
     source = [this](const FrameRequest& r) -> cv::Mat {
@@ -428,7 +397,7 @@ std::expected<void, std::string> SimUnit::Impl::execute(const sched::SlotPlan& p
   (void)executive.bind(present, [&, base](const sched::TaskContext& ctx) {
     presentTask(executive, p, ctx.frame, base, source, edges);
   });
-  if (has("diagnostics"))
+  if (task_names->diagnostics)
     (void)executive.bind("diagnostics", [this](const sched::TaskContext&) { diagnosticsTask(); });
   executive.run(frames);
   // What the last frame's triggers made arrives after the last capture run: let their windows
@@ -450,7 +419,7 @@ std::expected<void, std::string> SimUnit::Impl::execute(const sched::SlotPlan& p
   st.injected_late_wakes += late_wake.injected() - late_before;
   st.trace_hash = fnv(st.trace_hash, es.trace_hash);
   st.last_run = es;
-  next_frame = base + frames;
+  next_frame = base + (stopped_early ? es.frames + es.frames_skipped : frames);
   if (!failure.empty()) return std::unexpected(failure);
   return {};
 }
@@ -502,29 +471,8 @@ void SimUnit::Impl::captureTask(std::int64_t base) {
 void SimUnit::Impl::deliver(CameraRig& cam, int index, const drivers::CapturedFrame& frame,
                             std::int64_t base) {
   const drivers::MatchResult m = cam.matcher->match(frame);
-  MatchedCapture mc;
-  mc.camera = index;
-  mc.exposure_start = frame.timestamp;
-  mc.exposure = cam.exposure;
-  const bool has_trigger = m.outcome != drivers::MatchOutcome::NoTrigger &&
-                           m.outcome != drivers::MatchOutcome::NotMonotonic &&
-                           m.outcome != drivers::MatchOutcome::Corrupt;
-  if (has_trigger) {
-    mc.projector = m.trigger.projector;
-    mc.frame = base + m.trigger.frame;
-    mc.slot = m.trigger.slot;
-    mc.role = m.trigger.role;
-    mc.pattern = m.trigger.pattern;
-  }
-  mc.valid = m.valid();
-  mc.reason = outcomeReason(m.outcome);
-  if (mc.valid) {
-    const LockMark& mark = lock_marks[static_cast<std::size_t>(m.trigger.frame) % kLockRing];
-    if (mark.frame != m.trigger.frame || !mark.locked) {
-      mc.valid = false;
-      mc.reason = "frame lock not locked";
-    }
-  }
+  // The same verdict as the hardware unit's (capture_match.hpp).
+  MatchedCapture mc = toMatchedCapture(index, m, frame, cam.exposure, base, lock_marks);
   ++st.captures;
   if (mc.valid)
     ++st.captures_valid;
@@ -586,7 +534,7 @@ void SimUnit::Impl::presentTask(sched::Executive& executive, const sched::SlotPl
   // The lock state this frame's triggers were placed with (the lock follows edges at the frame
   // start, before the triggers; this task runs after them).
   const bool locked = executive.lockState() == sched::LockState::Locked;
-  lock_marks[static_cast<std::size_t>(f) % kLockRing] = LockMark{f, locked};
+  lock_marks.mark(f, locked);
   const std::int64_t u = base + f;
   applyWorldFaults(u, edges);
 
@@ -630,6 +578,10 @@ void SimUnit::Impl::presentTask(sched::Executive& executive, const sched::SlotPl
     last_shown[j] = m;
   }
   if (!failure.empty()) executive.requestStop();
+  if (stop_asked.exchange(false)) {
+    stopped_early = true;
+    executive.requestStop();
+  }
 }
 
 void SimUnit::Impl::diagnosticsTask() {
@@ -723,6 +675,13 @@ bool SimUnit::hasController(int projector) const {
 }
 CpuFrameComposer& SimUnit::composer() {
   return *impl_->composer;
+}
+void SimUnit::requestStop() {
+  impl_->stop_asked = true;
+}
+std::optional<sched::ExecutiveStats> SimUnit::runStats() const {
+  if (impl_->exec == nullptr) return std::nullopt;
+  return impl_->exec->stats();
 }
 
 std::string SimUnitStats::report() const {

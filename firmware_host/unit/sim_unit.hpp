@@ -155,6 +155,15 @@ class SimUnit {
   // The default frame source's composer: set what the display slots show.
   CpuFrameComposer& composer();
 
+  // For a console or supervisor running the unit in a thread of its own (additive, issue 9):
+  // ends the run() in progress after its current frame; safe from any thread. The unit's frame
+  // count then goes on from the frames that ran. Asked between runs, it ends the next run after
+  // its first frame.
+  void requestStop();
+  // The running executive's statistics so far (sched::Executive::stats(), lock-free), for the
+  // run's hooks; nullopt outside a run.
+  std::optional<sched::ExecutiveStats> runStats() const;
+
   struct Impl;
 
  private:

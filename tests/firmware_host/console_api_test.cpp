@@ -1,85 +1,31 @@
-// The console's JSON API over loopback against a simulated unit (the default unit's real plan on
-// a real executive on the simulated clock, in the simulated office): every endpoint, the refusals
-// (malformed JSON, unknown pattern, oversize body, no token), and a test pattern that reaches the
-// simulated projector's next frame.
+// The console's JSON API over loopback against the job's simulated unit (unit::SimUnit: the
+// default unit's plan on a real executive, the real drivers on simulated devices, the simulated
+// office's light): every endpoint, the refusals (malformed JSON, unknown pattern, oversize body,
+// no token), a test pattern that reaches the simulated projector's next frame, pause and resume.
+// The scan, calibrate and USB tests: console_actions_test.cpp.
 #include <httplib.h>
 
 #include <chrono>
+#include <filesystem>
 #include <thread>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "firmware_host/console/console_server.hpp"
-#include "firmware_host/console/simulated_console_unit.hpp"
-#include "firmware_host/console/test_patterns.hpp"
+#include "firmware_host/unit/display_test_patterns.hpp"
+#include "tests/firmware_host/console_test_support.hpp"
 #include "tests/support/run_command.hpp"
-#include "tests/support/test_paths.hpp"
 
 namespace procam::console {
 namespace {
 
 using nlohmann::json;
-constexpr const char* kToken = "field-token-42";
 
-// Waits for a condition of the running simulation; a generous bound only guards against a hang.
-template <class F>
-bool eventually(F&& f) {
-  for (int i = 0; i < 3000; ++i) {
-    if (f()) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  return false;
-}
-
-class ConsoleApi : public ::testing::Test {
+class ConsoleApi : public ConsoleSuite {
  protected:
-  static void SetUpTestSuite() {
-    const auto src = test::sourceDir();
-    auto u = SimulatedConsoleUnit::create({(src / "hw/units/default.yaml").string(),
-                                           (src / "hw/installations/office1998.yaml").string(),
-                                           std::chrono::microseconds(300)});
-    ASSERT_TRUE(u) << u.error();
-    unit_ = u->release();
-    unit_->start();
-    ServerOptions o;
-    o.port = 0;
-    o.token = kToken;
-    auto s = ConsoleServer::start(*unit_, o);
-    ASSERT_TRUE(s) << s.error();
-    server_ = s->release();
-    ASSERT_TRUE(eventually([] { return unit_->feed().frames() > 60; }));
-    ASSERT_TRUE(eventually([] { return unit_->image(ImageKind::Capture, 1).has_value(); }));
-  }
-  static void TearDownTestSuite() {
-    delete server_;
-    delete unit_;
-  }
-
-  static httplib::Client client() {
-    httplib::Client c("127.0.0.1", server_->port());
-    c.set_read_timeout(20, 0);
-    return c;
-  }
-  static json get(const std::string& path, int expect = 200) {
-    auto c = client();
-    auto r = c.Get(path);
-    EXPECT_TRUE(r) << path;
-    if (!r) return {};
-    EXPECT_EQ(r->status, expect) << path << ": " << r->body;
-    EXPECT_EQ(r->get_header_value("Content-Type"), "application/json") << path;
-    return json::parse(r->body);
-  }
-  static httplib::Result post(const json& body, const std::string& token = kToken) {
-    auto c = client();
-    httplib::Headers h;
-    if (!token.empty()) h.emplace("Authorization", "Bearer " + token);
-    return c.Post("/api/action", h, body.dump(), "application/json");
-  }
-
-  static inline SimulatedConsoleUnit* unit_ = nullptr;
-  static inline ConsoleServer* server_ = nullptr;
+  static void SetUpTestSuite() { startConsole(); }
+  static void TearDownTestSuite() { stopConsole(); }
 };
 
 TEST_F(ConsoleApi, IndexListsEveryEndpoint) {
@@ -95,9 +41,9 @@ TEST_F(ConsoleApi, IndexListsEveryEndpoint) {
 TEST_F(ConsoleApi, StatusNamesTheUnitsDevicesAndCountsFrames) {
   const json s = get("/api/status");
   EXPECT_EQ(s["unit"], "default");
-  ASSERT_EQ(s["projectors"].size(), unit_->unit().projectors.size());
+  ASSERT_EQ(s["projectors"].size(), console_->unit().projectors.size());
   for (std::size_t i = 0; i < s["projectors"].size(); ++i)
-    EXPECT_EQ(s["projectors"][i], unit_->unit().projectors[i].name);
+    EXPECT_EQ(s["projectors"][i], console_->unit().projectors[i].name);
   ASSERT_EQ(s["cameras"].size(), 2u);
   EXPECT_EQ(s["cameras"][0], "cam_left");
   EXPECT_GT(s["frames"].get<std::int64_t>(), 60);
@@ -113,7 +59,7 @@ TEST_F(ConsoleApi, StatusNamesTheUnitsDevicesAndCountsFrames) {
 
 TEST_F(ConsoleApi, PlanIsTheUnitsCycleSlotForSlot) {
   const json p = get("/api/plan");
-  const sched::SlotPlan plan = unit_->plan();
+  const sched::SlotPlan plan = console_->plan();
   EXPECT_EQ(p["kind"], "hidden");
   ASSERT_EQ(p["slots_per_frame"], 24);
   ASSERT_EQ(p["frames"].size(), plan.frames.size());
@@ -154,7 +100,7 @@ TEST_F(ConsoleApi, LatencyHistogramAddsUpToItsCount) {
 
 TEST_F(ConsoleApi, TasksAreTheUnitsTableWithItsBudgets) {
   const json t = get("/api/tasks");
-  const auto& table = unit_->unit().timing.tasks;
+  const auto& table = console_->unit().timing.tasks;
   ASSERT_EQ(t["tasks"].size(), table.size());
   for (std::size_t i = 0; i < table.size(); ++i) {
     EXPECT_EQ(t["tasks"][i]["name"], table[i].name);
@@ -164,7 +110,7 @@ TEST_F(ConsoleApi, TasksAreTheUnitsTableWithItsBudgets) {
 }
 
 TEST_F(ConsoleApi, CountersGrowInFrameOrder) {
-  ASSERT_TRUE(eventually([] { return unit_->counters().size() >= 3; }));
+  ASSERT_TRUE(eventually([] { return console_->counters().size() >= 3; }));
   const json c = get("/api/counters");
   const auto& s = c["samples"];
   ASSERT_GE(s.size(), 3u);
@@ -178,7 +124,7 @@ TEST_F(ConsoleApi, CountersGrowInFrameOrder) {
 }
 
 TEST_F(ConsoleApi, ResidualsArePublishedViews) {
-  unit_->pictures().setResiduals(
+  console_->pictures().setResiduals(
       {{"cam_left pose 0", 0.31, 0.9, 54}, {"wall_north pose 0", 0.5, 1.4, 54}});
   const json r = get("/api/residuals");
   ASSERT_EQ(r["views"].size(), 2u);
@@ -209,7 +155,7 @@ TEST_F(ConsoleApi, MapsAreFalseColourAndMissingOnesSayNoneYet) {
   cv::Mat cols(48, 64, CV_32FC1);
   for (int x = 0; x < 64; ++x) cols.col(x).setTo(static_cast<float>(x * 12.5));
   cols.at<float>(10, 10) = std::numeric_limits<float>::quiet_NaN();
-  ASSERT_TRUE(unit_->pictures().publish(ImageKind::ColumnMap, 1, cols));
+  ASSERT_TRUE(console_->pictures().publish(ImageKind::ColumnMap, 1, cols));
   auto c = client();
   auto r = c.Get("/api/image/columns/1");
   ASSERT_TRUE(r);
@@ -280,7 +226,7 @@ TEST_F(ConsoleApi, MalformedAndUnknownRequestsAreClear400s) {
   EXPECT_EQ(pattern->status, 400);
   EXPECT_EQ(json::parse(pattern->body)["error"],
             "action field 'pattern': value 'zebra': expected one of white, black, crosshair, grid, "
-            "checkerboard, grey_ramp, number, none");
+            "checkerboard, grey_ramp, projector_number, none");
   auto projector =
       post({{"action", "test_pattern"}, {"who", "x"}, {"projector", 5}, {"pattern", "grid"}});
   EXPECT_EQ(projector->status, 400);
@@ -303,25 +249,30 @@ TEST_F(ConsoleApi, OversizeBodyIsRefusedWith413) {
 }
 
 TEST_F(ConsoleApi, TestPatternShowsOnTheSimulatedProjectorFromTheNextFrame) {
-  const std::int64_t asked_at = unit_->feed().frames();
+  const std::int64_t asked_at = console_->feed().frames();
   auto r = post(
       {{"action", "test_pattern"}, {"who", "ana"}, {"projector", 1}, {"pattern", "crosshair"}});
   ASSERT_TRUE(r);
   ASSERT_EQ(r->status, 200) << r->body;
-  ASSERT_TRUE(eventually([] { return unit_->patternShownFrom(1).has_value(); }));
-  const std::int64_t from = *unit_->patternShownFrom(1);
-  EXPECT_GE(from, asked_at);
-  auto grey = makeTestPattern("crosshair", {800, 600}, 1);
-  ASSERT_TRUE(grey);
-  const cv::Mat want = thermometerWords(*grey, 24);
-  const cv::Mat shown = unit_->displayedWords(1, from);
-  ASSERT_EQ(shown.size(), want.size());
-  EXPECT_EQ(cv::countNonZero(shown != want), 0);
-  EXPECT_EQ(shown.at<std::int32_t>(300, 400), 0xFFFFFF) << "centre of the cross: all 24 planes";
-  EXPECT_EQ(shown.at<std::int32_t>(100, 100), 0) << "off the cross: dark";
-  const cv::Mat before = unit_->displayedWords(1, from - 1);
-  EXPECT_TRUE(before.empty() || cv::countNonZero(before != want) > 0);
-  EXPECT_TRUE(unit_->displayedWords(0, from).empty()) << "other projectors untouched";
+  ASSERT_TRUE(eventually([] { return console_->patternShown(1).has_value(); }));
+  const ShownPattern shown = *console_->patternShown(1);
+  EXPECT_GE(shown.frame, asked_at);
+  // What the office's light transport has projector 1 show then: the crosshair in every display
+  // plane, the plan's code planes in the others (the hidden scanning goes on).
+  ASSERT_EQ(shown.words.size(), cv::Size(800, 600));
+  const auto& slots = console_->plan().frame(shown.frame).projectors[1];
+  const std::uint32_t display = displayMask(slots);
+  ASSERT_NE(display, 0u);
+  auto at = [&](const cv::Mat& w, int x, int y) {
+    return static_cast<std::uint32_t>(w.at<std::int32_t>(y, x)) & display;
+  };
+  EXPECT_EQ(at(shown.words, 400, 300), display) << "centre of the cross: every display plane";
+  EXPECT_EQ(at(shown.words, 0, 100), display) << "the border";
+  EXPECT_EQ(at(shown.words, 100, 100), 0u) << "off the cross: dark";
+  // The frame before was the unit's grey 0.5: some display planes lit off the cross too.
+  ASSERT_FALSE(shown.before.empty());
+  EXPECT_NE(at(shown.before, 100, 100), 0u);
+  EXPECT_NE(at(shown.before, 100, 100), display);
   EXPECT_EQ(get("/api/status")["mode"], "test pattern on 1 projector(s)");
 
   const json log = get("/api/actions");
@@ -339,27 +290,40 @@ TEST_F(ConsoleApi, TestPatternShowsOnTheSimulatedProjectorFromTheNextFrame) {
   ASSERT_TRUE(eventually([] { return get("/api/status")["mode"] == "hidden"; }));
 }
 
-TEST_F(ConsoleApi, PauseResumeAndRefusedActionsAreLogged) {
+TEST_F(ConsoleApi, PauseHoldsEveryProjectorsFrameUntilResume) {
   ASSERT_EQ(post({{"action", "pause"}, {"who", "bo"}})->status, 200);
   EXPECT_EQ(get("/api/status")["mode"], "paused");
+  const std::uint64_t held = console_->heldFrames();
+  // Five projectors hold a frame each frame while paused (a few frames suffice: the machine is
+  // shared and the simulated office slow).
+  ASSERT_TRUE(eventually([&] { return console_->heldFrames() >= held + 5 * 4; }));
   auto refused =
       post({{"action", "test_pattern"}, {"who", "bo"}, {"projector", 0}, {"pattern", "white"}});
   EXPECT_EQ(refused->status, 409);
   EXPECT_EQ(json::parse(refused->body)["error"],
             "test_pattern: the display is paused: resume it first");
-  ASSERT_EQ(post({{"action", "resume"}, {"who", "bo"}})->status, 200);
-  EXPECT_NE(get("/api/status")["mode"], "paused");
   auto scan = post({{"action", "scan"}, {"who", "bo"}});
   EXPECT_EQ(scan->status, 409);
+  EXPECT_EQ(json::parse(scan->body)["error"], "scan: the display is paused: resume it first");
+  ASSERT_EQ(post({{"action", "resume"}, {"who", "bo"}})->status, 200);
+  EXPECT_NE(get("/api/status")["mode"], "paused");
+  const std::uint64_t composed = console_->composedFrames();
+  EXPECT_TRUE(eventually([&] { return console_->composedFrames() >= composed + 5 * 4; }));
   const json log = get("/api/actions");
-  const json& last = log["actions"].back();
-  EXPECT_EQ(last["action"], "scan");
-  EXPECT_TRUE(last["result"].get<std::string>().starts_with("refused: "));
+  const auto& entries = log["actions"];
+  ASSERT_GE(entries.size(), 4u);
+  const json& last = entries.back();
+  EXPECT_EQ(last["action"], "resume");
+  EXPECT_EQ(last["who"], "bo");
+  const json& refused_scan = entries[entries.size() - 2];
+  EXPECT_EQ(refused_scan["action"], "scan");
+  EXPECT_TRUE(refused_scan["result"].get<std::string>().starts_with("refused: "));
 }
 
 TEST_F(ConsoleApi, PatternsListsEveryTestPattern) {
   const json p = get("/api/patterns");
-  EXPECT_EQ(p["patterns"].size(), testPatternNames().size() + 1);
+  EXPECT_EQ(p["patterns"].size(), unit::testPatternNames().size() + 1);
+  EXPECT_EQ(p["patterns"][6], "projector_number");
   EXPECT_EQ(p["patterns"].back(), "none");
 }
 

@@ -6,17 +6,29 @@
 #include "firmware_host/console/console_json.hpp"
 #include "firmware_host/console/console_server.hpp"
 #include "firmware_host/console/executive_feed.hpp"
-#include "firmware_host/console/simulated_console_unit.hpp"
+#include "firmware_host/console/sim_unit_console.hpp"
 
 namespace procam::console {
 namespace {
 
-std::unique_ptr<SimulatedConsoleUnit> makeUnit() {
+// The simulated unit and its console (the console borrows the unit: both kept together).
+struct BenchUnit {
+  std::unique_ptr<unit::SimUnit> sim;
+  std::unique_ptr<SimUnitConsole> console;
+  SimUnitConsole* operator->() { return console.get(); }
+  SimUnitConsole& operator*() { return *console; }
+};
+
+BenchUnit makeUnit() {
   const std::string src = PROCAM_SOURCE_ROOT;
-  auto u = SimulatedConsoleUnit::create(
-      {src + "/hw/units/default.yaml", src + "/hw/installations/office1998.yaml"});
+  auto sim = unit::SimUnit::create(src + "/hw/units/default.yaml",
+                                   src + "/hw/installations/office1998.yaml");
+  if (!sim) std::abort();
+  BenchUnit b{std::move(*sim), nullptr};
+  auto u = SimUnitConsole::create(*b.sim);
   if (!u) std::abort();
-  return std::move(*u);
+  b.console = std::move(*u);
+  return b;
 }
 
 void BM_FeedUpdate(benchmark::State& state) {

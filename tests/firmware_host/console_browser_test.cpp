@@ -1,7 +1,8 @@
 // The console page in Debian's headless Chromium against a running simulated unit: the page
 // loads, draws the slot timeline, the latency histogram and a camera picture (checked in the DOM
 // it leaves, and a screenshot saved as an artefact), and a test-pattern action started from the
-// page reaches the simulated projector's next frame. Skips (77) without chromium.
+// page reaches the next frame of the simulated projector of the job's unit (unit::SimUnit: what
+// the office's light transport shows). Skips (77) without chromium.
 #include <chrono>
 #include <filesystem>
 #include <regex>
@@ -11,8 +12,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "firmware_host/console/console_server.hpp"
-#include "firmware_host/console/simulated_console_unit.hpp"
-#include "firmware_host/console/test_patterns.hpp"
+#include "firmware_host/console/sim_unit_console.hpp"
 #include "tests/support/run_command.hpp"
 #include "tests/support/test_paths.hpp"
 
@@ -44,9 +44,10 @@ TEST(ConsoleBrowser, PageDrawsTheUnitAndItsTestPatternReachesTheProjector) {
   const std::string chromium = findChromium();
   PROCAM_SKIP_WITHOUT(!chromium.empty(), "chromium is not installed");
   const auto src = test::sourceDir();
-  auto unit = SimulatedConsoleUnit::create({(src / "hw/units/default.yaml").string(),
-                                            (src / "hw/installations/office1998.yaml").string(),
-                                            std::chrono::microseconds(500)});
+  auto sim = unit::SimUnit::create((src / "hw/units/default.yaml").string(),
+                                   (src / "hw/installations/office1998.yaml").string());
+  ASSERT_TRUE(sim) << sim.error();
+  auto unit = SimUnitConsole::create(**sim);
   ASSERT_TRUE(unit) << unit.error();
   (*unit)->start();
   ServerOptions o;
@@ -57,6 +58,10 @@ TEST(ConsoleBrowser, PageDrawsTheUnitAndItsTestPatternReachesTheProjector) {
   for (int i = 0; i < 3000 && !(*unit)->image(ImageKind::Capture, 0); ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   ASSERT_TRUE((*unit)->image(ImageKind::Capture, 0)) << "the simulated unit made no capture";
+  // And the diagnostics task has fed the console at least once (wakes in the histogram).
+  for (int i = 0; i < 6000 && (*unit)->latency().count == 0; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ASSERT_GT((*unit)->latency().count, 0u) << "the diagnostics task never ran";
 
   const std::string base = "http://127.0.0.1:" + std::to_string((*server)->port()) +
                            "/?token=" + kToken + "&who=browser-test";
@@ -104,15 +109,23 @@ TEST(ConsoleBrowser, PageDrawsTheUnitAndItsTestPatternReachesTheProjector) {
 
   // The action answered 200 and the simulated projector shows the grid from the next frame on.
   EXPECT_EQ(attribute(d, "action-result", "data-status"), "200");
-  for (int i = 0; i < 3000 && !(*unit)->patternShownFrom(2); ++i)
+  for (int i = 0; i < 6000 && !(*unit)->patternShown(2); ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  ASSERT_TRUE((*unit)->patternShownFrom(2));
-  auto grid = makeTestPattern("grid", {800, 600}, 2);
-  ASSERT_TRUE(grid);
-  const cv::Mat want = thermometerWords(*grid, 24);
-  const cv::Mat shown = (*unit)->displayedWords(2, *(*unit)->patternShownFrom(2));
-  ASSERT_EQ(shown.size(), want.size());
-  EXPECT_EQ(cv::countNonZero(shown != want), 0);
+  ASSERT_TRUE((*unit)->patternShown(2));
+  // The grid in every display plane of the frame the light transport shows, dark between lines.
+  const ShownPattern shown = *(*unit)->patternShown(2);
+  ASSERT_EQ(shown.words.size(), cv::Size(800, 600));
+  std::uint32_t display = 0;
+  const auto& slots = plan.frame(shown.frame).projectors[2];
+  for (std::size_t k = 0; k < slots.size(); ++k)
+    if (slots[k].role == sched::SlotRole::Display) display |= 1u << k;
+  ASSERT_NE(display, 0u);
+  auto lit = [&](int x, int y) {
+    return static_cast<std::uint32_t>(shown.words.at<std::int32_t>(y, x)) & display;
+  };
+  EXPECT_EQ(lit(50, 17), display) << "a grid line (every 50 px)";
+  EXPECT_EQ(lit(17, 50), display) << "a grid line (every 50 px)";
+  EXPECT_EQ(lit(25, 25), 0u) << "between the lines";
   const auto log = (*server)->actionLog();
   ASSERT_FALSE(log.empty());
   EXPECT_EQ(log.back().who, "browser-test");

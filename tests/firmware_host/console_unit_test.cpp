@@ -1,5 +1,5 @@
 // The console's parts on their own: the executive feed's figures against hand-made statistics,
-// the test patterns, the slot words of a pattern, PNG and false colour, the JSON of a plan and the
+// runs added up, PNG and false colour, the JSON of a plan and the
 // terminal status text, the address parser and the loopback rule.
 #include <cmath>
 #include <limits>
@@ -12,8 +12,7 @@
 #include "firmware_host/console/console_server.hpp"
 #include "firmware_host/console/executive_feed.hpp"
 #include "firmware_host/console/images.hpp"
-#include "firmware_host/console/simulated_console_unit.hpp"
-#include "firmware_host/console/test_patterns.hpp"
+#include "firmware_host/console/sim_unit_console.hpp"
 
 namespace procam::console {
 namespace {
@@ -74,51 +73,42 @@ TEST(ConsoleFeed, HistoryIsBoundedAndKeepsTheLatest) {
   EXPECT_DOUBLE_EQ(feed.uptimeS(), 2.5);
 }
 
-TEST(ConsoleTestPatterns, EachPatternHasItsShape) {
-  const cv::Size size(800, 600);
-  auto px = [&](const char* name, int x, int y) {
-    auto m = makeTestPattern(name, size, 2);
-    EXPECT_TRUE(m) << name;
-    EXPECT_EQ(m->size(), size);
-    return static_cast<int>(m->at<std::uint8_t>(y, x));
-  };
-  EXPECT_EQ(cv::countNonZero(*makeTestPattern("white", size, 0)), 800 * 600);
-  EXPECT_EQ(cv::countNonZero(*makeTestPattern("black", size, 0)), 0);
-  EXPECT_EQ(px("crosshair", 400, 300), 255);
-  EXPECT_EQ(px("crosshair", 400, 10), 255);
-  EXPECT_EQ(px("crosshair", 200, 150), 0);
-  EXPECT_EQ(px("crosshair", 0, 150), 255);  // border
-  EXPECT_EQ(px("grid", 50, 17), 255);       // a vertical line every 800/16 = 50 px
-  EXPECT_EQ(px("grid", 25, 17), 0);
-  EXPECT_EQ(px("checkerboard", 10, 10), 255);
-  EXPECT_EQ(px("checkerboard", 60, 10), 0);
-  EXPECT_EQ(px("checkerboard", 60, 60), 255);
-  EXPECT_EQ(px("grey_ramp", 0, 5), 0);
-  EXPECT_EQ(px("grey_ramp", 799, 5), 255);
-  EXPECT_NEAR(px("grey_ramp", 400, 5), 128, 1);
-  auto number = makeTestPattern("number", size, 2);  // shows "3"
-  ASSERT_TRUE(number);
-  EXPECT_GT(cv::countNonZero((*number)(cv::Rect(300, 200, 200, 200))), 1000);
-  EXPECT_EQ(cv::countNonZero((*number)(cv::Rect(0, 0, 100, 100))), 0);
-  auto unknown = makeTestPattern("zebra", size, 0);
-  ASSERT_FALSE(unknown);
-  EXPECT_EQ(unknown.error(),
-            "test pattern 'zebra': expected one of white, black, crosshair, grid, checkerboard, "
-            "grey_ramp, number");
-  EXPECT_FALSE(makeTestPattern("white", {8, 8}, 0));
-}
-
-TEST(ConsoleTestPatterns, GreyBecomesThatShareOfLitPlanes) {
-  cv::Mat grey(1, 4, CV_8UC1);
-  grey.at<std::uint8_t>(0, 0) = 0;
-  grey.at<std::uint8_t>(0, 1) = 255;
-  grey.at<std::uint8_t>(0, 2) = 128;  // 128 * 24 / 255 = 12.05: 12 planes
-  grey.at<std::uint8_t>(0, 3) = 11;   // 1.04: 1 plane
-  const cv::Mat w = thermometerWords(grey, 24);
-  EXPECT_EQ(w.at<std::int32_t>(0, 0), 0);
-  EXPECT_EQ(w.at<std::int32_t>(0, 1), 0xFFFFFF);
-  EXPECT_EQ(w.at<std::int32_t>(0, 2), 0xFFF);
-  EXPECT_EQ(w.at<std::int32_t>(0, 3), 1);
+// Two runs of the executive as the console shows them: one unit, one set of counters.
+TEST(ConsoleFeed, RunsAddUpToOneUnit) {
+  sched::ExecutiveStats a, b;
+  a.frames = 600;
+  a.frames_skipped = 2;
+  a.invalidated = 7;
+  a.wake.add(sched::Nanos(3'400));
+  a.wake.add(sched::Nanos(90'000));
+  a.tasks = {{"capture", 20, 1, 2, 0, sched::Nanos(10), sched::Nanos(900), sched::Nanos(4000),
+              sched::Nanos(500)}};
+  b.frames = 30;
+  b.invalidated = 1;
+  b.wake.add(sched::Nanos(5'900));
+  b.tasks = {{"capture", 1, 0, 0, 3, sched::Nanos(50), sched::Nanos(400), sched::Nanos(400),
+              sched::Nanos(500)}};
+  b.lock_state = "locked";
+  const sched::ExecutiveStats s = combineRuns(a, b);
+  EXPECT_EQ(s.frames, 630);
+  EXPECT_EQ(s.frames_skipped, 2);
+  EXPECT_EQ(s.invalidated, 8u);
+  EXPECT_EQ(s.wake.count(), 3u);
+  EXPECT_EQ(s.wake.bucket(3), 1u);
+  EXPECT_EQ(s.wake.bucket(5), 1u);
+  EXPECT_EQ(s.wake.bucket(90), 1u);
+  ASSERT_EQ(s.tasks.size(), 1u);
+  EXPECT_EQ(s.tasks[0].runs, 21u);
+  EXPECT_EQ(s.tasks[0].overruns, 1u);
+  EXPECT_EQ(s.tasks[0].slips, 2u);
+  EXPECT_EQ(s.tasks[0].deferred, 3u);
+  EXPECT_EQ(s.tasks[0].min, sched::Nanos(10));
+  EXPECT_EQ(s.tasks[0].max, sched::Nanos(900));
+  EXPECT_EQ(s.tasks[0].total, sched::Nanos(4400));
+  EXPECT_STREQ(s.lock_state, "locked");
+  const LatencyView v = latencyView(s.wake);
+  ASSERT_EQ(v.buckets.size(), 3u);
+  EXPECT_EQ(v.buckets[2].us, 90);
 }
 
 TEST(ConsoleImages, PngRoundTripsAndFalseColourBlacksOutInvalid) {

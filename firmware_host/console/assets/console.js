@@ -54,7 +54,8 @@ function drawStatus(s) {
   document.getElementById('mode').textContent = s.mode;
   const lock = s.frame_lock;
   const rows = [
-    ['mode', s.mode], ['uptime', s.uptime_s.toFixed(1) + ' s'], ['frames', s.frames],
+    ['mode', s.mode], ['progress', s.progress || '-'],
+    ['uptime', s.uptime_s.toFixed(1) + ' s'], ['frames', s.frames],
     ['frame lock', lock.state], ['phase error', lock.phase_error_us.toFixed(1) + ' us'],
     ['lock period', lock.period_us ? lock.period_us.toFixed(3) + ' us' : '-'],
     ['projectors', s.projectors.join(', ')], ['cameras', s.cameras.join(', ')],
