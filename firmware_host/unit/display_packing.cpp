@@ -9,6 +9,18 @@
 
 namespace procam::unit {
 
+namespace {
+// What both packers take: a BGR drive image and, optionally, code words of its size.
+std::expected<void, std::string> checkPackInputs(const cv::Mat& drive, const cv::Mat& codes) {
+  if (drive.type() != CV_8UC3 || drive.empty())
+    return std::unexpected("pack: drive image: expected a non-empty CV_8UC3 (BGR drive levels)");
+  if (!codes.empty() && (codes.type() != CV_32SC1 || codes.size() != drive.size()))
+    return std::unexpected("pack: code words: expected CV_32SC1 of the drive image's size " +
+                           std::to_string(drive.cols) + "x" + std::to_string(drive.rows));
+  return {};
+}
+}  // namespace
+
 std::uint32_t rendererPlaneWord(const cv::Mat& frame, int x, int y) {
   const std::uint8_t* px = frame.ptr<std::uint8_t>(y) + x * frame.channels();
   std::uint32_t word = 0;
@@ -46,11 +58,7 @@ cv::Mat rendererFrameWords(const cv::Mat& frame) {
 std::expected<cv::Mat, std::string> packDriveImage(const cv::Mat& drive,
                                                    const std::vector<sched::Slot>& slots,
                                                    std::int64_t frame, const cv::Mat& codes) {
-  if (drive.type() != CV_8UC3 || drive.empty())
-    return std::unexpected("pack: drive image: expected a non-empty CV_8UC3 (BGR drive levels)");
-  if (!codes.empty() && (codes.type() != CV_32SC1 || codes.size() != drive.size()))
-    return std::unexpected("pack: code words: expected CV_32SC1 of the drive image's size " +
-                           std::to_string(drive.cols) + "x" + std::to_string(drive.rows));
+  if (auto ok = checkPackInputs(drive, codes); !ok) return std::unexpected(ok.error());
   auto table = render::PackedSlotTable::make(slots);
   if (!table) return std::unexpected(table.error());
   using Role = render::PackedSlotTable::Role;
@@ -148,11 +156,7 @@ const std::vector<std::uint8_t>& levelTable(const render::PackedSlotTable::Group
 std::expected<cv::Mat, std::string> packDriveWords(const cv::Mat& drive,
                                                    const std::vector<sched::Slot>& slots,
                                                    std::int64_t frame, const cv::Mat& codes) {
-  if (drive.type() != CV_8UC3 || drive.empty())
-    return std::unexpected("pack: drive image: expected a non-empty CV_8UC3 (BGR drive levels)");
-  if (!codes.empty() && (codes.type() != CV_32SC1 || codes.size() != drive.size()))
-    return std::unexpected("pack: code words: expected CV_32SC1 of the drive image's size " +
-                           std::to_string(drive.cols) + "x" + std::to_string(drive.rows));
+  if (auto ok = checkPackInputs(drive, codes); !ok) return std::unexpected(ok.error());
   auto table = render::PackedSlotTable::make(slots);
   if (!table) return std::unexpected(table.error());
   if (table->slots.size() > static_cast<std::size_t>(render::kVideoPlanes))

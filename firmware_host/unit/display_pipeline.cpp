@@ -300,31 +300,4 @@ std::expected<DisplayFrame, std::string> DisplayPipeline::renderFrame(const Gaze
   return out;
 }
 
-std::expected<std::vector<cv::Mat>, std::string> DisplayPipeline::packDrive(
-    const std::vector<cv::Mat>& drive, std::int64_t frame) const {
-  if (drive.size() != projectors_.size())
-    return std::unexpected("display: pack: " + std::to_string(drive.size()) +
-                           " drive images, expected one per projector (" +
-                           std::to_string(projectors_.size()) + ")");
-  const sched::FramePlan& fp = plan_.frame(frame);
-  std::vector<cv::Mat> out;
-  for (int j = 0; j < projectorCount(); ++j) {
-    const Projector& p = projectors_[static_cast<std::size_t>(j)];
-    const cv::Mat& d = drive[static_cast<std::size_t>(j)];
-    if (d.empty() || p.renderer_index < 0) {
-      out.emplace_back(p.size, CV_8UC4, cv::Scalar(0, 0, 0, 255));
-      continue;
-    }
-    if (d.size() != p.size)
-      return std::unexpected("display: pack: projector '" + p.name + "': drive image " +
-                             std::to_string(d.cols) + "x" + std::to_string(d.rows) + ", expected " +
-                             std::to_string(p.size.width) + "x" + std::to_string(p.size.height));
-    auto packed =
-        packDriveImage(d, fp.projectors[static_cast<std::size_t>(j)], frame, codeWords(j));
-    if (!packed) return std::unexpected("display: projector '" + p.name + "': " + packed.error());
-    out.push_back(std::move(*packed));
-  }
-  return out;
-}
-
 }  // namespace procam::unit

@@ -104,18 +104,14 @@ class DisplayPipeline {
   // Renders and packs frame `frame` of the plan for the viewer.
   std::expected<DisplayFrame, std::string> renderFrame(const Gaze& gaze, std::int64_t frame);
 
-  // CPU-packs given drive images (CV_8UC3 BGR, linear drive levels, one per projector, each of
-  // its size; an empty Mat leaves that projector dark) into frame `frame` of the plan, with the
-  // pattern planes: for test patterns and baselines that bypass the renderer.
-  std::expected<std::vector<cv::Mat>, std::string> packDrive(const std::vector<cv::Mat>& drive,
-                                                             std::int64_t frame) const;
-
   // Passes 1 and 2 and the composite for the viewer, without the GPU's packing: the drive images
   // read back (test-pattern projectors get their pattern). packWords(drives, f) of them equals
   // renderFrame(gaze, f)'s packed frames as slot words, for every frame f drawn for the same eye.
   std::expected<DisplayDrives, std::string> renderDrives(const Gaze& gaze, std::int64_t frame);
-  // Packs drive images (as packDrive) on the CPU straight into the simulation's slot words
-  // (CV_32SC1, bit k = slot k; packDriveWords): what the SimUnit's frame source hands over.
+  // CPU-packs drive images (CV_8UC3 BGR, linear drive levels, one per projector, each of its
+  // size; an empty Mat leaves that projector dark) with the pattern planes straight into the
+  // simulation's slot words (CV_32SC1, bit k = slot k; packDriveWords): what the SimUnit's frame
+  // source hands over, also for test patterns and baselines that bypass the renderer.
   std::expected<std::vector<cv::Mat>, std::string> packWords(const std::vector<cv::Mat>& drive,
                                                              std::int64_t frame) const;
 
