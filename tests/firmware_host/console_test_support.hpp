@@ -24,9 +24,11 @@ namespace procam::console {
 
 inline constexpr const char* kToken = "field-token-42";
 
-// Waits for a condition of the running simulation; the bound only guards against a hang.
+// Waits for a condition of the running simulation; the bound only guards against a hang (the
+// wait ends as soon as the condition holds). Generous: under the sanitizers (Debug) the
+// simulated unit takes over a second a frame, and 60 frames did not fit in a minute.
 template <class F>
-bool eventually(F&& f, int seconds = 60) {
+bool eventually(F&& f, int seconds = 300) {
   for (int i = 0; i < seconds * 100; ++i) {
     if (f()) return true;
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
