@@ -54,7 +54,11 @@ TEST_F(ConsoleApi, StatusNamesTheUnitsDevicesAndCountsFrames) {
   EXPECT_EQ(s["backends"].size(), 5u + 2u + 1u);
   // A later read sees the simulation move on.
   const auto first = s["frames"].get<std::int64_t>();
-  EXPECT_TRUE(eventually([&] { return get("/api/status")["frames"].get<std::int64_t>() > first; }));
+  // At most ~30 reads a second: the server refuses more than 50 (a slow build waits long here).
+  EXPECT_TRUE(eventually([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    return get("/api/status")["frames"].get<std::int64_t>() > first;
+  }));
 }
 
 TEST_F(ConsoleApi, PlanIsTheUnitsCycleSlotForSlot) {
@@ -260,7 +264,8 @@ TEST_F(ConsoleApi, TestPatternShowsOnTheSimulatedProjectorFromTheNextFrame) {
   // What the office's light transport has projector 1 show then: the crosshair in every display
   // plane, the plan's code planes in the others (the hidden scanning goes on).
   ASSERT_EQ(shown.words.size(), cv::Size(800, 600));
-  const auto& slots = console_->plan().frame(shown.frame).projectors[1];
+  const sched::SlotPlan plan = console_->plan();  // by value: keep it while slots refers to it
+  const auto& slots = plan.frame(shown.frame).projectors[1];
   const std::uint32_t display = displayMask(slots);
   ASSERT_NE(display, 0u);
   auto at = [&](const cv::Mat& w, int x, int y) {
