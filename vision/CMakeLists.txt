@@ -3,3 +3,28 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d features2
 procam_add_library(procam_vision ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(procam_vision ${PROCAM_LIB_SCOPE} ${OpenCV_LIBS})
 target_include_directories(procam_vision SYSTEM ${PROCAM_LIB_SCOPE} ${OpenCV_INCLUDE_DIRS})
+
+# The triangulation table's AVX2+FMA ray-ray kernel (vision/triangulation_avx2.cpp): only that file
+# gets -mavx2 -mfma, and the table takes it at run time where the CPU has both
+# (vision/triangulation_kernel.cpp), so the library still runs on any x86-64 and builds elsewhere
+# (ARM keeps the universal-intrinsics kernel).
+include(CheckCXXSourceCompiles)
+set(PROCAM_TRIANGULATION_AVX2 0)
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+  set(CMAKE_REQUIRED_FLAGS "-mavx2 -mfma")
+  check_cxx_source_compiles([[
+    #include <immintrin.h>
+    int main() {
+      __m256d a = _mm256_set1_pd(1.0);
+      a = _mm256_fmadd_pd(a, a, a);
+      return __builtin_cpu_supports("avx2") && _mm256_cvtsd_f64(a) > 0 ? 0 : 1;
+    }]] PROCAM_HAVE_AVX2_FMA_FLAGS)
+  unset(CMAKE_REQUIRED_FLAGS)
+  if(PROCAM_HAVE_AVX2_FMA_FLAGS)
+    set(PROCAM_TRIANGULATION_AVX2 1)
+    set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/triangulation_avx2.cpp
+                                PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
+  endif()
+endif()
+target_compile_definitions(procam_vision PRIVATE PROCAM_TRIANGULATION_AVX2=${PROCAM_TRIANGULATION_AVX2})
+message(STATUS "triangulation table AVX2+FMA kernel: ${PROCAM_TRIANGULATION_AVX2}")

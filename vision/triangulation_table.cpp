@@ -8,6 +8,7 @@
 #include <opencv2/core/hal/intrin.hpp>
 
 #include "vision/calib_format.hpp"
+#include "vision/triangulation_kernel.hpp"
 
 namespace procam::vision {
 
@@ -25,8 +26,11 @@ constexpr double kGridTolerance = 1e-8;
 
 }  // namespace
 
-std::expected<TriangulationTable, std::string> TriangulationTable::build(const ProCamRig& rig) {
+std::expected<TriangulationTable, std::string> TriangulationTable::build(
+    const ProCamRig& rig, TriangulationKernel kernel) {
   if (auto r = rig.validate(); !r) return std::unexpected("triangulation table: " + r.error());
+  auto chosen = resolveTriangulationKernel(kernel);
+  if (!chosen) return std::unexpected(chosen.error());
   if (rig.camera.size.width < 1 || rig.camera.size.height < 1)
     return std::unexpected("triangulation table: camera image size is unknown (0x0)");
   if (rig.projector.size.width < 2 || rig.projector.size.height < 2)
@@ -34,6 +38,7 @@ std::expected<TriangulationTable, std::string> TriangulationTable::build(const P
         "triangulation table: projector size {}x{} is unknown or too small; give it (--proj WxH)",
         rig.projector.size.width, rig.projector.size.height));
   TriangulationTable t;
+  t.kernel_ = *chosen;
   t.cam_size_ = rig.camera.size;
   t.proj_size_ = rig.projector.size;
   t.projector_ = rig.projector;
@@ -104,6 +109,45 @@ struct Displacement {
 };
 
 }  // namespace
+
+detail::TriangulationKernelParams TriangulationTable::kernelParams() const {
+  detail::TriangulationKernelParams p{};
+  p.ccx = ccx_;
+  p.ccy = ccy_;
+  p.ifx = 1.0 / cfx_;
+  p.ify = 1.0 / cfy_;
+  p.cdx = cdx_.data();
+  p.cdy = cdy_.data();
+  p.width = cam_size_.width;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) p.R[3 * r + c] = R_(r, c);
+    p.T[r] = T_[r];
+  }
+  p.maxx = float(proj_size_.width - 1);
+  p.maxy = float(proj_size_.height - 1);
+  p.pcx = pcx_;
+  p.pcy = pcy_;
+  p.ipfx = 1.0 / pfx_;
+  p.ipfy = 1.0 / pfy_;
+  p.distorted = proj_distorted_;
+  const Displacement disp(projector_);
+  p.a1 = disp.a1;
+  p.a2 = disp.a2;
+  p.a3 = disp.a3;
+  p.k4 = disp.k4;
+  p.k5 = disp.k5;
+  p.k6 = disp.k6;
+  p.tp1 = disp.tp1;
+  p.tp2 = disp.tp2;
+  p.p1 = disp.p1;
+  p.p2 = disp.p2;
+  p.grid = proj_distorted_ ? &proj_grid_[0][0] : nullptr;
+  p.grid_nx = grid_nx_;
+  p.grid_ny = grid_ny_;
+  p.grid_ux = grid_ux_;
+  p.grid_uy = grid_uy_;
+  return p;
+}
 
 bool TriangulationTable::buildProjectorGrid(const CameraModel& m) {
   // q = l - c(l) + e(p): one fixed-point step of the inverse from the linear point l, plus the
@@ -472,7 +516,12 @@ cv::Vec3f TriangulationTable::pixel(std::size_t i, float c_col, float c_row, Tri
     double q[2];
     cv::Vec3f out;
     float g = kNaNf;
-    runBoth(i, 1, &c_col, &c_row, &out, gap ? &g : nullptr, q);
+#if PROCAM_TRIANGULATION_AVX2
+    if (kernel_ == TriangulationKernel::kAvx2)
+      detail::rayRayRunAvx2(kernelParams(), i, 1, &c_col, &c_row, &out[0], gap ? &g : nullptr);
+    else
+#endif
+      runBoth(i, 1, &c_col, &c_row, &out, gap ? &g : nullptr, q);
     if (gap) *gap = g;
     return out;
   }
@@ -553,6 +602,12 @@ std::expected<void, std::string> TriangulationTable::triangulate(const cv::Mat& 
   }
   const std::size_t n = static_cast<std::size_t>(cam_size_.area());
   cv::Vec3f* out = points.ptr<cv::Vec3f>();
+#if PROCAM_TRIANGULATION_AVX2
+  if (axis == TriangulationAxis::kBoth && kernel_ == TriangulationKernel::kAvx2) {
+    detail::rayRayRunAvx2(kernelParams(), 0, n, col.ptr<float>(), row.ptr<float>(), &out[0][0], g);
+    return {};
+  }
+#endif
   if (axis == TriangulationAxis::kBoth) {
     constexpr std::size_t kChunk = 1024;
     double q[2 * kChunk];
@@ -593,6 +648,12 @@ std::expected<void, std::string> TriangulationTable::update(const cv::Mat& col, 
   const float* r = axis == TriangulationAxis::kColumns ? nullptr : row.ptr<float>();
   cv::Vec3f* out = points.ptr<cv::Vec3f>();
   float* g = gap && axis == TriangulationAxis::kBoth ? gap->ptr<float>() : nullptr;
+#if PROCAM_TRIANGULATION_AVX2
+  if (axis == TriangulationAxis::kBoth && kernel_ == TriangulationKernel::kAvx2) {
+    detail::rayRayListedAvx2(kernelParams(), pixels.data(), pixels.size(), c, r, &out[0][0], g);
+    return {};
+  }
+#endif
   if (axis == TriangulationAxis::kBoth) {
     runBothListed(pixels, c, r, out, g);
     return {};

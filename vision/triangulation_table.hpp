@@ -25,11 +25,30 @@
 
 namespace procam::vision {
 
+namespace detail {
+struct TriangulationKernelParams;
+}
+
+// Which ray-ray (kBoth) kernel a table runs. kAuto: the environment variable
+// PROCAM_TRIANGULATION_KERNEL (generic, avx2 or auto) when set, else AVX2+FMA where this build
+// has that kernel (x86-64) and the CPU has both extensions, else generic. kGeneric is OpenCV's
+// universal intrinsics (SSE2, NEON; scalar elsewhere) and the reference; kAvx2 eight float / four
+// double lanes with FMA (vision/triangulation_avx2.cpp). The two agree to a few parts in 10^7 of
+// the distance; each gives the same bits in full and sparse updates. Single-axis triangulation has
+// one implementation.
+enum class TriangulationKernel { kAuto, kGeneric, kAvx2 };
+const char* triangulationKernelName(TriangulationKernel k);
+// kAuto resolved as described above; an error naming the variable or the missing support when the
+// environment variable is unknown or avx2 is asked for where there is none.
+std::expected<TriangulationKernel, std::string> resolveTriangulationKernel(
+    TriangulationKernel requested);
+
 class TriangulationTable {
  public:
   // The rig's camera size gives the table size; the projector size (rig.projector.size) bounds the
   // projector coordinates accepted (coordinates outside it give NaN).
-  static std::expected<TriangulationTable, std::string> build(const ProCamRig& rig);
+  static std::expected<TriangulationTable, std::string> build(
+      const ProCamRig& rig, TriangulationKernel kernel = TriangulationKernel::kAuto);
 
   // Full organised update. col/row: CV_32F maps of the camera size (NaN invalid); the one an axis
   // does not use may be empty. points: CV_32FC3 (X, Y, Z in the camera frame, NaN invalid),
@@ -54,6 +73,8 @@ class TriangulationTable {
   cv::Size projectorSize() const { return proj_size_; }
   // Cells of the projector undistortion grid (1x1 without projector distortion).
   cv::Size projectorGridCells() const { return {grid_nx_, grid_ny_}; }
+  // The ray-ray kernel this table runs (never kAuto).
+  TriangulationKernel kernel() const { return kernel_; }
 
  private:
   TriangulationTable() = default;
@@ -79,6 +100,10 @@ class TriangulationTable {
   // Fills the projector grid; false where the lens model does not invert.
   bool buildProjectorGrid(const CameraModel& projector);
   void cameraRay(std::size_t i, double& rx, double& ry) const;
+  // The table as the instruction-set-specific kernels read it (pointers into this object).
+  detail::TriangulationKernelParams kernelParams() const;
+
+  TriangulationKernel kernel_ = TriangulationKernel::kGeneric;
 
   cv::Size cam_size_, proj_size_;
   // Everything is kept as a linear part (from the intrinsics, in double) plus a small float

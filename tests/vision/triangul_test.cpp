@@ -4,7 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
+#include <string>
 
 #include "tests/vision/calib_synthetic.hpp"
 #include "vision/triangulation.hpp"
@@ -14,6 +16,24 @@ namespace procam::vision {
 namespace {
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+
+// CTest runs these tests once per ray-ray kernel (PROCAM_TRIANGULATION_KERNEL, see
+// tests/vision/triangul_kernel.cmake); where the one asked for does not exist here, every test
+// is skipped (exit 77) rather than failed.
+class KernelEnvironment : public testing::Environment {
+ public:
+  void SetUp() override {
+    auto k = resolveTriangulationKernel(TriangulationKernel::kAuto);
+    if (!k) {
+      const char* asked = std::getenv("PROCAM_TRIANGULATION_KERNEL");
+      if (asked && std::string(asked) == "avx2") GTEST_SKIP() << k.error();
+      FAIL() << k.error();  // a misspelt kernel is an error, not a reason to skip
+    }
+    std::printf("ray-ray kernel: %s\n", triangulationKernelName(*k));
+  }
+};
+[[maybe_unused]] testing::Environment* const kKernelEnvironment =
+    testing::AddGlobalTestEnvironment(new KernelEnvironment);
 
 // A random point seen by both devices, 0.5-5 m away.
 struct Truth {
