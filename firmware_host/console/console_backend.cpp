@@ -14,6 +14,8 @@ std::string_view imageKindName(ImageKind kind) {
       return "coverage";
     case ImageKind::Blend:
       return "blend";
+    case ImageKind::View:
+      return "view";
   }
   return "?";
 }

@@ -33,6 +33,7 @@ struct ConsoleStatus {
   std::vector<std::string> cameras;     // names, in unit order
   std::vector<DeviceBackend> backends;
   std::vector<std::string> errors;  // current problems, one sentence each
+  bool viewer = false;              // the unit displays for a tracked viewer: image view/0
 };
 
 // The wake-latency histogram (1 us buckets, only the non-empty ones) and its figures.
@@ -66,13 +67,16 @@ struct ResidualView {
   int points = 0;
 };
 
-enum class ImageKind { Capture, ColumnMap, Depth, Coverage, Blend };
+// View: the viewer's desired image, what the display draws for the tracked eye (one viewer,
+// index 0); only a backend whose unit displays content has it (the running job).
+enum class ImageKind { Capture, ColumnMap, Depth, Coverage, Blend, View };
 inline constexpr ImageKind kImageKinds[] = {ImageKind::Capture, ImageKind::ColumnMap,
-                                            ImageKind::Depth, ImageKind::Coverage,
-                                            ImageKind::Blend};
+                                            ImageKind::Depth,   ImageKind::Coverage,
+                                            ImageKind::Blend,   ImageKind::View};
 std::string_view imageKindName(ImageKind kind);  // "capture", "columns", "depth", ...
 std::optional<ImageKind> parseImageKind(std::string_view name);
-// Capture, ColumnMap and Depth are indexed by camera; Coverage and Blend by projector.
+// Capture, ColumnMap and Depth are indexed by camera; Coverage and Blend by projector; View by
+// viewer (0 only).
 bool imageIndexedByCamera(ImageKind kind);
 
 // The actions the console offers. The server checks names, projector numbers and pattern names

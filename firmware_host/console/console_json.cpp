@@ -22,7 +22,8 @@ nlohmann::json statusJson(const ConsoleStatus& s) {
           {"projectors", s.projectors},
           {"cameras", s.cameras},
           {"backends", backends},
-          {"errors", s.errors}};
+          {"errors", s.errors},
+          {"viewer", s.viewer}};
 }
 
 nlohmann::json planJson(const sched::SlotPlan& plan, double frame_rate_hz) {

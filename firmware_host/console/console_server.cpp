@@ -268,31 +268,34 @@ void ConsoleServer::routes() {
     for (const auto& e : actionLog()) entries.push_back(logJson(e));
     sendJson(res, {{"actions", entries}});
   });
-  h.Get(R"(/api/image/([^/]+)/([^/]+))", [this](const httplib::Request& req,
-                                                httplib::Response& res) {
-    const std::string kind_name = req.matches[1].str(), index_text = req.matches[2].str();
-    const auto kind = parseImageKind(kind_name);
-    if (!kind)
-      return sendError(
-          res, 400,
-          "image kind '" + kind_name + "': expected capture, columns, depth, coverage or blend");
-    const ConsoleStatus st = backend_.status();
-    const std::size_t n = imageIndexedByCamera(*kind) ? st.cameras.size() : st.projectors.size();
-    const char* what = imageIndexedByCamera(*kind) ? "camera" : "projector";
-    const bool digits = !index_text.empty() && index_text.size() < 6 &&
-                        std::all_of(index_text.begin(), index_text.end(), isDigit);
-    const std::size_t index = digits ? std::stoul(index_text) : n;
-    if (index >= n)
-      return sendError(res, 400,
-                       "image " + kind_name + " index '" + index_text + "': expected a " + what +
-                           " number 0 to " + std::to_string(int(n) - 1));
-    auto png = backend_.image(*kind, static_cast<int>(index));
-    if (!png)
-      return sendError(res, 404,
-                       "no " + kind_name + " image for " + what + " " + index_text + " yet");
-    res.set_header("Cache-Control", "no-store");
-    res.set_content(std::move(*png), "image/png");
-  });
+  h.Get(
+      R"(/api/image/([^/]+)/([^/]+))", [this](const httplib::Request& req, httplib::Response& res) {
+        const std::string kind_name = req.matches[1].str(), index_text = req.matches[2].str();
+        const auto kind = parseImageKind(kind_name);
+        if (!kind)
+          return sendError(res, 400,
+                           "image kind '" + kind_name +
+                               "': expected capture, columns, depth, coverage, blend or view");
+        const ConsoleStatus st = backend_.status();
+        const bool viewer = *kind == ImageKind::View;
+        const std::size_t n = viewer                        ? 1
+                              : imageIndexedByCamera(*kind) ? st.cameras.size()
+                                                            : st.projectors.size();
+        const char* what = viewer ? "viewer" : imageIndexedByCamera(*kind) ? "camera" : "projector";
+        const bool digits = !index_text.empty() && index_text.size() < 6 &&
+                            std::all_of(index_text.begin(), index_text.end(), isDigit);
+        const std::size_t index = digits ? std::stoul(index_text) : n;
+        if (index >= n)
+          return sendError(res, 400,
+                           "image " + kind_name + " index '" + index_text + "': expected a " +
+                               what + " number 0 to " + std::to_string(int(n) - 1));
+        auto png = backend_.image(*kind, static_cast<int>(index));
+        if (!png)
+          return sendError(res, 404,
+                           "no " + kind_name + " image for " + what + " " + index_text + " yet");
+        res.set_header("Cache-Control", "no-store");
+        res.set_content(std::move(*png), "image/png");
+      });
 
   h.Post("/api/action", [this](const httplib::Request& req, httplib::Response& res) {
     if (options_.token.empty())

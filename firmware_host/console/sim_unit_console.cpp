@@ -1,10 +1,9 @@
 #include "firmware_host/console/sim_unit_console.hpp"
 
 #include <algorithm>
-#include <cmath>
 
-#include <opencv2/imgproc.hpp>
-
+#include "firmware_host/console/model_pictures.hpp"
+#include "firmware_host/console/unit_status.hpp"
 #include "firmware_host/host/job_stages.hpp"
 #include "firmware_host/unit/calibration_board_poses.hpp"
 #include "firmware_host/unit/cpu_frame_composer.hpp"
@@ -321,55 +320,7 @@ std::expected<void, std::string> SimUnitConsole::finishScan() {
   } else if (auto u = model_->update(maps); !u) {
     return std::unexpected("model update: " + u.error());
   }
-  const auto& desc = unit_.unit();
-  // Columns per camera: each pixel from the lowest-numbered projector that lit it.
-  for (int c = 0; c < static_cast<int>(desc.cameras.size()); ++c) {
-    cv::Mat cols;
-    for (const auto& m : maps) {
-      if (m.camera != c) continue;
-      if (cols.empty()) {
-        cols = m.col.clone();
-        continue;
-      }
-      for (int y = 0; y < cols.rows; ++y)
-        for (int x = 0; x < cols.cols; ++x)
-          if (std::isnan(cols.at<float>(y, x))) cols.at<float>(y, x) = m.col.at<float>(y, x);
-    }
-    if (!cols.empty())
-      if (auto p = pictures_.publish(ImageKind::ColumnMap, c, cols); !p) return p;
-    // Depth: the fused points' distance along the camera's axis (mm).
-    const cv::Mat& pts = model_->cameraPoints(c);
-    if (!pts.empty()) {
-      std::vector<cv::Mat> xyz;
-      cv::split(pts, xyz);
-      if (cv::countNonZero(xyz[2] == xyz[2]) > 0)
-        if (auto p = pictures_.publish(ImageKind::Depth, c, xyz[2]); !p) return p;
-    }
-  }
-  // Coverage per projector: the projector pixels some camera decoded (where its light lands on
-  // a surface a camera sees), closed over the gaps between camera samples.
-  for (int j = 0; j < static_cast<int>(desc.projectors.size()); ++j) {
-    const cv::Size size(desc.projectors[static_cast<std::size_t>(j)].width,
-                        desc.projectors[static_cast<std::size_t>(j)].height);
-    cv::Mat cover(size, CV_8UC1, cv::Scalar(0));
-    bool any = false;
-    for (const auto& m : maps) {
-      if (m.projector != j || m.row.empty()) continue;
-      any = true;
-      for (int y = 0; y < m.col.rows; ++y)
-        for (int x = 0; x < m.col.cols; ++x) {
-          const float u = m.col.at<float>(y, x), v = m.row.at<float>(y, x);
-          if (std::isnan(u) || std::isnan(v)) continue;
-          const int px = static_cast<int>(std::lround(u)), py = static_cast<int>(std::lround(v));
-          if (px >= 0 && py >= 0 && px < size.width && py < size.height)
-            cover.at<std::uint8_t>(py, px) = 255;
-        }
-    }
-    if (!any) continue;
-    cv::morphologyEx(cover, cover, cv::MORPH_CLOSE,
-                     cv::getStructuringElement(cv::MORPH_ELLIPSE, {9, 9}));
-    if (auto p = pictures_.publish(ImageKind::Coverage, j, cover); !p) return p;
-  }
+  if (auto p = publishModelPictures(pictures_, unit_.unit(), maps, *model_); !p) return p;
   if (options_.blend_masks)
     if (auto surface = model_->surface()) publishBlendMasks(*surface);
   scans_done_ += 1;
@@ -460,37 +411,12 @@ ConsoleStatus SimUnitConsole::status() {
                           : std::string(sched::planKindName(unit_.plan().kind));
     s.progress = progress_;
     s.errors = errors_;
-    if (usb_errors_ > 0)
-      s.errors.push_back(std::to_string(usb_errors_) +
-                         " USB error(s) talking to the projector controllers (" +
-                         std::to_string(reprograms_) + " reprogrammed after a power cycle)");
+    if (auto usb = usbErrorsLine(usb_errors_, reprograms_); !usb.empty())
+      s.errors.push_back(std::move(usb));
   }
   s.uptime_s = feed_.uptimeS();
-  s.frames = st.frames;
-  s.lock_state = st.lock_state;
-  s.lock_phase_error_us = sched::toMicros(st.lock_phase_error);
-  s.lock_period_us = st.lock_period_ns / 1000.0;
-  for (std::size_t j = 0; j < desc.projectors.size(); ++j) {
-    s.projectors.push_back(desc.projectors[j].name);
-    s.backends.push_back({"projector " + desc.projectors[j].name,
-                          unit_.hasController(static_cast<int>(j))
-                              ? "dlpc350 driver on a simulated controller (USB), office light"
-                              : "sim (office light transport)"});
-  }
-  for (const auto& c : desc.cameras) {
-    s.cameras.push_back(c.name);
-    s.backends.push_back({"camera " + c.name, "v4l2 driver on a simulated sensor, GPIO trigger"});
-  }
-  s.backends.push_back({"clock", "simulated (lockstep)"});
-  for (const auto& t : st.tasks)
-    if (t.overruns > 0)
-      s.errors.push_back("task " + t.name + " overran its budget " + std::to_string(t.overruns) +
-                         " time(s)");
-  if (st.frames_skipped > 0)
-    s.errors.push_back(std::to_string(st.frames_skipped) +
-                       " frame(s) skipped: the real-time thread woke too late");
-  if (st.ring_dropped > 0)
-    s.errors.push_back(std::to_string(st.ring_dropped) + " statistics sample(s) dropped");
+  addSimulatedDevices(s, desc, [this](int j) { return unit_.hasController(j); });
+  addExecutiveFigures(s, st);
   return s;
 }
 

@@ -30,8 +30,7 @@
 #include <opencv2/core.hpp>
 
 #include "firmware_host/console/console_backend.hpp"
-#include "firmware_host/console/executive_feed.hpp"
-#include "firmware_host/console/picture_store.hpp"
+#include "firmware_host/console/fed_backend.hpp"
 #include "firmware_host/unit/display_test_patterns.hpp"
 #include "firmware_host/unit/hidden_scan_stream.hpp"
 #include "firmware_host/unit/sim_calibration_board.hpp"
@@ -72,7 +71,7 @@ struct ShownPattern {
   cv::Mat before;          // the projector's frame one frame earlier (empty: dark)
 };
 
-class SimUnitConsole final : public ConsoleBackend {
+class SimUnitConsole final : public FedConsoleBackend {
  public:
   // `unit` must outlive the console; nothing else may run it while the console does.
   static std::expected<std::unique_ptr<SimUnitConsole>, std::string> create(
@@ -95,19 +94,10 @@ class SimUnitConsole final : public ConsoleBackend {
   int scansDone() const { return scans_done_.load(); }
   int calibrationsDone() const { return calibrations_done_.load(); }
   const hw::UnitDescription& unit() const { return unit_.unit(); }
-  ExecutiveConsoleFeed& feed() { return feed_; }
-  PictureStore& pictures() { return pictures_; }
 
   ConsoleStatus status() override;
   sched::SlotPlan plan() override { return unit_.plan(); }
   double frameRateHz() override { return unit_.unit().timing.frame_rate_hz; }
-  LatencyView latency() override { return feed_.latency(); }
-  std::vector<TaskView> tasks() override { return feed_.tasks(); }
-  std::vector<CounterSample> counters() override { return feed_.counters(); }
-  std::vector<ResidualView> residuals() override { return pictures_.residuals(); }
-  std::optional<std::string> image(ImageKind kind, int index) override {
-    return pictures_.png(kind, index);
-  }
   std::expected<void, std::string> action(const ActionRequest& request) override;
 
  private:
@@ -134,9 +124,7 @@ class SimUnitConsole final : public ConsoleBackend {
   unit::SimUnit& unit_;
   SimUnitConsoleOptions options_;
   unit::RunHooks hooks_;
-  std::vector<cv::Mat> codes_;  // per projector: code words of the plan's pattern planes
-  ExecutiveConsoleFeed feed_;
-  PictureStore pictures_;
+  std::vector<cv::Mat> codes_;           // per projector: code words of the plan's pattern planes
   sched::ExecutiveStats finished_runs_;  // the unit thread's: all completed runs added up
   std::vector<std::int64_t> last_picture_;
   std::thread thread_;

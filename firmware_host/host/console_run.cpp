@@ -5,9 +5,11 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <optional>
 
 #include "firmware_host/cli/args.hpp"
 #include "firmware_host/console/console_server.hpp"
+#include "firmware_host/console/job_console.hpp"
 #include "firmware_host/console/sim_unit_console.hpp"
 #include "firmware_host/host/output_dir.hpp"
 #include "firmware_host/host/signals.hpp"
@@ -15,17 +17,71 @@
 #include "firmware_host/unit/unit_calibration_io.hpp"
 
 namespace procam::host {
+namespace {
 
-int runConsoleUnit(const ConsoleRunOptions& o) {
-  const auto colon = o.listen.rfind(':');
+// --console HOST:PORT as the server's options; nullopt (message on stderr) when malformed.
+std::optional<console::ServerOptions> listenOptions(const std::string& listen,
+                                                    const std::string& token) {
+  const auto colon = listen.rfind(':');
   char* end = nullptr;
   const long port =
-      colon == std::string::npos ? -1 : std::strtol(o.listen.c_str() + colon + 1, &end, 10);
+      colon == std::string::npos ? -1 : std::strtol(listen.c_str() + colon + 1, &end, 10);
   if (colon == std::string::npos || colon == 0 || *end != '\0' || port < 0 || port > 65535) {
     std::fprintf(stderr, "procamd: --console '%s': expected HOST:PORT, e.g. 127.0.0.1:8080\n",
-                 o.listen.c_str());
+                 listen.c_str());
+    return std::nullopt;
+  }
+  console::ServerOptions sopt;
+  sopt.host = listen.substr(0, colon);
+  sopt.port = static_cast<int>(port);
+  sopt.token = token;
+  return sopt;
+}
+
+void printServing(const console::ConsoleServer& server, const std::string& token,
+                  const char* what) {
+  std::printf("procamd: console on http://%s:%d/ (%s)%s\n", server.host().c_str(), server.port(),
+              token.empty() ? "read-only: actions need --console-token" : "token set", what);
+  std::fflush(stdout);
+}
+
+}  // namespace
+
+int runJobWithConsole(const UnitJobOptions& job) {
+  auto sopt = listenOptions(job.console, job.console_token);
+  if (!sopt) return cli::kExitBadInput;
+  // The job loads the unit again and reports a bad file the same way; the console needs its
+  // names and plan before the job's first stage.
+  auto desc = hw::loadUnitFile(job.unit_file);
+  if (!desc) {
+    std::fprintf(stderr, "procamd: %s\n", desc.error().c_str());
     return cli::kExitBadInput;
   }
+  auto backend = console::JobConsole::create(std::move(*desc));
+  if (!backend) {
+    std::fprintf(stderr, "procamd: %s\n", backend.error().c_str());
+    return cli::kExitBadInput;
+  }
+  auto server = console::ConsoleServer::start(**backend, *sopt);
+  if (!server) {
+    std::fprintf(stderr, "procamd: --console: %s\n", server.error().c_str());
+    return cli::kExitBadInput;
+  }
+  printServing(**server, job.console_token, " while the job runs");
+  UnitJobOptions with = job;
+  with.live_console = backend->get();
+  const int rc = runUnitJob(with);
+  (*backend)->finish(stopRequested()      ? "stopped by a signal"
+                     : rc == cli::kExitOk ? "done"
+                                          : "failed (exit " + std::to_string(rc) + ")");
+  (*server)->stop();
+  std::printf("procamd: console stopped\n");
+  return rc;
+}
+
+int runConsoleUnit(const ConsoleRunOptions& o) {
+  auto sopt = listenOptions(o.listen, o.token);
+  if (!sopt) return cli::kExitBadInput;
   auto desc = hw::loadUnitFile(o.unit_file);
   if (!desc) {
     std::fprintf(stderr, "procamd: %s\n", desc.error().c_str());
@@ -70,20 +126,13 @@ int runConsoleUnit(const ConsoleRunOptions& o) {
     std::fprintf(stderr, "procamd: %s\n", unit.error().c_str());
     return cli::kExitBadInput;
   }
-  console::ServerOptions sopt;
-  sopt.host = o.listen.substr(0, colon);
-  sopt.port = static_cast<int>(port);
-  sopt.token = o.token;
-  auto server = console::ConsoleServer::start(**unit, sopt);
+  auto server = console::ConsoleServer::start(**unit, *sopt);
   if (!server) {
     std::fprintf(stderr, "procamd: --console: %s\n", server.error().c_str());
     return cli::kExitBadInput;
   }
   (*unit)->start();
-  std::printf("procamd: console on http://%s:%d/ (%s); SIGINT or SIGTERM stops\n",
-              (*server)->host().c_str(), (*server)->port(),
-              o.token.empty() ? "read-only: actions need --console-token" : "token set");
-  std::fflush(stdout);
+  printServing(**server, o.token, "; SIGINT or SIGTERM stops");
   while (!stopRequested()) ::usleep(100'000);
   (*server)->stop();
   (*unit)->stop();

@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <string>
 
+#include "firmware_host/host/unit_job.hpp"
+
 namespace procam::host {
 
 struct ConsoleRunOptions {
@@ -18,5 +20,11 @@ struct ConsoleRunOptions {
 };
 
 int runConsoleUnit(const ConsoleRunOptions& options);
+
+// procamd --simulate --mode run|all --console HOST:PORT: the job (unit_job.hpp) with the
+// diagnostics console served while it runs (console::JobConsole over the job's display stage),
+// stopped when the job ends or stops (SIGINT, SIGTERM). job.console is the address,
+// job.console_token the token. Returns the job's exit code (2 for a bad address or unit file).
+int runJobWithConsole(const UnitJobOptions& job);
 
 }  // namespace procam::host

@@ -2,16 +2,25 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <iostream>
 #include <string>
 #include <vector>
 
+#include <opencv2/imgproc.hpp>
+
 #include "firmware_host/cli/args.hpp"
+#include "firmware_host/host/hardware_display.hpp"
+#include "firmware_host/host/hardware_stages.hpp"
+#include "firmware_host/host/hardware_technician.hpp"
+#include "firmware_host/host/job_report.hpp"
 #include "firmware_host/host/output_dir.hpp"
 #include "firmware_host/host/signals.hpp"
 #include "firmware_host/host/test_card.hpp"
 #include "firmware_host/unit/cpu_frame_composer.hpp"
 #include "firmware_host/unit/hardware_unit.hpp"
 #include "firmware_host/unit/hidden_scan_stream.hpp"
+#include "firmware_host/unit/rig_plane_capture.hpp"
+#include "firmware_host/unit/unit_calibration_io.hpp"
 #include "hw/unit_description.hpp"
 #include "sched/frame_grid.hpp"
 #include "sched/monotonic_clock.hpp"
@@ -71,7 +80,10 @@ int scanOrRun(const HardwareRunOptions& o, unit::HardwareUnit& hu, std::int64_t 
   if (o.mode == "run")
     for (std::size_t j = 0; j < u.projectors.size(); ++j) {
       const cv::Size size(u.projectors[j].width, u.projectors[j].height);
-      if (auto r = hu.composer().setImage(static_cast<int>(j), makeTestCard(size)); !r) {
+      // The composer drives one grey level per pixel (its planes are monochrome).
+      cv::Mat grey;
+      cv::cvtColor(makeTestCard(size), grey, cv::COLOR_BGR2GRAY);
+      if (auto r = hu.composer().setImage(static_cast<int>(j), grey); !r) {
         std::fprintf(stderr, "procamd: test card: %s\n", r.error().c_str());
         return cli::kExitFailure;
       }
@@ -150,6 +162,102 @@ int scanOrRun(const HardwareRunOptions& o, unit::HardwareUnit& hu, std::int64_t 
   return cli::kExitOk;
 }
 
+void progressLine(bool on, const std::string& stage, const std::string& text) {
+  if (on) std::fprintf(stderr, "\r\033[Kprocamd: [%s] %s", stage.c_str(), text.c_str());
+}
+
+std::string runReport(const HardwareRunOptions& o, unit::HardwareUnit& hu) {
+  std::string md = "Unit file " + o.unit_file + ". Devices:\n\n";
+  for (const auto& d : hu.devices()) md += "- " + d + "\n";
+  const unit::SimUnitStats s = hu.stats();
+  md += "\n```\n" + unitReport(s) + hu.counters().report() + s.last_run.report() + "```\n";
+  return md;
+}
+
+// Writes report.md and says where; the exit code of the stages.
+int finish(const HardwareRunOptions& o, const OutputDir& out, JobReport& report,
+           unit::HardwareUnit& hu, const std::expected<void, std::string>& done) {
+  if (o.progress) std::fputc('\n', stderr);
+  report.section("The unit", runReport(o, hu));
+  if (!done) report.section("Stopped by an error", done.error() + "\n");
+  if (stopRequested()) report.section("Stopped", "A signal asked the unit to stop.\n");
+  if (auto w = report.write(out); !w) {
+    std::fprintf(stderr, "procamd: %s\n", w.error().c_str());
+    return cli::kExitFailure;
+  }
+  std::fputs(unitReport(hu.stats()).c_str(), stdout);
+  std::printf("report: %s\n", (o.out_dir / "report.md").c_str());
+  if (!done) {
+    std::fprintf(stderr, "procamd: %s\n", done.error().c_str());
+    return cli::kExitFailure;
+  }
+  return cli::kExitOk;
+}
+
+int calibrateMode(const HardwareRunOptions& o, unit::HardwareUnit& hu, const OutputDir& out) {
+  unit::RigPlaneCapture capture(hu);
+  std::expected<unit::BoardSession, std::string> session =
+      std::unexpected(std::string("no board session"));
+  if (o.board_session) {
+    session = o.board_session(hu.unit());
+  } else {
+    auto board = vision::parseBoardSpec(o.board);
+    if (!board) {
+      std::fprintf(stderr, "procamd: --board: %s\n", board.error().c_str());
+      return cli::kExitBadInput;
+    }
+    TechnicianOptions t;
+    t.board = *board;
+    t.views_per_projector = o.views;
+    session =
+        technicianBoardSession(capture, hu.unit(), t, o.input ? *o.input : std::cin, std::cerr);
+  }
+  if (!session) {
+    std::fprintf(stderr, "procamd: %s\n", session.error().c_str());
+    return cli::kExitBadInput;
+  }
+  JobReport report("procamd calibrate on hardware: " + hu.unit().name);
+  HardwareCalibrateOptions copt;
+  copt.progress = [&](const std::string& l) { progressLine(o.progress, "calibrate", l); };
+  auto cal = calibrateOnUnit(hu, *session, copt, out);
+  std::expected<void, std::string> done;
+  if (cal)
+    report.section("Calibration", cal->markdown);
+  else
+    done = std::unexpected(cal.error());
+  return finish(o, out, report, hu, done);
+}
+
+int calibratedMode(const HardwareRunOptions& o, unit::HardwareUnit& hu, sched::Clock& clock,
+                   const unit::UnitCalibration& calib, const OutputDir& out) {
+  JobReport report("procamd " + o.mode + " on hardware: " + hu.unit().name);
+  auto scan = scanOnUnit(hu, calib, out,
+                         [&](const std::string& l) { progressLine(o.progress, "scan", l); });
+  std::expected<void, std::string> done;
+  if (!scan) return finish(o, out, report, hu, std::unexpected(scan.error()));
+  report.section("Scan and surface model", scan->markdown);
+  if (o.mode == "run" && !stopRequested()) {
+    auto tracker = unitViewerTracker(hu.unit(), o.tracker_listen);
+    if (!tracker) {
+      std::fprintf(stderr, "procamd: %s\n", tracker.error().c_str());
+      return cli::kExitBadInput;
+    }
+    HardwareDisplayOptions d;
+    d.frames = o.frames;
+    d.render_every = o.render_every;
+    d.content = o.content;
+    d.look_at_mm = o.look_at_mm;
+    d.on_frame = o.on_display_frame;
+    d.progress = [&](const std::string& l) { progressLine(o.progress, "run", l); };
+    auto shown = displayOnUnit(hu, clock, calib, scan->model, **tracker, d);
+    if (shown)
+      report.section("Display", shown->markdown);
+    else
+      done = std::unexpected(shown.error());
+  }
+  return finish(o, out, report, hu, done);
+}
+
 }  // namespace
 
 int runHardware(const HardwareRunOptions& o) {
@@ -159,18 +267,41 @@ int runHardware(const HardwareRunOptions& o) {
 
 int runHardware(const HardwareRunOptions& o, const unit::HardwareDevices& devices,
                 sched::Clock& clock) {
-  if (o.mode != "timing" && o.mode != "scan" && o.mode != "run") {
+  if (o.mode != "timing" && o.mode != "calibrate" && o.mode != "scan" && o.mode != "run") {
     std::fprintf(stderr,
-                 "procamd: --mode %s without --simulate: expected timing, scan or run "
-                 "(calibrating with a real board is not wired yet: calibrate with --simulate or "
-                 "by hand)\n",
+                 "procamd: --mode %s without --simulate: expected timing, calibrate, scan or run\n",
                  o.mode.c_str());
     return cli::kExitBadInput;
   }
+  if (o.mode == "calibrate" && o.board.empty() && !o.board_session) {
+    std::fprintf(stderr,
+                 "procamd: --mode calibrate without --simulate needs --board chess:COLSxROWS:MM "
+                 "(the printed board's inner corners and square size)\n");
+    return cli::kExitBadInput;
+  }
+  if (o.mode == "calibrate" && !o.board.empty())
+    if (auto b = vision::parseBoardSpec(o.board); !b) {
+      std::fprintf(stderr, "procamd: --board: %s\n", b.error().c_str());
+      return cli::kExitBadInput;
+    }
   auto u = hw::loadUnitFile(o.unit_file);
   if (!u) {
     std::fprintf(stderr, "procamd: %s\n", u.error().c_str());
     return cli::kExitBadInput;
+  }
+  // A given calibration is read and checked before any device is opened or anything written.
+  std::optional<unit::UnitCalibration> calib;
+  if (!o.calibration_file.empty() && (o.mode == "scan" || o.mode == "run")) {
+    auto c = unit::readUnitCalibration(o.calibration_file);
+    if (!c) {
+      std::fprintf(stderr, "procamd: --calib: %s\n", c.error().c_str());
+      return cli::kExitBadInput;
+    }
+    if (auto ok = checkCalibrationForUnit(*c, *u, o.calibration_file); !ok) {
+      std::fprintf(stderr, "procamd: %s\n", ok.error().c_str());
+      return cli::kExitBadInput;
+    }
+    calib = std::move(*c);
   }
   auto plan = sched::buildPlan(u->plan, u->timing);
   if (!plan) {
@@ -199,6 +330,15 @@ int runHardware(const HardwareRunOptions& o, const unit::HardwareDevices& device
   for (const auto& d : (*hu)->devices()) std::printf("  %s\n", d.c_str());
 
   const sched::Nanos period = sched::framePeriodForRate(u->timing.frame_rate_hz);
+  if (o.mode == "calibrate" || calib) {
+    auto out = OutputDir::open(o.out_dir);
+    if (!out) {
+      std::fprintf(stderr, "procamd: --out: %s\n", out.error().c_str());
+      return cli::kExitBadInput;
+    }
+    if (o.mode == "calibrate") return calibrateMode(o, **hu, *out);
+    return calibratedMode(o, **hu, clock, *calib, *out);
+  }
   if (o.mode == "scan") {
     // Two cycles: the frame lock locks within the first, so at least one whole code set of
     // every pair follows it.

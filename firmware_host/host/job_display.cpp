@@ -5,23 +5,28 @@
 // detection reports a drift and autocalibration re-estimates its pose from the codes, with no
 // board). The viewer's image is measured against the desired image at points of the walk.
 //
-// Threads: SimUnit::run makes this thread the executive's real-time thread, and the EGL context
-// is current here, so the display is rendered inside the frame source (the present task asks for
-// the next frame). On the lockstep simulated clock compute takes no simulated time, so the timing
-// figures are the task table's; on hardware rendering belongs in the render task, filling a
-// buffer the present task only hands over (docs/ARCHITECTURE.md, departures).
+// Threads: SimUnit::run makes this thread the executive's real-time thread. The display is made
+// in the unit's render task, on the executive's worker thread (DESIGN.md): the EGL context is
+// current there while it draws, and the frames go through a lock-free hand-off from which the
+// present task's frame source only takes the words of the frame it presents. On the lockstep
+// simulated clock compute takes no simulated time, so the timing figures are the task table's.
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <deque>
 #include <optional>
 
+#include "firmware_host/console/job_console.hpp"
 #include "firmware_host/host/job_stages.hpp"
 #include "firmware_host/host/signals.hpp"
 #include "firmware_host/host/test_card.hpp"
 #include "firmware_host/host/viewer_probe.hpp"
 #include "firmware_host/unit/autocalibration.hpp"
 #include "firmware_host/unit/depth_truth.hpp"
+#include "firmware_host/unit/display_frame_handoff.hpp"
 #include "firmware_host/unit/display_frame_source.hpp"
+#include "firmware_host/unit/display_gl_thread.hpp"
 #include "firmware_host/unit/display_pipeline.hpp"
 #include "firmware_host/unit/hidden_scan_stream.hpp"
 #include "firmware_host/unit/plane_scan.hpp"
@@ -75,6 +80,7 @@ struct Events {
   double psnr_before_knock = 0, psnr_after_knock = 0, psnr_recovered = 0;
   unit::PoseRecovery recovery;
   int knocked_projector = -1;
+  std::optional<unit::Gaze> knock_gaze;  // the viewer's eye when the projector was turned
   std::vector<std::string> log;
 };
 
@@ -139,8 +145,8 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
     if (!eyes) return std::nullopt;
     return unit::Gaze{eyes->centre(), kGazeTarget};
   };
-  auto psnrNow = [&](std::int64_t frame, bool uncorrected) -> std::optional<ViewerFigures> {
-    auto gaze = gazeAt(frame);
+  auto psnrFrom = [&](const std::optional<unit::Gaze>& gaze, std::int64_t frame,
+                      bool uncorrected) -> std::optional<ViewerFigures> {
     if (!gaze) return std::nullopt;
     StageTimes::Scope timed(times, "viewer probes (PSNR)");
     auto fig = probe.measure(*gaze, frame, uncorrected);
@@ -150,14 +156,20 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
     }
     return std::move(*fig);
   };
+  auto psnrNow = [&](std::int64_t frame, bool uncorrected) {
+    return psnrFrom(gazeAt(frame), frame, uncorrected);
+  };
 
   // One executive run for the whole stage (a new run would restart the frame lock, and the
-  // captures of its warm-up would break the hidden code sets). Work is split by thread:
-  //  - the diagnostics task (worker, every 30 frames): the model's sparse update from the sets
-  //    decoded since, change and drift, autocalibration (CPU only);
-  //  - the present task's frame source (this thread, where the EGL context is current): the
-  //    office's events, the viewer probes, display rebuilds and the frames themselves.
-  // On the lockstep clock the two never run at the same time.
+  // captures of its warm-up would break the hidden code sets). Work is split by task, all but
+  // the hand-over on the worker thread, so the model and the display need no lock:
+  //  - the diagnostics task (every 30 frames): the model's sparse update from the sets decoded
+  //    since, change and drift, autocalibration (CPU only);
+  //  - the render task (every frame, the EGL context current while it runs): the office's
+  //    events, the viewer probes, display rebuilds and the frame two frames ahead, published to
+  //    the hand-off (unit::RenderTask says why two);
+  //  - the present task's frame source (real-time thread, this one): the words of the frame it
+  //    presents, taken from the hand-off without waiting; a frame not finished is a repeat.
   //
   // Frames (unit::DisplayFrameSource): the GPU draws the viewer's picture when the surface or
   // the display changed, when the head moved kRerenderMoveMm, and at least every render_every
@@ -176,6 +188,18 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
         return unit::Gaze{eyes->centre(), kGazeTarget};
       },
       fso);
+  unit::DisplayFrameHandoff handoff(display->projectorCount());
+  // Wall time of each side, for the report: the render task's per frame made, the present
+  // side's per projector frame taken (this thread; no allocation, no lock).
+  struct WallTimes {
+    std::int64_t calls = 0;
+    double total_s = 0, max_s = 0;
+    void add(double s) {
+      ++calls;
+      total_s += s;
+      max_s = std::max(max_s, s);
+    }
+  } render_wall, take_wall;
   std::int64_t next_probe = 0;
   int recovery_probes = 0;  // each probe costs seconds of rendering
   bool rebuild_display = false;
@@ -295,7 +319,10 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
               static_cast<double>(now - start), kBoardShiftMm, ev.board_rms_after_move));
     }
     if (ev.knock_at >= 0 && !ev.knocked && now >= ev.knock_at) {
-      if (auto f = psnrNow(now, false)) ev.psnr_before_knock = f->corrected.psnr_db;
+      // Before, just after and on recovery from the eye position of the knock: the walking
+      // viewer's PSNR changes with where they stand by more than the 1 dB the figure asks for.
+      ev.knock_gaze = gazeAt(now);
+      if (auto f = psnrFrom(ev.knock_gaze, now, false)) ev.psnr_before_knock = f->corrected.psnr_db;
       const int j = ev.knocked_projector;
       vision::Pose p = world.projector(j).world_to_device;
       const cv::Matx33d turn =
@@ -305,7 +332,7 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
       world.setProjectorPose(j, p);
       ev.knocked = true;
       ev.knock_at = now;
-      if (auto f = psnrNow(now, false)) ev.psnr_after_knock = f->corrected.psnr_db;
+      if (auto f = psnrFrom(ev.knock_gaze, now, false)) ev.psnr_after_knock = f->corrected.psnr_db;
       ev.log.push_back(fmt("frame %.0f: projector ", static_cast<double>(now - start)) +
                        world.projector(j).name +
                        fmt(" turned by %.1f degree; viewer PSNR %.1f -> %.1f dB", kKnockDeg,
@@ -314,7 +341,7 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
     if (recovery_probe_at >= 0 && now >= recovery_probe_at && recovery_probes < 2) {
       ++recovery_probes;
       recovery_probe_at = -1;
-      if (auto f = psnrNow(now, false)) {
+      if (auto f = psnrFrom(ev.knock_gaze, now, false)) {
         ev.psnr_recovered = f->corrected.psnr_db;
         if (f->corrected.psnr_db >= ev.psnr_before_knock - 1.0)
           ev.psnr_back_at = now;
@@ -336,25 +363,47 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
                                  static_cast<double>(end - start)));
     if (auto r = updateModel(); !r) failure = r.error();
   };
-  hooks.frame_source = [&](const unit::FrameRequest& req) -> cv::Mat {
-    if (req.frame != rendered_frame) {
-      rendered_frame = req.frame;
-      // After an error or a stop the projectors keep their last frame: nothing more is drawn.
-      if (!failure.empty() || stopRequested()) return {};
-      if (auto r = beforeFrame(req.frame); !r) {
-        failure = r.error();
-        return {};
-      }
+  using WallClock = std::chrono::steady_clock;
+  hooks.on_render = [&](const unit::RenderRequest& req) {
+    // After an error or a stop nothing more is drawn: the projectors keep their last frame.
+    if (!failure.empty() || stopRequested()) return;
+    const auto w0 = WallClock::now();
+    rendered_frame = req.frame;
+    auto gl = unit::GlContextScope::enter(**egl);
+    if (!gl) {
+      failure = "run: EGL on the render task's thread: " + gl.error();
+      return;
     }
-    StageTimes::Scope timed(times, "frames: GPU draws and CPU packing");
-    const cv::Mat words = source(req);
-    if (words.empty() && failure.empty()) failure = "run: display: " + source.lastError();
+    if (auto r = beforeFrame(req.frame); !r) {
+      failure = r.error();
+      return;
+    }
+    {
+      StageTimes::Scope timed(times, "frames: GPU draws and CPU packing");
+      if (auto r = source.render(req, handoff); !r) failure = "run: display: " + r.error();
+    }
+    render_wall.add(std::chrono::duration<double>(WallClock::now() - w0).count());
+  };
+  hooks.frame_source = [&](const unit::FrameRequest& req) -> cv::Mat {
+    const auto w0 = WallClock::now();
+    cv::Mat words = handoff.take(req.projector, req.frame);
+    take_wall.add(std::chrono::duration<double>(WallClock::now() - w0).count());
     return words;
   };
 
+  // The diagnostics console, when procamd serves one (--console): it sees the run through the
+  // hooks and reads the display and model only inside them.
+  if (c.options.live_console != nullptr)
+    hooks = c.options.live_console->wrap(*c.unit, std::move(hooks),
+                                         {[&] { return display.get(); }, &model, end - start});
   const double run_t0 = c.wallSeconds();
   times.add("setup: EGL, display pipeline, tracker, stream", run_t0 - t0);
-  if (auto r = c.unit->run(end - start, hooks); !r) return std::unexpected("run: " + r.error());
+  // The render task draws on the worker thread: this thread lets the context go for the run
+  // and takes it back for the report's pictures.
+  unit::releaseCurrentGlContext();
+  auto ran = c.unit->run(end - start, hooks);
+  if (auto r = (*egl)->makeCurrent(); !r) return std::unexpected("run: EGL: " + r.error());
+  if (!ran) return std::unexpected("run: " + ran.error());
   const double run_wall = c.wallSeconds() - run_t0;
   // What the hooks did not take: the executive, the drivers and the light transport's captures.
   times.add("executive, drivers, simulated captures", run_wall - times.total(), 0);
@@ -444,7 +493,8 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
   if (ev.knocked) {
     changes +=
         fmt("- Projector turned %.1f degree at frame %.0f: viewer PSNR %.1f dB before, "
-            "%.1f dB after.\n",
+            "%.1f dB after (these and the recovery's PSNR from the eye position of the "
+            "knock).\n",
             kKnockDeg, static_cast<double>(ev.knock_at - start), ev.psnr_before_knock,
             ev.psnr_after_knock);
     if (ev.autocalibrated_at >= 0)
@@ -470,6 +520,7 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
   for (const auto& l : ev.log) changes += "- " + l + "\n";
   c.report.section("Following the office", changes);
   const auto& fc = source.counts();
+  const auto hc = handoff.counts();
   c.report.section(
       "Where the run's time went",
       fmt("%.1f s wall for the run stage (%.1f s in the executive's run).\n\n",
@@ -483,6 +534,17 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
               static_cast<double>(fc.renders_changed), static_cast<double>(fc.renders_moved),
               kRerenderMoveMm, static_cast<double>(fc.renders_cadence),
               static_cast<double>(fso.render_every)) +
+          fmt("The render task (worker thread) made %.0f frames two frames ahead, %.1f ms wall "
+              "a frame on average, %.1f ms at most; ",
+              static_cast<double>(render_wall.calls),
+              render_wall.calls ? 1e3 * render_wall.total_s / render_wall.calls : 0.0,
+              1e3 * render_wall.max_s) +
+          fmt("the present task's frame source (real-time thread) took %.0f projector frames "
+              "from the hand-off, %.2f us wall each on average, %.1f us at most; %.0f asked for "
+              "and not finished (repeats).\n\n",
+              static_cast<double>(hc.taken),
+              take_wall.calls ? 1e6 * take_wall.total_s / take_wall.calls : 0.0,
+              1e6 * take_wall.max_s, static_cast<double>(hc.missing)) +
           times.table(c.wallSeconds() - t0));
   return {};
 }

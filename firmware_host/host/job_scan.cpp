@@ -1,9 +1,12 @@
 // The scan stage: every calibrated projector shows its Gray-coded columns and rows in turn
 // (through the executive and drivers), the cameras' decoded maps become the surface model, and
-// the model's depth is compared per surface with the simulation's truth.
+// the model's depth is compared per surface with the simulation's truth. People may walk through
+// the scan: pixels that changed during their projector's set, or after it while the others were
+// scanned, are dropped from the maps (plane_scan.hpp) and the report says how many.
 #include <cstdio>
 
 #include "firmware_host/host/job_stages.hpp"
+#include "firmware_host/host/scan_projectors.hpp"
 #include "firmware_host/unit/depth_truth.hpp"
 #include "firmware_host/unit/plane_scan.hpp"
 #include "firmware_host/unit/rig_plane_capture.hpp"
@@ -20,31 +23,10 @@ std::expected<void, std::string> runScanStage(JobContext& c) {
   const double t0 = c.wallSeconds();
   const auto& calib = *c.calibration;
   unit::RigPlaneCapture capture(*c.unit);
-  std::vector<unit::CodeMaps> maps;
-  int scanned = 0, planes = 0;
-  for (int p = 0; p < static_cast<int>(calib.projectors.size()); ++p) {
-    const auto& proj = calib.projectors[static_cast<std::size_t>(p)];
-    if (!proj.calibrated) continue;
-    c.progress.update("scan", proj.name);
-    // Columns and rows, each bit against the white/black midpoint, decoded at the stripe
-    // centres: the way the run stage's hidden scanning decodes the unit's code set (its plan
-    // carries the 10 column and 10 row bits), so the model's reference codes and the later sets
-    // compare.
-    auto spec = unit::defaultScanCode(proj.model.size);
-    if (!spec) return std::unexpected("scan: " + proj.name + ": " + spec.error());
-    auto frames = vision::parseLayout(unit::kFastScanLayout, *spec);
-    if (!frames) return std::unexpected("scan: " + proj.name + ": " + frames.error());
-    auto scan = unit::scanProjector(capture, p, *spec, *frames, scanOptions());
-    if (!scan) return std::unexpected("scan: " + scan.error());
-    planes += static_cast<int>(frames->size());
-    ++scanned;
-    for (int cam = 0; cam < static_cast<int>(scan->cameras.size()); ++cam) {
-      if (!calib.cameras[static_cast<std::size_t>(cam)].calibrated) continue;
-      const auto& r = scan->cameras[static_cast<std::size_t>(cam)];
-      maps.push_back({cam, p, r.col, r.row});
-    }
-  }
-  if (maps.empty()) return std::unexpected("scan: no calibrated camera-projector pair to scan");
+  auto scanned_sets = scanCalibratedProjectors(
+      capture, calib, [&](const std::string& what) { c.progress.update("scan", what); });
+  if (!scanned_sets) return std::unexpected(scanned_sets.error());
+  const auto& [scans, maps, scanned, planes, decoded, dropped, dropped_later] = *scanned_sets;
   c.progress.update("scan", "building the surface model");
   auto model = unit::SurfaceModel::create(calib);
   if (!model) return std::unexpected("scan: " + model.error());
@@ -76,7 +58,23 @@ std::expected<void, std::string> runScanStage(JobContext& c) {
                 "truth, per surface, at the 640x480 cameras (pixels on depth edges apart):\n\n",
                 scanned, planes, maps.size(), surface ? surface->triangles.faces.size() : 0,
                 c.wallSeconds() - t0);
-  c.report.section("Scan and surface model", head + unit::depthErrorTable(reports));
+  char motion_head[768];
+  std::snprintf(
+      motion_head, sizeof motion_head,
+      "\nMotion: people walk through the scan (they stood still only while the board was "
+      "calibrated). Each projector showed its white and black again after its codes, and "
+      "once more after every projector had been scanned; of %zu decoded camera pixels "
+      "(all pairs), %zu were dropped because they changed during their projector's set "
+      "(references differ, or a code outside them, beyond %.0f sigma of the camera's noise, "
+      "measured from the first code plane against the references) and %zu because they changed "
+      "later in the scan.\n",
+      decoded, dropped, scanOptions().motion.k_sigma, dropped_later);
+  std::string motion = motion_head;
+  for (const auto& scan : scans)
+    for (std::size_t cam = 0; cam < scan.motion.size(); ++cam)
+      motion += "- " + calib.projectors[static_cast<std::size_t>(scan.projector)].name + " / " +
+                calib.cameras[cam].name + ": " + scan.motion[cam].summary() + "\n";
+  c.report.section("Scan and surface model", head + unit::depthErrorTable(reports) + motion);
   for (const auto& rep : reports)
     c.report.pictureFile("depth_error_" + rep.camera + ".png",
                          "Depth error seen from " + rep.camera +

@@ -1,6 +1,8 @@
 #include "firmware_host/host/unit_job.hpp"
 
 #include <cstdio>
+#include <string>
+#include <vector>
 
 #include "firmware_host/cli/args.hpp"
 #include "firmware_host/host/job_stages.hpp"
@@ -36,21 +38,28 @@ const char* modeName(JobMode m) {
   return "?";
 }
 
-// The person in the office stands still while the unit measures: a code set spans frames, and
-// a walking person smears it (change detection would rightly keep re-modelling them). The
-// technician asks them to, as one would on a real installation.
-void holdPeopleStill(hw::sim::Installation& inst) {
-  for (auto& o : inst.objects)
-    if (!o.path.waypoints.empty()) {  // a path makes an object movable (installation_objects.cpp)
-      o.position_mm = o.path.waypoints[0].position_mm;
-      o.path = {};
-    }
+// People in the office stand still while the board is calibrated, as a technician would ask:
+// calibration trusts each board pose's code sets whole. During the scan and run stages they
+// walk; motion inside a code set is found and its pixels kept out of the model there
+// (firmware_host/unit/motion_mask.hpp). Returns the objects held (those with a path).
+std::vector<std::string> holdPeopleStill(unit::SimUnit& unit) {
+  std::vector<std::string> held;
+  for (const auto& o : unit.world().installation().objects)
+    if (!o.path.waypoints.empty() && unit.world().setWalking(o.name, false)) held.push_back(o.name);
+  return held;
+}
+
+void letPeopleWalk(unit::SimUnit& unit, const std::vector<std::string>& held) {
+  for (const auto& name : held) (void)unit.world().setWalking(name, true);
 }
 
 std::expected<void, std::string> runStages(JobContext& c) {
   const JobMode mode = c.options.mode;
   if (mode == JobMode::All || mode == JobMode::Calibrate) {
-    if (auto r = runCalibrateStage(c); !r) return r;
+    const auto held = holdPeopleStill(*c.unit);
+    auto r = runCalibrateStage(c);
+    letPeopleWalk(*c.unit, held);
+    if (!r) return r;
   }
   if (stopRequested() || mode == JobMode::Calibrate) return {};
   if (auto r = runScanStage(c); !r) return r;
@@ -116,7 +125,6 @@ int runUnitJob(const UnitJobOptions& o) {
                .tasks = {},
                .runs = 0};
   c.started = c.wall.now();
-  holdPeopleStill(c.installation);
   // The chessboard's print lives in the output folder: the light transport reads it from there.
   if (auto r = unit::addSimChessboard(c.installation, c.board, o.out_dir); !r) {
     std::fprintf(stderr, "procamd: calibration board: %s\n", r.error().c_str());

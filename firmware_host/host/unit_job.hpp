@@ -11,6 +11,10 @@
 #include <filesystem>
 #include <string>
 
+namespace procam::console {
+class JobConsole;
+}
+
 namespace procam::host {
 
 enum class JobMode { All, Calibrate, Scan, Run };
@@ -29,6 +33,9 @@ struct UnitJobOptions {
   bool progress = false;  // a progress line on stderr
   std::string console;    // "HOST:PORT" to serve the diagnostics console ("" none)
   std::string console_token;
+  // The diagnostics console's backend for the job (console_run.hpp serves it): the display
+  // stage hands it its run's hooks (console::JobConsole::wrap). nullptr: no console.
+  console::JobConsole* live_console = nullptr;
 };
 
 // The process exit code: 0 done, 1 a stage failed, 2 bad input (message on stderr).

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
@@ -47,12 +48,22 @@ int main(int argc, char** argv) {
       "and the model into --out. --mode timing runs the executive alone for --duration;\n"
       "--mode console serves the diagnostics console (docs/console.md) over a live simulated "
       "unit.\n"
+      "Without --simulate it opens the unit file's real devices (docs/procamd.md, \"Hardware\n"
+      "mode\"): --mode calibrate asks a technician on stderr to hold --board at --views views\n"
+      "per projector (Enter on stdin when it is held) and writes calib.yml; --mode scan with\n"
+      "--calib builds the surface model (model.ply, depth PNGs), without it writes decoded code\n"
+      "maps; --mode run with --calib scans, then displays --content for the unit file's viewer\n"
+      "on the model while scanning hidden in the display (without --calib: a test card);\n"
+      "--mode timing runs the devices for --duration.\n"
       "SIGINT/SIGTERM stop cleanly (the report is still written); SIGHUP reloads the unit file.");
   args.option("--unit", "FILE", "unit description (YAML, see docs/unit_description.md)", true)
       .flag("--simulate", "run in the simulated office on the simulated clock (no hardware)")
       .option("--installation", "FILE", "simulation: the office (YAML, docs/simulated_office.md)",
               false, "hw/installations/office1998.yaml")
-      .option("--mode", "MODE", "all | calibrate | scan | run | timing | console", false, "all")
+      .option("--mode", "MODE",
+              "all | calibrate | scan | run | timing | console (hardware: calibrate, scan, run, "
+              "timing)",
+              false, "all")
       .option("--calib", "FILE",
               "scan, run and console modes: the calibration (from --mode calibrate)")
       .option("--out", "DIR", "output folder (report.md, calibration.yml, model.ply, PNGs)", false,
@@ -67,10 +78,26 @@ int main(int argc, char** argv) {
       .option("--latency-histogram", "FILE",
               "--mode timing: inject wake latency drawn from a cyclictest histogram file")
       .option("--seed", "N", "simulation: seed for injected randomness", false, "1")
-      .option("--console", "HOST:PORT", "--mode console: where to serve the diagnostics console",
+      .option("--console", "HOST:PORT",
+              "where to serve the diagnostics console: always in --mode console; in --mode run "
+              "and all while the job runs, when given",
               false, "127.0.0.1:8080")
       .option("--console-token", "TOKEN",
-              "--mode console: token for actions (and for any access off loopback)")
+              "--mode console, run, all: token for actions (and for any access off loopback)")
+      .option("--board", "SPEC",
+              "hardware --mode calibrate: the printed chessboard, chess:COLSxROWS:MM (inner "
+              "corners, square size), e.g. chess:9x6:70")
+      .option("--views", "N", "hardware --mode calibrate: board views per projector (3 to 9)",
+              false, "5")
+      .option("--content", "FILE",
+              "hardware --mode run with --calib: an image (.png, .jpg) on a desktop 2 m before "
+              "the viewer, or a scene (.obj, .ply, .gltf, .glb, world mm); default the test card")
+      .option("--look-at", "X,Y,Z",
+              "hardware --mode run with --calib: where the viewer looks (world mm); default the "
+              "model's centre")
+      .option("--tracker", "ADDRESS:PORT",
+              "hardware --mode run, tracked viewer (viewer.tracked): the UDP tracker input", false,
+              "0.0.0.0:7800")
       .option("--trigger-control", "ID",
               "hardware: the cameras' V4L2 vendor control id for external trigger (0x...)", false,
               "0");
@@ -118,6 +145,39 @@ int main(int argc, char** argv) {
     }
     hopt.trigger_control = static_cast<std::uint32_t>(id);
     hopt.progress = progress;
+    hopt.board = args.getOr("--board", "");
+    std::uint64_t views = 0;
+    if (!parseCount("--views", *args.get("--views"), views)) return cli::kExitBadInput;
+    if (views < 3 || views > 9) {
+      std::fprintf(stderr, "procamd: --views %llu: expected 3 to 9 board views per projector\n",
+                   static_cast<unsigned long long>(views));
+      return cli::kExitBadInput;
+    }
+    hopt.views = static_cast<int>(views);
+    hopt.calibration_file = args.getOr("--calib", "");
+    hopt.content = args.getOr("--content", "");
+    if (args.has("--look-at")) {
+      const std::string text = *args.get("--look-at");
+      double v[3] = {0, 0, 0};
+      char tail = 0;
+      if (std::sscanf(text.c_str(), "%lf,%lf,%lf%c", &v[0], &v[1], &v[2], &tail) != 3 ||
+          !std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2])) {
+        std::fprintf(stderr, "procamd: --look-at '%s': expected X,Y,Z (three numbers in mm)\n",
+                     text.c_str());
+        return cli::kExitBadInput;
+      }
+      hopt.look_at_mm = cv::Vec3d(v[0], v[1], v[2]);
+    }
+    hopt.tracker_listen = *args.get("--tracker");
+    std::uint64_t every = 0;
+    if (!parseCount("--render-every", *args.get("--render-every"), every))
+      return cli::kExitBadInput;
+    if (every < 1 || every > 600) {
+      std::fprintf(stderr, "procamd: --render-every %llu: expected 1 to 600\n",
+                   static_cast<unsigned long long>(every));
+      return cli::kExitBadInput;
+    }
+    hopt.render_every = static_cast<std::int64_t>(every);
     return host::runHardware(hopt);
   }
   if (mode == "timing") {
@@ -173,5 +233,17 @@ int main(int argc, char** argv) {
   job.render_every = static_cast<std::int64_t>(render_every);
   job.seed = seed;
   job.progress = progress;
+  if (args.has("--console") || args.has("--console-token")) {
+    if (job.mode != host::JobMode::Run && job.mode != host::JobMode::All) {
+      std::fprintf(stderr,
+                   "procamd: --console with --mode %s: the console is served in --mode console, "
+                   "run and all\n",
+                   mode.c_str());
+      return cli::kExitBadInput;
+    }
+    job.console = *args.get("--console");
+    job.console_token = args.getOr("--console-token", "");
+    return host::runJobWithConsole(job);
+  }
   return host::runUnitJob(job);
 }

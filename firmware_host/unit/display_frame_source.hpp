@@ -1,8 +1,6 @@
 #pragma once
-// The display pipeline as the simulated unit's FrameSource (sim_unit.hpp): the present task asks
-// projector by projector for frame f; the first request of a frame makes every projector's frame
-// for the viewer's gaze at that frame's start, the others take theirs from it. Frames are handed
-// over as the SimUnit wants them, CV_32SC1 slot words.
+// The display pipeline as the unit's frame maker: every projector's frame f for the viewer's
+// gaze at that frame's start, as the units want them, CV_32SC1 slot words.
 //
 // Render and pack are split. A full render (DisplayPipeline::renderDrives: pass 1, pass 2 and
 // the composite on the GPU) gives each projector's drive images; every frame then packs them on
@@ -17,15 +15,22 @@
 // head-locked desktop that lags the walking viewer by up to the move threshold. Stereo keeps the
 // drive images of each eye apart (a frame is packed only from its own eye's render).
 //
-// The frame source runs on the executive's real-time thread: run the SimUnit on the thread the
-// EGL context is current on.
+// Two ways to run it. In the render task (render(), RunHooks::on_render, on the executive's
+// worker thread, with the EGL context current there): each request makes every projector's words
+// of one frame, by the rules above, and publishes them to a DisplayFrameHandoff, whose frame
+// source the present task takes them from without waiting (display_frame_handoff.hpp); what
+// procamd's run stage does. Or inline (operator(), a FrameSource itself): the first request of a
+// frame makes it on the caller's thread, which must then be the EGL context's; for tests and
+// tools that call it directly. Either way one thread at a time.
 #include <array>
 #include <cstdint>
+#include <expected>
 #include <functional>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "firmware_host/unit/display_frame_handoff.hpp"
 #include "firmware_host/unit/display_pipeline.hpp"
 #include "firmware_host/unit/sim_unit.hpp"
 
@@ -45,6 +50,11 @@ class DisplayFrameSource {
   // The words of r.projector in frame r.frame; empty (the projector repeats its last frame) when
   // the render failed or the request is out of range (lastError() says why).
   cv::Mat operator()(const FrameRequest& r);
+  // The render task's side: makes every projector's words of r.frame (slots checked against the
+  // display's plan) and publishes them to `out`. Fails, saying why, when the frame cannot be
+  // made (no viewer position, a render error, another plan's slots); nothing is published then
+  // and the present task repeats the projectors' last frame.
+  std::expected<void, std::string> render(const RenderRequest& r, DisplayFrameHandoff& out);
   // The display changed (surface, content, test pattern, scanning is fine without): the next
   // frame renders in full.
   void invalidate() { drives_ = {}; }
@@ -73,7 +83,7 @@ class DisplayFrameSource {
     Gaze gaze;
     std::vector<cv::Mat> drive;
   };
-  bool makeFrame(const FrameRequest& r);
+  bool makeFrame(std::int64_t frame, sched::TimePoint start);
 
   DisplayPipeline* display_;
   GazeAt gaze_;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <string>
 
+#include "firmware_host/unit/controller_recovery.hpp"
 #include "firmware_host/unit/hardware_unit_impl.hpp"
 
 namespace procam::unit {
@@ -76,6 +77,8 @@ std::expected<void, std::string> HardwareUnit::Impl::execute(const sched::SlotPl
   });
   if (tasks.diagnostics)
     (void)executive.bind("diagnostics", [this](const sched::TaskContext&) { diagnosticsTask(); });
+  if (run_hooks.on_render && !tasks.render.empty())
+    (void)executive.bind(tasks.render, RenderTask(run_hooks.on_render, p, base, period));
   executive.run(frames);
   for (auto& s : scanouts) s->stop();
   // The last frames' captures arrive after the last capture run: wait out the slowest camera's
@@ -190,31 +193,10 @@ void HardwareUnit::Impl::presentTask(sched::Executive& executive, const sched::S
 }
 
 void HardwareUnit::Impl::diagnosticsTask() {
+  const ControllerSequence sequence{plan, unit, sequence_timing};
   for (std::size_t j = 0; j < controllers.size(); ++j) {
     ControllerRig& r = controllers[j];
-    if (!r.driver) continue;
-    auto s = r.driver->status();
-    if (!s) {
-      ++st.usb_errors;
-      r.lost = true;
-      continue;
-    }
-    if (r.lost) {
-      r.lost = false;
-      // Back on the bus; after a power cycle its sequence is gone: program and start it again.
-      if (!s->running) {
-        drivers::SequenceTiming t = sequence_timing;
-        t.plane_exposure = unit.timing.projectors[j].plane_exposure;
-        auto pr = r.driver->programPlan(plan, static_cast<int>(j), t);
-        if (pr) pr = r.driver->start();
-        if (!pr) {
-          ++st.usb_errors;
-          r.lost = true;
-          continue;
-        }
-        ++st.controller_reprograms;
-      }
-    }
+    if (r.driver) pollController(*r.driver, r.lost, static_cast<int>(j), sequence, st);
   }
   if (hooks != nullptr && hooks->on_diagnostics) hooks->on_diagnostics(snapshot());
 }

@@ -24,6 +24,7 @@
 
 #include "firmware_host/unit/hardware_devices.hpp"
 #include "firmware_host/unit/hardware_scanout.hpp"
+#include "firmware_host/unit/plan_runner.hpp"
 #include "firmware_host/unit/sim_unit.hpp"
 #include "hw/unit_description.hpp"
 #include "sched/clock.hpp"
@@ -56,22 +57,30 @@ struct HardwareCounters {
   std::string report() const;
 };
 
-class HardwareUnit {
+class HardwareUnit final : public PlanRunner {
  public:
   static std::expected<std::unique_ptr<HardwareUnit>, std::string> open(
       hw::UnitDescription unit, sched::Clock& clock, const HardwareDevices& devices,
       HardwareUnitOptions options = {});
-  ~HardwareUnit();
+  ~HardwareUnit() override;
   HardwareUnit(const HardwareUnit&) = delete;
   HardwareUnit& operator=(const HardwareUnit&) = delete;
 
   // Runs `frames` frames of the unit's plan (continuing its cycle) with the hooks bound.
   std::expected<void, std::string> run(std::int64_t frames, const RunHooks& hooks = {});
+  // Runs `frames` frames of another plan (same projectors, cameras and slots), from its frame 0
+  // (PlanRunner: calibration and scanning through RigPlaneCapture). The DLPC350s are programmed
+  // with that plan for the run (its planes may light other LEDs than the unit's) and with the
+  // unit's plan again after it.
+  std::expected<void, std::string> runPlan(const sched::SlotPlan& plan, std::int64_t frames,
+                                           const RunHooks& hooks = {}) override;
+  // HardwareUnitOptions::keep_images.
+  bool capturesImages() const override;
   // Ends the current run at the next frame (any thread; a signal handler's flag poller).
   void requestStop();
 
-  const hw::UnitDescription& unit() const;
-  const sched::SlotPlan& plan() const;
+  const hw::UnitDescription& unit() const override;
+  const sched::SlotPlan& plan() const override;
   CpuFrameComposer& composer();
   SimUnitStats stats() const;
   HardwareCounters counters() const;

@@ -4,7 +4,7 @@
 
 namespace procam::unit {
 
-RigPlaneCapture::RigPlaneCapture(SimUnit& unit, RigCaptureOptions options)
+RigPlaneCapture::RigPlaneCapture(PlanRunner& unit, RigCaptureOptions options)
     : unit_(unit), opt_(options) {}
 
 int RigPlaneCapture::cameraCount() const {
@@ -48,10 +48,10 @@ std::expected<std::vector<std::vector<cv::Mat>>, std::string> RigPlaneCapture::c
     return std::unexpected("capturePlanes: projector " + std::to_string(projector) +
                            ": expected 0 to " + std::to_string(desc.projectors.size() - 1));
   const auto& pd = desc.projectors[static_cast<std::size_t>(projector)];
-  if (!unit_.options().captures)
+  if (!unit_.capturesImages())
     return std::unexpected(
-        "capturePlanes: the simulated unit runs with captures off: expected "
-        "SimUnitOptions::captures on");
+        "capturePlanes: the unit runs with captures off (no pixels in its captures): expected "
+        "SimUnitOptions::captures or HardwareUnitOptions::keep_images on");
   const cv::Size size(pd.width, pd.height);
   if (planes.size() > 32767)
     return std::unexpected("capturePlanes: " + std::to_string(planes.size()) +

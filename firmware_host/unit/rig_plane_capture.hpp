@@ -1,11 +1,13 @@
 #pragma once
-// PlaneCapture through the whole simulated unit: each plane is shown for one whole frame by the
-// projector (every slot carries it, the other projectors dark), every camera is triggered in the
-// frame's first slot by the executive over the simulated GPIO, its frame comes back over V4L2 and
-// is matched to its trigger. Each call runs a calibration-style plan: `lead_in` dark frames for
-// the frame lock to lock, then one frame per plane; planes whose capture came back invalid (a
-// lost frame, a late trigger) are shown again in a further run, up to `attempts` runs. Same
-// result as SimLightPlaneCapture, so calibration code runs on either.
+// PlaneCapture through a whole unit (plan_runner.hpp: the simulated unit, or the hardware unit on
+// its real drivers): each plane is shown for one whole frame by the projector (every slot carries
+// it, the other projectors dark), every camera is triggered in the frame's first slot by the
+// executive over GPIO, its frame comes back over V4L2 and is matched to its trigger. Each call runs
+// a calibration-style plan: `lead_in` dark frames for the frame lock to lock, then one frame per
+// plane; planes whose capture came back invalid (a lost frame, a late trigger) are shown again in a
+// further run, up to `attempts` runs. Same result as SimLightPlaneCapture, so calibration code runs
+// on either.
+#include "firmware_host/unit/plan_runner.hpp"
 #include "firmware_host/unit/plane_capture.hpp"
 #include "firmware_host/unit/sim_unit.hpp"
 
@@ -18,7 +20,7 @@ struct RigCaptureOptions {
 
 class RigPlaneCapture final : public PlaneCapture {
  public:
-  explicit RigPlaneCapture(SimUnit& unit, RigCaptureOptions options = {});
+  explicit RigPlaneCapture(PlanRunner& unit, RigCaptureOptions options = {});
 
   std::expected<std::vector<std::vector<cv::Mat>>, std::string> capturePlanes(
       int projector, std::span<const cv::Mat> planes) override;
@@ -30,7 +32,7 @@ class RigPlaneCapture final : public PlaneCapture {
   int runs() const { return runs_; }
 
  private:
-  SimUnit& unit_;
+  PlanRunner& unit_;
   RigCaptureOptions opt_;
   int runs_ = 0;
 };

@@ -14,6 +14,7 @@
 #include "drivers/gpio_trigger_sink.hpp"
 #include "drivers/v4l2_camera.hpp"
 #include "firmware_host/unit/capture_match.hpp"
+#include "firmware_host/unit/controller_recovery.hpp"
 #include "firmware_host/unit/cpu_frame_composer.hpp"
 #include "firmware_host/unit/unit_task_table.hpp"
 #include "hw/sim/installation.hpp"
@@ -115,6 +116,10 @@ struct SimUnit::Impl {
 
   std::expected<void, std::string> build();
   std::expected<void, std::string> buildCamera(int c);
+  // The drivers' holds on the devices, taken at build and again after lendDevices().
+  std::expected<void, std::string> openTriggerSink();
+  std::expected<void, std::string> openCameraDriver(int c);
+  std::expected<void, std::string> reclaimDevices();
   std::expected<void, std::string> execute(const sched::SlotPlan& p, std::int64_t frames,
                                            const RunHooks& hooks);
   void captureTask(std::int64_t base);
@@ -185,8 +190,6 @@ std::expected<void, std::string> SimUnit::Impl::build() {
   g.output_jitter = lat_span / 4;
   chip = std::make_unique<hw::sim::SimGpioChip>(clock, g);
 
-  std::vector<unsigned> out_lines;
-  std::vector<drivers::TriggerLine> lines;
   cams.resize(unit.cameras.size());
   for (std::size_t c = 0; c < unit.cameras.size(); ++c) {
     const auto& d = unit.cameras[c];
@@ -202,13 +205,9 @@ std::expected<void, std::string> SimUnit::Impl::build() {
                                std::to_string(rig.out_line) + " is also camera " +
                                unit.cameras[o].name + "'s: expected one line per camera");
     chip->connect(rig.out_line, rig.in_line);
-    out_lines.push_back(rig.out_line);
-    lines.push_back({static_cast<int>(c), Nanos(20'000)});
     if (auto b = buildCamera(static_cast<int>(c)); !b) return b;
   }
-  auto outs = chip->requestOutputs(drivers::OutputRequest{out_lines, "procam-triggers", false, 0});
-  if (!outs) return std::unexpected("trigger lines: " + outs.error().message);
-  sink = std::make_unique<drivers::GpioTriggerSink>(clock, std::move(*outs), lines);
+  if (auto s = openTriggerSink(); !s) return s;
 
   // The frame lock follows the first projector whose frame-start line the unit wires, else the
   // first projector (the simulated unit always has the edges).
@@ -282,12 +281,35 @@ std::expected<void, std::string> SimUnit::Impl::buildCamera(int c) {
   auto sim = hw::sim::SimTriggeredCamera::create(*chip, *rig.node, rig.sim_cfg);
   if (!sim) return std::unexpected("camera " + d.name + ": " + sim.error().message);
   rig.sim = std::move(*sim);
+  if (auto o = openCameraDriver(c); !o) return o;
+  rig.matcher = std::make_unique<drivers::FrameMatcher>(
+      c, drivers::MatchConfig{t.trigger_latency_min, t.trigger_latency_max, Nanos(10'000),
+                              t.exposure, t.readout});
+  return {};
+}
 
+std::expected<void, std::string> SimUnit::Impl::openTriggerSink() {
+  std::vector<unsigned> out_lines;
+  std::vector<drivers::TriggerLine> lines;
+  for (std::size_t c = 0; c < cams.size(); ++c) {
+    out_lines.push_back(cams[c].out_line);
+    lines.push_back({static_cast<int>(c), Nanos(20'000)});
+  }
+  auto outs = chip->requestOutputs(drivers::OutputRequest{out_lines, "procam-triggers", false, 0});
+  if (!outs) return std::unexpected("trigger lines: " + outs.error().message);
+  sink = std::make_unique<drivers::GpioTriggerSink>(clock, std::move(*outs), lines);
+  return {};
+}
+
+std::expected<void, std::string> SimUnit::Impl::openCameraDriver(int c) {
+  const auto& d = unit.cameras[static_cast<std::size_t>(c)];
+  const auto& t = unit.timing.cameras[static_cast<std::size_t>(c)];
+  CameraRig& rig = cams[static_cast<std::size_t>(c)];
   rig.driver = std::make_unique<drivers::V4l2Camera>(rig.node->open(),
                                                      drivers::V4l2Options{kTriggerControl, 1, 0});
   drivers::CameraConfig cc;
-  cc.width = w;
-  cc.height = h;
+  cc.width = static_cast<std::uint32_t>(d.width);
+  cc.height = static_cast<std::uint32_t>(d.height);
   cc.format = rig.format;
   cc.exposure = t.exposure;
   cc.gain = d.gain;
@@ -297,9 +319,22 @@ std::expected<void, std::string> SimUnit::Impl::buildCamera(int c) {
     return std::unexpected("camera " + d.name + ": " + r.error().message);
   if (auto r = rig.driver->start(); !r)
     return std::unexpected("camera " + d.name + ": " + r.error().message);
-  rig.matcher = std::make_unique<drivers::FrameMatcher>(
-      c, drivers::MatchConfig{t.trigger_latency_min, t.trigger_latency_max, Nanos(10'000),
-                              t.exposure, t.readout});
+  return {};
+}
+
+// After lendDevices(): the drivers take their devices back (refused while another holder has a
+// trigger line or a node's buffers). A failed camera is left closed, to be tried again.
+std::expected<void, std::string> SimUnit::Impl::reclaimDevices() {
+  if (!sink)
+    if (auto s = openTriggerSink(); !s)
+      return std::unexpected(s.error() + " (lent by lendDevices(): expected its holder gone)");
+  for (std::size_t c = 0; c < cams.size(); ++c) {
+    if (cams[c].driver) continue;
+    if (auto o = openCameraDriver(static_cast<int>(c)); !o) {
+      cams[c].driver.reset();
+      return std::unexpected(o.error() + " (lent by lendDevices(): expected its holder gone)");
+    }
+  }
   return {};
 }
 
@@ -335,15 +370,7 @@ std::expected<void, std::string> SimUnit::run(std::int64_t frames, const RunHook
 
 std::expected<void, std::string> SimUnit::runPlan(const sched::SlotPlan& plan, std::int64_t frames,
                                                   const RunHooks& hooks) {
-  const sched::SlotPlan& u = impl_->plan;
-  if (plan.frames.empty() || plan.projectors != u.projectors || plan.cameras != u.cameras ||
-      plan.slots_per_frame != u.slots_per_frame)
-    return std::unexpected("runPlan: a plan of " + std::to_string(plan.frames.size()) +
-                           " frame(s), " + std::to_string(plan.projectors) + " projector(s), " +
-                           std::to_string(plan.cameras) + " camera(s), " +
-                           std::to_string(plan.slots_per_frame) + " slots: expected frames and " +
-                           std::to_string(u.projectors) + ", " + std::to_string(u.cameras) + ", " +
-                           std::to_string(u.slots_per_frame) + " as the unit's plan");
+  if (auto shape = checkPlanShape(plan, impl_->plan); !shape) return shape;
   return impl_->execute(plan, frames, hooks);
 }
 
@@ -354,6 +381,7 @@ std::expected<void, std::string> SimUnit::Impl::execute(const sched::SlotPlan& p
     return std::unexpected("run: " + std::to_string(frames) + " frames: expected at least 1");
   failure.clear();
   stopped_early = false;
+  if (auto r = reclaimDevices(); !r) return r;
   const std::int64_t base = next_frame;
   const Nanos period = sched::framePeriodForRate(unit.timing.frame_rate_hz);
   sched::ExecutiveConfig ec;
@@ -399,6 +427,8 @@ std::expected<void, std::string> SimUnit::Impl::execute(const sched::SlotPlan& p
   });
   if (task_names->diagnostics)
     (void)executive.bind("diagnostics", [this](const sched::TaskContext&) { diagnosticsTask(); });
+  if (run_hooks.on_render && !task_names->render.empty())
+    (void)executive.bind(task_names->render, RenderTask(run_hooks.on_render, p, base, period));
   executive.run(frames);
   // What the last frame's triggers made arrives after the last capture run: let their windows
   // pass and collect it, so nothing is left for the next run (whose frames count from 0 again).
@@ -585,32 +615,14 @@ void SimUnit::Impl::presentTask(sched::Executive& executive, const sched::SlotPl
 }
 
 void SimUnit::Impl::diagnosticsTask() {
+  const ControllerSequence sequence{plan, unit, sequence_timing};
   for (std::size_t j = 0; j < controllers.size(); ++j) {
     ControllerRig& r = controllers[j];
     if (!r.driver) continue;
-    auto s = r.driver->status();
-    r.sim->clearLog();  // the controller's command log is for tests of it; the unit never reads it
-    if (!s) {
-      ++st.usb_errors;
-      r.lost = true;
-      continue;
-    }
-    if (r.lost) {
-      r.lost = false;
-      // Back on the bus; after a power cycle its sequence is gone: program and start it again.
-      if (!s->running) {
-        drivers::SequenceTiming t = sequence_timing;
-        t.plane_exposure = unit.timing.projectors[j].plane_exposure;
-        auto pr = r.driver->programPlan(plan, static_cast<int>(j), t);
-        if (pr) pr = r.driver->start();
-        if (!pr) {
-          ++st.usb_errors;
-          r.lost = true;
-          continue;
-        }
-        ++st.controller_reprograms;
-      }
-    }
+    // The controller's command log is for tests of it; the unit never reads it. Cleared before
+    // each poll, it holds at most one poll's commands (and a reprogramming's).
+    r.sim->clearLog();
+    pollController(*r.driver, r.lost, static_cast<int>(j), sequence, st);
   }
   if (hooks != nullptr && hooks->on_diagnostics) {
     const SimUnitStats snapshot = [&] {
@@ -682,6 +694,25 @@ void SimUnit::requestStop() {
 std::optional<sched::ExecutiveStats> SimUnit::runStats() const {
   if (impl_->exec == nullptr) return std::nullopt;
   return impl_->exec->stats();
+}
+
+SimUnitDevices SimUnit::lendDevices() {
+  Impl& m = *impl_;
+  m.sink.reset();                           // the trigger lines' request
+  for (auto& c : m.cams) c.driver.reset();  // STREAMOFF, unmapped, REQBUFS 0
+  SimUnitDevices d;
+  d.chip = m.chip.get();
+  d.trigger_control = kTriggerControl;
+  for (auto& c : m.cams) {
+    Impl::CameraRig* rig = &c;
+    // Through the rig, not its sensor: a stall fault replaces the sensor, and a hung one is
+    // silent.
+    d.cameras.push_back({c.node.get(), [rig] {
+                           if (!rig->hung) rig->sim->service();
+                         }});
+  }
+  for (auto& r : m.controllers) d.controllers.push_back(r.sim.get());
+  return d;
 }
 
 std::string SimUnitStats::report() const {

@@ -13,8 +13,8 @@
 // cycle so runs continue where the last one stopped). docs/sim_unit.md has the wiring diagram.
 //
 // Threads: run() makes the calling thread the executive's real-time thread; the hooks run on the
-// executive's threads ("capture" and "diagnostics" on the worker, the frame source on the
-// real-time thread inside "present"), one at a time on the lockstep clock.
+// executive's threads ("capture", "render" and "diagnostics" on the worker, the frame source on
+// the real-time thread inside "present"), one at a time on the lockstep clock.
 #include <cstdint>
 #include <expected>
 #include <functional>
@@ -26,6 +26,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "firmware_host/unit/plan_runner.hpp"
 #include "firmware_host/unit/sim_unit_faults.hpp"
 #include "hw/sim/light_transport.hpp"
 #include "hw/sim/office_world.hpp"
@@ -33,6 +34,12 @@
 #include "sched/simulated_clock.hpp"
 #include "sched/slot_plan.hpp"
 #include "sched/task_stats.hpp"
+
+namespace procam::hw::sim {
+class SimGpioChip;
+class SimV4l2Device;
+class SimDlpc350;
+}  // namespace procam::hw::sim
 
 namespace procam::unit {
 
@@ -79,11 +86,41 @@ struct FrameRequest {
 // when it has none ready: the projector then keeps showing its last frame (counted).
 using FrameSource = std::function<cv::Mat(const FrameRequest&)>;
 
+// The simulated unit's devices below the drivers, lent to another holder (hardware mode's
+// drivers, through sim_unit_devices.hpp). Pointers into the SimUnit: they live as long as it.
+struct SimUnitDevices {
+  // Camera c's trigger output is its triggerLine(c), wired to cameraInputLine(c); other lines
+  // are free (a projector's frame-start input, say).
+  hw::sim::SimGpioChip* chip = nullptr;
+  struct Camera {
+    hw::sim::SimV4l2Device* node = nullptr;
+    // The sensor turns the trigger edges seen so far into frames on the node (on a unit the
+    // sensor does that by itself; here whoever reads the node calls it first).
+    std::function<void()> service;
+  };
+  std::vector<Camera> cameras;                    // the unit file's order
+  std::vector<hw::sim::SimDlpc350*> controllers;  // the unit file's order; null: none
+  std::uint32_t trigger_control = 0;  // the sensors' vendor control for external trigger
+};
+
+// What the render task asks for (RunHooks::on_render, on the worker thread): every projector's
+// packed frame of unit frame `frame`, to be handed to the present task through a lock-free
+// hand-off (display_frame_handoff.hpp). The task released in frame N asks for frame N + 2, which
+// the present task of frame N + 1 hands over, so a render has a whole frame; the first release
+// of a run also asks for N + 1 (unit_task_table.hpp, RenderTask).
+struct RenderRequest {
+  std::int64_t frame = 0;
+  const sched::FramePlan* slots = nullptr;  // the plan's frame: slots of every projector
+  sched::TimePoint start{};                 // that frame's start on the unit clock (nominal)
+};
+
 struct SimUnitStats;
 struct RunHooks {
   std::function<void(const MatchedCapture&)> on_capture;  // every camera frame, valid or not
   FrameSource frame_source;  // empty: the CPU frame composer (cpu_frame_composer.hpp), grey 0.5
   std::function<void(const SimUnitStats&)> on_diagnostics;  // in the diagnostics task
+  // In the table's "render" task (worker), when set; empty: the task stays a no-op.
+  std::function<void(const RenderRequest&)> on_render;
 };
 
 struct SimUnitStats {
@@ -119,7 +156,7 @@ struct SimUnitStats {
   std::string report() const;
 };
 
-class SimUnit {
+class SimUnit : public PlanRunner {
  public:
   static std::expected<std::unique_ptr<SimUnit>, std::string> create(
       const std::string& unit_file, const std::string& installation_file,
@@ -127,7 +164,7 @@ class SimUnit {
   // From parsed descriptions (tests that edit the installation).
   static std::expected<std::unique_ptr<SimUnit>, std::string> create(
       hw::UnitDescription unit, hw::sim::Installation installation, SimUnitOptions options = {});
-  ~SimUnit();
+  ~SimUnit() override;
   SimUnit(const SimUnit&) = delete;
   SimUnit& operator=(const SimUnit&) = delete;
 
@@ -135,11 +172,12 @@ class SimUnit {
   std::expected<void, std::string> run(std::int64_t frames, const RunHooks& hooks = {});
   // Runs `frames` frames of another plan (same projectors, cameras and slots), from its frame 0.
   std::expected<void, std::string> runPlan(const sched::SlotPlan& plan, std::int64_t frames,
-                                           const RunHooks& hooks = {});
+                                           const RunHooks& hooks = {}) override;
 
-  const hw::UnitDescription& unit() const;
+  const hw::UnitDescription& unit() const override;
   const SimUnitOptions& options() const;
-  const sched::SlotPlan& plan() const;  // the unit's plan
+  const sched::SlotPlan& plan() const override;  // the unit's plan
+  bool capturesImages() const override { return options().captures; }
   sched::SimulatedClock& clock();
   hw::sim::OfficeWorld& world();
   hw::sim::LightTransport& light();
@@ -163,6 +201,13 @@ class SimUnit {
   // The running executive's statistics so far (sched::Executive::stats(), lock-free), for the
   // run's hooks; nullopt outside a run.
   std::optional<sched::ExecutiveStats> runStats() const;
+
+  // For hardware mode in the simulated office (additive, sim_unit_devices.hpp): lends the
+  // devices below the drivers. The SimUnit's own drivers let go of what two holders cannot share,
+  // as on a kernel: the trigger lines (its GpioTriggerSink's request) and the cameras' V4L2
+  // streams and buffers. Its next run() takes them back, and fails naming the line or node while
+  // another holder still has them. Not during a run.
+  SimUnitDevices lendDevices();
 
   struct Impl;
 

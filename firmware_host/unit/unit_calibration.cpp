@@ -56,6 +56,13 @@ struct View {
   std::vector<vision::DecodedView> decoded;       // per camera
 };
 
+// A pose for the cameras' lenses alone: the white frame only.
+struct LensViewData {
+  std::string name;
+  std::vector<vision::BoardDetection> detection;  // per camera
+  std::vector<cv::Mat> white;                     // per camera
+};
+
 // A camera-projector pair calibrated together.
 struct Pair {
   int camera = 0, projector = 0;
@@ -109,7 +116,81 @@ std::optional<vision::Pose> stereoLink(const vision::BoardSpec& board,
   return p;
 }
 
+// Step 4: every view's corners and codes in one bundle adjustment, started from steps 1-3.
+// A failure leaves the pairwise result (and says why).
+template <class Say>
+void refineWhole(const vision::BoardSpec& board, const std::vector<View>& views,
+                 const std::vector<LensViewData>& lens_views,
+                 const std::vector<std::optional<vision::CameraCalibration>>& cams,
+                 const std::vector<std::optional<vision::Pose>>& world_to_cam,
+                 const UnitCalibrationOptions& opt, Say& say, UnitCalibrationResult& out) {
+  const std::size_t ncam = cams.size();
+  BundleProblem pb;
+  pb.board = board;
+  for (std::size_t c = 0; c < ncam; ++c) {
+    const auto& d = out.calibration.cameras[c];
+    pb.cameras.push_back({d.name, d.model, d.world_to_device, d.calibrated, c == 0});
+  }
+  for (const auto& d : out.calibration.projectors)
+    pb.projectors.push_back({d.name, d.model, d.world_to_device, d.calibrated, false});
+  const std::size_t all = views.size() + lens_views.size();
+  for (std::size_t g = 0; g < all; ++g) {
+    BundleView bv;
+    const bool coded = g < views.size();
+    bv.name = coded ? views[g].name : lens_views[g - views.size()].name;
+    bv.projector = coded ? views[g].projector : -1;
+    bool placed = false;
+    for (std::size_t c = 0; c < ncam; ++c) {
+      const bool used = cams[c] && world_to_cam[c] && cams[c]->views[g].used;
+      bv.corners.push_back(used ? cams[c]->views[g].corners : std::vector<cv::Point2f>{});
+      bv.codes.push_back(coded ? views[g].decoded[c] : vision::DecodedView{});
+      if (used && !placed) {  // the start: the first camera's own estimate of the board
+        bv.board_to_world = cams[c]->views[g].board_to_device.then(world_to_cam[c]->inverse());
+        placed = true;
+      }
+    }
+    if (placed) pb.views.push_back(std::move(bv));
+  }
+  auto r = refineUnitBundle(pb, opt.refinement);
+  out.refinement_problem = std::move(pb);
+  if (!r) {
+    out.refinement_error = r.error();
+    say("joint refinement failed, the pairwise calibration stands: " + r.error());
+    return;
+  }
+  say("joint refinement: " + std::to_string(out.refinement_problem.views.size()) +
+      " board poses, " + std::to_string(r->corners) + " corners, " + std::to_string(r->codes) +
+      " code samples (" + std::to_string(r->outliers) + " outliers), " +
+      std::to_string(r->iterations) + " iterations: RMS corners " +
+      fmt("%.3f px", r->corner_rms_px) + fmt(", codes %.3f projector px", r->code_rms_px));
+  applyRefinement(std::move(*r), out);
+}
+
 }  // namespace
+
+void applyRefinement(BundleResult r, UnitCalibrationResult& out) {
+  out.calibration = out.unrefined;
+  out.refined = true;
+  for (std::size_t c = 0; c < out.calibration.cameras.size() && c < r.cameras.size(); ++c) {
+    auto& d = out.calibration.cameras[c];
+    if (!d.calibrated || r.camera_reports[c].corners == 0) continue;
+    d.model = r.cameras[c].model;
+    d.world_to_device = r.cameras[c].world_to_device;
+    d.rms_px = r.camera_reports[c].rms_px;
+    if (!out.cameras[c].detail.ends_with("; refined jointly"))
+      out.cameras[c].detail += "; refined jointly";
+  }
+  for (std::size_t p = 0; p < out.calibration.projectors.size() && p < r.projectors.size(); ++p) {
+    auto& d = out.calibration.projectors[p];
+    if (!d.calibrated || r.projector_reports[p].codes == 0) continue;
+    d.model = r.projectors[p].model;
+    d.world_to_device = r.projectors[p].world_to_device;
+    d.rms_px = r.projector_reports[p].rms_px;
+    if (!out.projectors[p].detail.ends_with("; refined jointly"))
+      out.projectors[p].detail += "; refined jointly";
+  }
+  out.refinement = std::move(r);
+}
 
 std::expected<UnitCalibrationResult, std::string> calibrateUnit(PlaneCapture& capture,
                                                                 const hw::UnitDescription& unit,
@@ -203,19 +284,14 @@ std::expected<UnitCalibrationResult, std::string> calibrateUnit(PlaneCapture& ca
   }
 
   // ---- Poses for the cameras' lenses: the white frame only.
-  struct LensView {
-    std::string name;
-    std::vector<vision::BoardDetection> detection;  // per camera
-    std::vector<cv::Mat> white;                     // per camera
-  };
-  std::vector<LensView> lens_views;
+  std::vector<LensViewData> lens_views;
   for (std::size_t i = 0; i < session.intrinsics_views.size(); ++i) {
     const int p = session.intrinsics_views[i];
     if (p < 0 || p >= nproj || !session.place_intrinsics)
       return std::unexpected("calibrate: lens view " + std::to_string(i + 1) +
                              ": expected a projector index below " + std::to_string(nproj) +
                              " and a way to place the board");
-    LensView view;
+    LensViewData view;
     view.name = "lens#" + std::to_string(i + 1);
     if (auto placed = session.place_intrinsics(static_cast<int>(i)); !placed)
       return std::unexpected("calibrate: placing the board for " + view.name + ": " +
@@ -419,6 +495,9 @@ std::expected<UnitCalibrationResult, std::string> calibrateUnit(PlaneCapture& ca
         "with " + unit.cameras[best->camera].name + " (" + std::to_string(best->views) + " views)";
     say(rep.name + ": calibrated " + rep.detail);
   }
+  out.unrefined = out.calibration;
+  if (opt.joint_refinement)
+    refineWhole(session.board, views, lens_views, cams, world_to_cam, opt, say, out);
   return out;
 }
 

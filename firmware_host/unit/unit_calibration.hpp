@@ -12,6 +12,7 @@
 #include <opencv2/calib3d.hpp>
 
 #include "firmware_host/unit/plane_capture.hpp"
+#include "firmware_host/unit/unit_calibration_refine.hpp"
 #include "hw/unit_description.hpp"
 #include "vision/calib_board.hpp"
 #include "vision/camera_model.hpp"
@@ -58,7 +59,9 @@ struct UnitCalibration {
 //     installed); the other cameras through board poses they saw together with camera 0
 //     (cv::stereoCalibrate with the lenses held, from the board-frame average; else through a
 //     projector both calibrated with); each projector through the pair with the most views,
-//     then camera 0's, then the smallest joint projector RMS.
+//     then camera 0's, then the smallest joint projector RMS;
+//  4. the joint refinement of the whole unit (unit_calibration_refine.hpp): one bundle
+//     adjustment over every device, lens and board pose, from every camera's corners and codes.
 // A device without enough views is reported as not calibrated, with the reason.
 
 // The technician: how many poses are planned for each projector and how to hold the board at
@@ -93,6 +96,9 @@ struct UnitCalibrationOptions {
   double shadow_threshold = 10;  // white - black, capture levels
   int min_pair_views = 3;        // board poses a camera-projector pair needs
   int sample_stride = 4;         // dense correspondences: every Nth camera pixel
+  // Step 4 (docs/unit_calibration.md); off leaves the pairwise result.
+  bool joint_refinement = true;
+  BundleOptions refinement;
   std::function<void(const std::string&)> progress;  // one line per view and per stage
 };
 
@@ -105,9 +111,20 @@ struct DeviceReport {
 
 struct UnitCalibrationResult {
   UnitCalibration calibration;
+  UnitCalibration unrefined;     // before step 4 (the same as `calibration` without it)
+  bool refined = false;          // step 4 ran and its result is in `calibration`
+  BundleResult refinement;       // its figures (when refined)
+  std::string refinement_error;  // why step 4 did not run or failed (the pairwise result stands)
+  // Step 4's problem (the captures' corners and codes, started from the pairwise result), so
+  // that it can be solved again with other options on the same captures.
+  BundleProblem refinement_problem;
   std::vector<DeviceReport> cameras, projectors;
   int captures = 0;  // planes shown (each captured by every camera)
 };
+
+// Puts a refinement of result.refinement_problem into `result`: the refined lenses and poses
+// over `result.unrefined`, the figures into `result.refinement`.
+void applyRefinement(BundleResult refinement, UnitCalibrationResult& result);
 
 std::expected<UnitCalibrationResult, std::string> calibrateUnit(
     PlaneCapture& capture, const hw::UnitDescription& unit, const BoardSession& session,

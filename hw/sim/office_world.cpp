@@ -78,7 +78,10 @@ vision::Pose poseOnPath(const PathSpec& path, double t_s, const vision::Pose& pl
 }
 
 OfficeWorld::OfficeWorld(Installation inst, Scene scene)
-    : inst_(std::move(inst)), scene_(std::move(scene)), clock_(inst_.clock) {}
+    : inst_(std::move(inst)),
+      scene_(std::move(scene)),
+      clock_(inst_.clock),
+      walks_(inst_.objects.size()) {}
 
 std::expected<std::unique_ptr<OfficeWorld>, std::string> OfficeWorld::create(Installation inst) {
   for (auto& p : inst.projectors) p.field = deviceField(p.model);
@@ -115,10 +118,10 @@ vision::ProCamRig OfficeWorld::trueRig(int camera_index, int projector_index) co
 void OfficeWorld::applyPaths(double t_s) {
   for (std::size_t i = 0; i < inst_.objects.size(); ++i) {
     const ObjectSpec& o = inst_.objects[i];
-    if (o.path.waypoints.empty()) continue;
+    if (o.path.waypoints.empty() || walks_[i].held) continue;
     const int idx = scene_.objectIndex(o.name);
-    scene_.setObjectPose(idx,
-                         poseOnPath(o.path, t_s, poseFromPlacement({0, 0, 0}, o.rotation_deg)));
+    scene_.setObjectPose(idx, poseOnPath(o.path, t_s - walks_[i].lag_s,
+                                         poseFromPlacement({0, 0, 0}, o.rotation_deg)));
   }
 }
 
@@ -131,6 +134,32 @@ void OfficeWorld::setTime(sched::TimePoint t) {
   if (step == motion_step_index_) return;
   motion_step_index_ = step;
   applyPaths(static_cast<double>(step * step_ns) * 1e-9);
+}
+
+double OfficeWorld::stepTime() const {
+  const auto step_ns = static_cast<std::int64_t>(std::llround(inst_.motion_step_us * 1000.0));
+  return static_cast<double>(motion_step_index_ * step_ns) * 1e-9;
+}
+
+std::expected<void, std::string> OfficeWorld::setWalking(const std::string& name, bool walking) {
+  for (std::size_t i = 0; i < inst_.objects.size(); ++i) {
+    if (inst_.objects[i].name != name) continue;
+    if (inst_.objects[i].path.waypoints.empty())
+      return std::unexpected("object '" + name + "': has no path in " + inst_.source_file +
+                             ": expected a walking object");
+    Walk& w = walks_[i];
+    if (walking == !w.held) return {};
+    if (!walking) {
+      w.held = true;
+      w.held_at_s = stepTime();
+      return {};
+    }
+    w.held = false;
+    w.lag_s += stepTime() - w.held_at_s;
+    applyPaths(stepTime());  // the pose it stood in, and from there on
+    return {};
+  }
+  return std::unexpected("object '" + name + "': no such object in " + inst_.source_file);
 }
 
 std::expected<void, std::string> OfficeWorld::moveObject(const std::string& name,

@@ -10,6 +10,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "hw/sim/installation.hpp"
 #include "hw/sim/scene.hpp"
@@ -46,6 +47,11 @@ class OfficeWorld {
   // transport keeps their light cached for good.
   std::expected<void, std::string> moveObject(const std::string& name,
                                               const vision::Pose& object_to_world);
+  // Holds a walking object where it stands (walking = false), or lets it walk on from there
+  // (true): its path's clock stops while it is held and resumes where it stopped, so the walk
+  // goes on from the same point (a person asked to stand still while the board is calibrated).
+  // Objects without a path refuse.
+  std::expected<void, std::string> setWalking(const std::string& name, bool walking);
   // Knocks a device: new world -> device pose (the lens stays). Everything seen by or lit from
   // it is recomputed.
   void setProjectorPose(int i, const vision::Pose& world_to_device);
@@ -68,6 +74,14 @@ class OfficeWorld {
  private:
   OfficeWorld(Installation inst, Scene scene);
   void applyPaths(double t_s);
+  // Per object: how far its path's clock lags the world's (the time it was held), and whether
+  // it is held now (since held_at_s).
+  struct Walk {
+    double lag_s = 0;
+    bool held = false;
+    double held_at_s = 0;
+  };
+  double stepTime() const;
 
   Installation inst_;
   Scene scene_;
@@ -75,6 +89,7 @@ class OfficeWorld {
   sched::TimePoint time_{};
   std::int64_t motion_step_index_ = 0;
   std::uint64_t device_version_ = 0;
+  std::vector<Walk> walks_;  // by inst_.objects index
 };
 
 // The pose on a path at time t_s (linear between waypoints, heading about z; looped paths wrap).

@@ -14,12 +14,6 @@ namespace {
 
 using nlohmann::json;
 
-class ConsoleApi : public ConsoleSuite {
- protected:
-  static void SetUpTestSuite() { startConsole(); }
-  static void TearDownTestSuite() { stopConsole(); }
-};
-
 // The hidden scan: the plan's pattern slots decoded per camera-projector pair, the model built,
 // and its products as pictures.
 TEST_F(ConsoleApi, ScanDecodesHiddenPatternsIntoEveryPictureKind) {

@@ -22,12 +22,6 @@ namespace {
 
 using nlohmann::json;
 
-class ConsoleApi : public ConsoleSuite {
- protected:
-  static void SetUpTestSuite() { startConsole(); }
-  static void TearDownTestSuite() { stopConsole(); }
-};
-
 TEST_F(ConsoleApi, IndexListsEveryEndpoint) {
   const json doc = get("/api");
   std::vector<std::string> paths;
@@ -173,7 +167,7 @@ TEST_F(ConsoleApi, MapsAreFalseColourAndMissingOnesSayNoneYet) {
 
 TEST_F(ConsoleApi, BadImageRequestsAreClear400s) {
   EXPECT_EQ(get("/api/image/xray/0", 400)["error"],
-            "image kind 'xray': expected capture, columns, depth, coverage or blend");
+            "image kind 'xray': expected capture, columns, depth, coverage, blend or view");
   EXPECT_EQ(get("/api/image/capture/2", 400)["error"],
             "image capture index '2': expected a camera number 0 to 1");
   EXPECT_EQ(get("/api/image/blend/abc", 400)["error"],

@@ -34,14 +34,19 @@ TestUnit makeUnit(unit::SimUnitOptions uopt) {
   auto sim = unit::SimUnit::create(std::move(*desc), std::move(*inst), uopt);
   EXPECT_TRUE(sim) << sim.error();
   t.sim = std::move(*sim);
-  auto& w = t.sim->world();
+  t.truth = worldCalibration(t.sim->world());
+  return t;
+}
+
+unit::UnitCalibration worldCalibration(hw::sim::OfficeWorld& w) {
+  unit::UnitCalibration truth;
   for (int i = 0; i < w.cameraCount(); ++i)
-    t.truth.cameras.push_back(
+    truth.cameras.push_back(
         {w.camera(i).name, w.camera(i).model, w.camera(i).world_to_device, 0.0, true});
   for (int i = 0; i < w.projectorCount(); ++i)
-    t.truth.projectors.push_back(
+    truth.projectors.push_back(
         {w.projector(i).name, w.projector(i).model, w.projector(i).world_to_device, 0.0, true});
-  return t;
+  return truth;
 }
 
 std::uint32_t displayMask(const std::vector<sched::Slot>& slots) {
@@ -83,6 +88,14 @@ void ConsoleSuite::stopConsole() {
   server_ = nullptr;
   console_ = nullptr;
   unit_ = nullptr;
+}
+
+void ConsoleApi::SetUpTestSuite() {
+  startConsole();
+}
+
+void ConsoleApi::TearDownTestSuite() {
+  stopConsole();
 }
 
 httplib::Client ConsoleSuite::client() {

@@ -42,6 +42,8 @@ struct TestUnit {
   unit::UnitCalibration truth;  // the office's true devices
 };
 TestUnit makeUnit(unit::SimUnitOptions options = {});
+// The office's true devices as a calibration (what a perfect calibrate stage would give).
+unit::UnitCalibration worldCalibration(hw::sim::OfficeWorld& world);
 
 // Bit k set for each display slot of one projector's frame.
 std::uint32_t displayMask(const std::vector<sched::Slot>& slots);
@@ -60,6 +62,14 @@ class ConsoleSuite : public ::testing::Test {
   static inline TestUnit* unit_ = nullptr;
   static inline SimUnitConsole* console_ = nullptr;
   static inline ConsoleServer* server_ = nullptr;
+};
+
+// The console tests' fixture: one console and server for the whole suite, started before its
+// first test and stopped after its last (a SimUnit takes seconds to warm up).
+class ConsoleApi : public ConsoleSuite {
+ protected:
+  static void SetUpTestSuite();
+  static void TearDownTestSuite();
 };
 
 }  // namespace procam::console

@@ -46,14 +46,22 @@ TEST(ProcamdHardware, RefusesWithoutTheDevicesAndWritesNothing) {
   EXPECT_FALSE(fs::exists(out));
 }
 
-TEST(ProcamdHardware, RefusesCalibrateOnHardware) {
+TEST(ProcamdHardware, CalibrateOnHardwareNeedsABoardBeforeOpeningDevices) {
+  const std::string unit = (test::sourceDir() / "hw/units/lc4500.yaml").string();
   const auto r =
-      test::runCommand(std::string(PROCAMD_BIN) + " --unit " +
-                       (test::sourceDir() / "hw/units/lc4500.yaml").string() + " --mode calibrate");
+      test::runCommand(std::string(PROCAMD_BIN) + " --unit " + unit + " --mode calibrate");
   EXPECT_EQ(r.exit_code, 2) << r.out;
-  EXPECT_NE(r.out.find("--mode calibrate without --simulate: expected timing, scan or run"),
+  EXPECT_NE(r.out.find("--mode calibrate without --simulate needs --board chess:COLSxROWS:MM"),
             std::string::npos)
       << r.out;
+  const auto bad = test::runCommand(std::string(PROCAMD_BIN) + " --unit " + unit +
+                                    " --mode calibrate --board chess:9by6:70");
+  EXPECT_EQ(bad.exit_code, 2) << bad.out;
+  EXPECT_NE(bad.out.find("--board"), std::string::npos) << bad.out;
+  const auto views = test::runCommand(std::string(PROCAMD_BIN) + " --unit " + unit +
+                                      " --mode calibrate --board chess:9x6:70 --views 2");
+  EXPECT_EQ(views.exit_code, 2) << views.out;
+  EXPECT_NE(views.out.find("--views 2: expected 3 to 9"), std::string::npos) << views.out;
 }
 
 }  // namespace

@@ -390,6 +390,22 @@ TEST(HardwareRun, TimingAndScanModesOnTheSimulatedDevices) {
     EXPECT_NE(text.str().find("camera cam0: "), std::string::npos) << text.str();
   }
   {
+    // Run without a calibration shows the test card (converted to the composer's grey) while
+    // the hidden scanning goes on: the scanout sees more than one distinct frame.
+    SimulatedHardware sim;
+    sim.projectorRuns(200);
+    host::HardwareRunOptions o;
+    o.unit_file = unit_file;
+    o.mode = "run";
+    o.frames = 60;
+    o.out_dir = out;
+    o.trigger_control = kTriggerControl;
+    EXPECT_EQ(host::runHardware(o, sim.devices(), sim.clock), 0);
+    std::lock_guard lk(sim.screen.mu);
+    EXPECT_GE(sim.screen.frames, 50u);
+    EXPECT_GE(sim.screen.distinct.size(), 2u);
+  }
+  {
     SimulatedHardware sim;
     host::HardwareRunOptions o;
     o.unit_file = unit_file;

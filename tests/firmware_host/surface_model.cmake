@@ -3,6 +3,7 @@
 # other pipeline mode in firmware_host/unit/ to build.
 set(PROCAM_SURFACE_MODEL_SOURCES
     ${CMAKE_SOURCE_DIR}/firmware_host/unit/plane_scan.cpp
+    ${CMAKE_SOURCE_DIR}/firmware_host/unit/motion_mask.cpp
     ${CMAKE_SOURCE_DIR}/firmware_host/unit/surface_model.cpp
     ${CMAKE_SOURCE_DIR}/firmware_host/unit/surface_model_fuse.cpp
     ${CMAKE_SOURCE_DIR}/firmware_host/unit/depth_truth.cpp

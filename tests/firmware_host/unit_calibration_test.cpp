@@ -144,10 +144,10 @@ TEST_F(UnitCalibrationSim, CamerasMatchTheTrueLenses) {
 TEST_F(UnitCalibrationSim, SecondCameraPoseThroughSharedBoards) {
   const DeviceError& d = device("cam_right");
   ASSERT_TRUE(d.calibrated) << d.detail;
-  // Measured 2.6-3.2 mm, 0.056-0.069 deg through cv::stereoCalibrate over the shared poses
-  // (15.9 mm, 0.62 deg before); the 0.5 mm / 0.05 deg is not reached.
-  EXPECT_LT(d.position_mm, 5.0);
-  EXPECT_LT(d.rotation_deg, 0.1);
+  // Measured 0.52-0.70 mm, 0.038-0.041 deg after the joint refinement (2.6-3.2 mm,
+  // 0.053-0.069 deg through cv::stereoCalibrate alone; 15.9 mm, 0.62 deg before that).
+  EXPECT_LT(d.position_mm, 1.5);
+  EXPECT_LT(d.rotation_deg, 0.06);
   // Camera 0 is the surveyed anchor: its pose is the survey's, exactly.
   EXPECT_LT(device("cam_left").position_mm, 1e-9);
 }
@@ -161,13 +161,12 @@ TEST_F(UnitCalibrationSim, ProjectorsTheCamerasSeeAreCalibrated) {
       continue;
     }
     ++calibrated;
-    // Measured with every complement (the default): focal <= 0.2 %, principal point
-    // 0.9-3.2 px, position 1-10.6 mm, rotation <= 0.27 deg (before: 3-8.4 px, 3-21 mm,
-    // 0.34 deg); complement_bits 2 doubles the desk's rotation error (0.55 deg).
+    // Measured after the joint refinement: position 0.3-1.2 mm, rotation 0.02-0.14 deg
+    // (pairwise: 0.8-10.6 mm, 0.05-0.27 deg; before the corner refinement 3-21 mm, 0.34 deg).
     EXPECT_LT(d.focalPct(), 0.5) << d.name;
     EXPECT_LT(d.principal_px, 5.0) << d.name;
-    EXPECT_LT(d.position_mm, 15.0) << d.name;
-    EXPECT_LT(d.rotation_deg, 0.4) << d.name;
+    EXPECT_LT(d.position_mm, 3.0) << d.name;
+    EXPECT_LT(d.rotation_deg, 0.2) << d.name;
   }
   // The north wall and desk projectors light the cameras' main view.
   EXPECT_TRUE(device("wall_north").calibrated) << device("wall_north").detail;

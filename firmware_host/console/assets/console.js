@@ -321,6 +321,8 @@ async function drawPictures() {
   s.projectors.forEach((name, i) => {
     wanted.push(['coverage', i, 'coverage, ' + name], ['blend', i, 'blend mask, ' + name]);
   });
+  // The viewer's desired image: only a unit that displays content (procamd --mode run) has one.
+  if (s.viewer) wanted.push(['view', 0, "viewer's view"]);
   const jobs = wanted.map(([kind, i, caption]) => {
     const id = 'pic-' + kind + '-' + i;
     let box = document.getElementById(id);

@@ -1,0 +1,361 @@
+// Motion inside a code set (firmware_host/unit/motion_mask.hpp, hidden_scan_stream.hpp) on
+// synthetic captures whose truth is known exactly: the camera noise the thresholds come from,
+// the two tests (references that differ, codes outside their references), and the hidden
+// stream's masking and rejection of sets with a square that walks in, and with the room's light
+// changed, against the same stream with the check off.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <random>
+#include <vector>
+
+#include "firmware_host/unit/hidden_scan_stream.hpp"
+#include "firmware_host/unit/motion_mask.hpp"
+#include "firmware_host/unit/sim_unit_codes.hpp"
+
+namespace procam::unit {
+namespace {
+
+// A noisy 8-bit capture of a noise-free level map: variance read + gain x level, as a sensor's
+// shot and read noise give (motion_mask.hpp), then rounded and clipped like a read-out.
+cv::Mat noisy(const cv::Mat& level, double read_var, double gain, std::mt19937& rng) {
+  cv::Mat out(level.size(), CV_8UC1);
+  for (int y = 0; y < level.rows; ++y)
+    for (int x = 0; x < level.cols; ++x) {
+      const double l = level.at<float>(y, x);
+      std::normal_distribution<double> n(l, std::sqrt(read_var + gain * l));
+      out.at<std::uint8_t>(y, x) = cv::saturate_cast<std::uint8_t>(std::lround(n(rng)));
+    }
+  return out;
+}
+
+// A scene of levels 5..245 in a ramp, so every part of the noise line is sampled.
+cv::Mat ramp(cv::Size size) {
+  cv::Mat m(size, CV_32F);
+  for (int y = 0; y < size.height; ++y)
+    for (int x = 0; x < size.width; ++x)
+      m.at<float>(y, x) = 5.f + 240.f * static_cast<float>(x) / static_cast<float>(size.width);
+  return m;
+}
+
+TEST(MotionNoise, TheNoiseLineIsRecoveredFromTwoCaptures) {
+  std::mt19937 rng(7);
+  const cv::Mat level = ramp({320, 240});
+  const double read = 2.0, gain = 0.08;  // sigma 1.4 levels dark, 4.7 at 250
+  const cv::Mat a = noisy(level, read, gain, rng), b = noisy(level, read, gain, rng);
+  const NoiseModel m = estimateNoise(a, b);
+  EXPECT_NEAR(m.sigma(10), std::sqrt(read + gain * 10), 0.1 * std::sqrt(read + gain * 10));
+  EXPECT_NEAR(m.sigma(200), std::sqrt(read + gain * 200), 0.1 * std::sqrt(read + gain * 200));
+  EXPECT_GT(m.samples, 70000u);
+
+  // 5 % of the pixels changed between the captures (a person): the estimate barely moves.
+  cv::Mat c = b.clone();
+  c(cv::Rect(100, 0, 16, 240)) = cv::Scalar(255);
+  const NoiseModel robust = estimateNoise(a, c);
+  EXPECT_NEAR(robust.sigma(200), m.sigma(200), 0.2 * m.sigma(200));
+}
+
+TEST(MotionNoise, AStillSceneFlagsAlmostNothingAndAChangeIsFlaggedWhole) {
+  std::mt19937 rng(11);
+  const cv::Mat level = ramp({320, 240});
+  const cv::Mat black_level(level.size(), CV_32F, cv::Scalar(3));
+  const double read = 1.0, gain = 0.05;
+  const cv::Mat w0 = noisy(level, read, gain, rng), w1 = noisy(level, read, gain, rng);
+  const cv::Mat b0 = noisy(black_level, read, gain, rng), b1 = noisy(black_level, read, gain, rng);
+  const MotionOptions opt;
+  const NoiseModel noise = estimateNoise(w0, w1, b0, b1);
+  cv::Mat mask;
+  markReferenceChange(w0, b0, w1, b1, noise, opt, mask);
+  EXPECT_LE(cv::countNonZero(mask), 5) << "false motion in a still scene";
+
+  // Something 12 sigma brighter in a 40x40 square: every pixel of it, nothing else.
+  cv::Mat moved = level.clone();
+  const cv::Rect square(140, 100, 40, 40);
+  for (int y = square.y; y < square.br().y; ++y)
+    for (int x = square.x; x < square.br().x; ++x) {
+      float& l = moved.at<float>(y, x);
+      l = std::min(
+          250.f, l + 12.f * static_cast<float>(std::sqrt(2 * (read + gain * l))) + 0.02f * l + 2.f);
+    }
+  const cv::Mat w2 = noisy(moved, read, gain, rng);
+  cv::Mat mask2;
+  markReferenceChange(w0, b0, w2, b1, noise, opt, mask2);
+  EXPECT_EQ(cv::countNonZero(mask2(square)), square.area());
+  EXPECT_LE(cv::countNonZero(mask2) - square.area(), 5);
+}
+
+TEST(MotionNoise, CodesOutsideTheirReferencesAreFlagged) {
+  std::mt19937 rng(3);
+  const cv::Size size(200, 100);
+  const cv::Mat white_level(size, CV_32F, cv::Scalar(150)),
+      black_level(size, CV_32F, cv::Scalar(8));
+  const double read = 1.0, gain = 0.05;
+  const cv::Mat white = noisy(white_level, read, gain, rng);
+  const cv::Mat black = noisy(black_level, read, gain, rng);
+  // A code plane: left half lit, right half dark; in columns 80-99 something brighter (240)
+  // arrived where the plane is lit.
+  cv::Mat code_level(size, CV_32F, cv::Scalar(8));
+  code_level(cv::Rect(0, 0, 100, 100)) = cv::Scalar(150);
+  code_level(cv::Rect(80, 0, 20, 100)) = cv::Scalar(240);
+  const cv::Mat code = noisy(code_level, read, gain, rng);
+  const NoiseModel noise = estimateNoiseFromCode(code, white, black);
+  EXPECT_NEAR(noise.sigma(150), std::sqrt(read + gain * 150), 0.25 * std::sqrt(read + gain * 150));
+  cv::Mat mask;
+  const std::size_t marked = markOutsideReferences(code, white, black, noise, {}, mask);
+  EXPECT_EQ(cv::countNonZero(mask(cv::Rect(80, 0, 20, 100))), 2000);
+  EXPECT_EQ(marked, 2000u);
+}
+
+TEST(MotionNoise, AppliedMaskInvalidatesDecodedPixels) {
+  vision::DecodeResult r;
+  r.col = cv::Mat(4, 4, CV_32F, cv::Scalar(10));
+  r.row = cv::Mat(4, 4, CV_32F, cv::Scalar(20));
+  r.mask = cv::Mat(4, 4, CV_8U, cv::Scalar(255));
+  r.confidence = cv::Mat(4, 4, CV_32F, cv::Scalar(0.5));
+  r.col.at<float>(0, 0) = std::nanf("");
+  r.mask.at<std::uint8_t>(0, 0) = 0;
+  cv::Mat mask = cv::Mat::zeros(4, 4, CV_8U);
+  mask.at<std::uint8_t>(0, 0) = 255;  // already invalid: not counted
+  mask.at<std::uint8_t>(1, 2) = 255;
+  EXPECT_EQ(applyMotionMask(mask, r), 1u);
+  EXPECT_TRUE(std::isnan(r.col.at<float>(1, 2)));
+  EXPECT_TRUE(std::isnan(r.row.at<float>(1, 2)));
+  EXPECT_EQ(r.mask.at<std::uint8_t>(1, 2), 0);
+  EXPECT_EQ(r.confidence.at<float>(1, 2), 0.f);
+  EXPECT_EQ(cv::countNonZero(r.mask), 14);
+}
+
+// The hidden stream on a synthetic unit: one 800x600 projector, one 80x60 camera whose pixel
+// (x, y) sees projector pixel (10x + 5, 10y + 5) on a wall (white 120, black 6), the plan's set
+// of 22 frames (white, black, 10 column and 10 row bits) repeated every 22 frames.
+class HiddenMotion : public ::testing::Test {
+ protected:
+  static constexpr int kFrames = 22;
+  const cv::Size cam{80, 60}, proj{800, 600};
+  const cv::Rect square{20, 10, 20, 20};  // where the "person" stands, in camera pixels
+
+  void SetUp() override {
+    auto set = makeUnitCodeSet(20, true, proj);
+    ASSERT_TRUE(set) << set.error();
+    codes_ = std::move(*set);
+  }
+
+  // The capture of frame f of the cycle. `person`: inside the square the camera sees a nearer,
+  // brighter surface (white 230) lit by projector pixel 300 columns further on. `light`: the
+  // room's light scaled (a lamp switched on).
+  cv::Mat capture(int f, bool person, double light = 1.0) {
+    const int i = f % kFrames;
+    const sched::SlotRole role = i == 0   ? sched::SlotRole::White
+                                 : i == 1 ? sched::SlotRole::Black
+                                          : sched::SlotRole::Pattern;
+    const cv::Mat plane = codes_.planeOf(role, i - 2);
+    cv::Mat level(cam, CV_32F);
+    for (int y = 0; y < cam.height; ++y)
+      for (int x = 0; x < cam.width; ++x) {
+        const bool on_person = person && square.contains({x, y});
+        const int px = 10 * x + 5 + (on_person ? 300 : 0), py = 10 * y + 5;
+        const bool lit = plane.at<std::uint8_t>(py, px % proj.width) != 0;
+        const double w = on_person ? 230 : 120, b = 6;
+        level.at<float>(y, x) = static_cast<float>(light * (lit ? w : b));
+      }
+    return noisy(level, 0.5, 0.04, rng_);
+  }
+
+  MatchedCapture matched(int f, const cv::Mat& image) const {
+    MatchedCapture c;
+    c.camera = 0;
+    c.projector = 0;
+    c.frame = f;
+    const int i = f % kFrames;
+    c.role = i == 0 ? sched::SlotRole::White
+                    : (i == 1 ? sched::SlotRole::Black : sched::SlotRole::Pattern);
+    c.pattern = i >= 2 ? i - 2 : -1;
+    c.valid = true;
+    c.image = image;
+    return c;
+  }
+
+  HiddenScanStream stream(bool motion, double coarse_stripe_camera_pixels = 16.0) {
+    MotionOptions m;
+    m.enabled = motion;
+    m.coarse_stripe_camera_pixels = coarse_stripe_camera_pixels;
+    auto s = HiddenScanStream::create(
+        {cam}, {proj}, 20, true, kFrames, CV_8U, vision::DecodeOptions{.shadow_threshold = 10},
+        [this](const DecodedSet& d) {
+          sets_.push_back({d.first_frame, d.maps->col.clone()});
+        },
+        m);
+    EXPECT_TRUE(s) << s.error();
+    return std::move(*s);
+  }
+
+  // Columns within a projector pixel of the wall's truth, over `where`.
+  static int rightColumns(const cv::Mat& col, const cv::Rect& where) {
+    int n = 0;
+    for (int y = where.y; y < where.br().y; ++y)
+      for (int x = where.x; x < where.br().x; ++x)
+        if (std::abs(col.at<float>(y, x) - static_cast<float>(10 * x + 5)) <= 1.0f) ++n;
+    return n;
+  }
+  static int decodedIn(const cv::Mat& col, const cv::Rect& where) {
+    int n = 0;
+    for (int y = where.y; y < where.br().y; ++y)
+      for (int x = where.x; x < where.br().x; ++x)
+        if (!std::isnan(col.at<float>(y, x))) ++n;
+    return n;
+  }
+
+  struct Set {
+    std::int64_t first;
+    cv::Mat col;
+  };
+  UnitCodeSet codes_;
+  std::mt19937 rng_{5};
+  std::vector<Set> sets_;
+};
+
+TEST_F(HiddenMotion, AStillWallDecodesWholeAndNothingIsMasked) {
+  auto s = stream(true);
+  for (int f = 0; f < 3 * kFrames; ++f) s.consume(matched(f, capture(f, false)));
+  ASSERT_EQ(sets_.size(), 3u);
+  const cv::Rect all(0, 0, cam.width, cam.height);
+  for (const auto& set : sets_) EXPECT_GE(rightColumns(set.col, all), all.area() - 2);
+  EXPECT_EQ(s.counters().motion_checked, 3u);
+  EXPECT_EQ(s.counters().without_neighbour, 1u);
+  EXPECT_LE(s.counters().motion_masked, 2u);
+  EXPECT_EQ(s.counters().motion_rejected, 0u);
+}
+
+// Set 1 (frames 22-43): the person walks into the square at frame 30, during the codes. Set 2:
+// they stand there from before its references (which differ from set 1's). Set 3: still there.
+TEST_F(HiddenMotion, APersonArrivingDuringASetIsMaskedAndModelledOnceStill) {
+  auto on = stream(true);
+  auto off = stream(false);
+  auto feed = [&](HiddenScanStream& s) {
+    std::mt19937 keep = rng_;  // both streams see the same captures
+    for (int f = 0; f < 4 * kFrames; ++f) s.consume(matched(f, capture(f, f >= 30)));
+    rng_ = keep;
+  };
+  feed(off);
+  ASSERT_EQ(sets_.size(), 4u);
+  // Without the check, the set the person walked into holds codes of neither surface.
+  const int smeared = square.area() - rightColumns(sets_[1].col, square) -
+                      (square.area() - decodedIn(sets_[1].col, square));
+  EXPECT_GT(smeared, square.area() / 2) << "the synthetic person must corrupt the codes";
+  sets_.clear();
+
+  feed(on);
+  ASSERT_EQ(sets_.size(), 4u);
+  const cv::Rect all(0, 0, cam.width, cam.height);
+  // Set 0: nothing moved.
+  EXPECT_GE(rightColumns(sets_[0].col, all), all.area() - 2);
+  // Set 1: the person arrived during the codes (brighter than the white reference): masked.
+  EXPECT_EQ(decodedIn(sets_[1].col, square), 0);
+  EXPECT_GE(rightColumns(sets_[1].col, all), all.area() - square.area() - 2);
+  // Sets 2 and 3: they stood still from before set 2's references; set 2's differ from set 1's,
+  // but its codes agree with its own references: the person's surface (300 columns on) is
+  // modelled from set 2, not a cycle later.
+  for (std::size_t i : {2u, 3u}) {
+    int person = 0;
+    for (int y = square.y; y < square.br().y; ++y)
+      for (int x = square.x; x < square.br().x; ++x)
+        if (std::abs(sets_[i].col.at<float>(y, x) - static_cast<float>(10 * x + 305)) <= 1.0f)
+          ++person;
+    EXPECT_GE(person, square.area() - 2) << "set " << i;
+  }
+  const auto area = static_cast<std::uint64_t>(square.area());
+  EXPECT_GE(on.counters().motion_masked, area);
+  EXPECT_LE(on.counters().motion_masked, area + 6);
+  EXPECT_GE(on.counters().motion_changes_accepted, area - 2);
+  EXPECT_LE(on.counters().motion_changes_accepted, area + 6);
+  EXPECT_EQ(on.counters().motion_rejected, 0u);
+}
+
+// A surface that is there from set 1's first frame on (a board put down between two sets): set
+// 1's references differ from set 0's, its codes agree with them: modelled at once.
+TEST_F(HiddenMotion, ASurfaceChangedBetweenSetsIsModelledFromTheFirstSetAfter) {
+  auto s = stream(true);
+  for (int f = 0; f < 3 * kFrames; ++f) s.consume(matched(f, capture(f, f >= kFrames)));
+  ASSERT_EQ(sets_.size(), 3u);
+  for (std::size_t i : {1u, 2u}) {
+    int person = 0;
+    for (int y = square.y; y < square.br().y; ++y)
+      for (int x = square.x; x < square.br().x; ++x)
+        if (std::abs(sets_[i].col.at<float>(y, x) - static_cast<float>(10 * x + 305)) <= 1.0f)
+          ++person;
+    EXPECT_GE(person, square.area() - 2) << "set " << i;
+  }
+  const auto area = static_cast<std::uint64_t>(square.area());
+  EXPECT_LE(s.counters().motion_masked, 4u);
+  EXPECT_GE(s.counters().motion_changes_accepted, area - 2);
+  EXPECT_LE(s.counters().motion_changes_accepted, area + 4);
+}
+
+// The person stands in the square for set 1's references and its first two code planes, then
+// leaves (frame 26, the third column plane): set 1's references differ from set 0's, and its
+// later coarse planes see the wall (lit 120) between the person's white (230) and black (6).
+TEST_F(HiddenMotion, ASurfaceThatChangedBetweenSetsAndMovesDuringOneIsMasked) {
+  auto feed = [&](HiddenScanStream& s) {
+    std::mt19937 keep = rng_;  // both streams see the same captures
+    for (int f = 0; f < 3 * kFrames; ++f)
+      s.consume(matched(f, capture(f, f >= kFrames && f < kFrames + 4)));
+    rng_ = keep;
+  };
+  // No plane coarse (stripes would have to be wider than the projector): the changed pixels'
+  // only test is against the references, which the departing person passes; their codes mix.
+  // The decoder itself refuses most of the square (the wall's lit 120 is near the person's
+  // midpoint, 118); what it decodes there is wrong (21 pixels with this seed).
+  auto unchecked = stream(true, 1e9);
+  feed(unchecked);
+  ASSERT_EQ(sets_.size(), 3u);
+  EXPECT_GE(decodedIn(sets_[1].col, square) - rightColumns(sets_[1].col, square), 12)
+      << "the departing person must corrupt codes the coarse planes guard";
+  sets_.clear();
+
+  auto s = stream(true);
+  feed(s);
+  ASSERT_EQ(sets_.size(), 3u);
+  // What still decodes in the square is where the wall is dark on every coarse plane after the
+  // person left (the 3 coarse column and 3 coarse row planes of this geometry): there it looks
+  // like the person's black. In this square that is columns 38-39 of rows 10-12, 6 pixels; the
+  // next set, still, models the wall there.
+  EXPECT_LE(decodedIn(sets_[1].col, square), 6);
+  const cv::Rect all(0, 0, cam.width, cam.height);
+  EXPECT_GE(rightColumns(sets_[1].col, all), all.area() - square.area() - 2);
+  // Set 2: the wall again, its references differ from set 1's, its codes agree: modelled.
+  EXPECT_GE(rightColumns(sets_[2].col, all), all.area() - 2);
+  EXPECT_EQ(s.counters().motion_rejected, 0u);
+}
+
+TEST_F(HiddenMotion, ASetWhoseLightChangedDuringItIsRejectedWhole) {
+  auto s = stream(true);
+  for (int f = 0; f < 3 * kFrames; ++f)
+    s.consume(matched(f, capture(f, false, f >= kFrames + 8 ? 1.4 : 1.0)));
+  // Set 1's codes from frame 30 on are brighter than its white everywhere they are lit: not
+  // handed on. Set 2's references differ from set 1's, but its codes agree with them: whole.
+  ASSERT_EQ(sets_.size(), 2u);
+  EXPECT_EQ(sets_[0].first, 0);
+  EXPECT_EQ(sets_[1].first, 2 * kFrames);
+  EXPECT_EQ(s.counters().motion_rejected, 1u);
+  const cv::Rect all(0, 0, cam.width, cam.height);
+  EXPECT_GE(rightColumns(sets_[1].col, all), all.area() - 2);
+}
+
+TEST_F(HiddenMotion, ALightChangedBetweenSetsIsAccepted) {
+  auto s = stream(true);
+  for (int f = 0; f < 3 * kFrames; ++f)
+    s.consume(matched(f, capture(f, false, f >= kFrames ? 1.4 : 1.0)));
+  // Set 1's references differ from set 0's everywhere they are lit, but the light was steady
+  // through the set: its codes are right and it is handed on whole.
+  ASSERT_EQ(sets_.size(), 3u);
+  const cv::Rect all(0, 0, cam.width, cam.height);
+  for (const auto& set : sets_) EXPECT_GE(rightColumns(set.col, all), all.area() - 2);
+  EXPECT_EQ(s.counters().motion_rejected, 0u);
+  EXPECT_LE(s.counters().motion_masked, 4u);
+  EXPECT_GE(s.counters().motion_changes_accepted, static_cast<std::uint64_t>(all.area()) - 2);
+}
+
+}  // namespace
+}  // namespace procam::unit
