@@ -136,7 +136,8 @@ TEST_F(ConsoleJob, ServesTheRunningJobsFiguresAndProducts) {
   EXPECT_EQ(getJson(port, "/api/plan")["slots_per_frame"], 24);
 
   std::atomic<int> rc{-1};
-  std::thread runner([&] { rc = host::runUnitJob(job); });
+  // Joined on every way out of the test (a failed ASSERT too), not left to terminate().
+  std::jthread runner([&] { rc = host::runUnitJob(job); });
   auto frames = [&] { return getJson(port, "/api/status")["frames"].get<std::int64_t>(); };
   ASSERT_TRUE(eventually([&] { return frames() > 0 || rc >= 0; }, 600)) << "no figures";
   const std::int64_t first = frames();
@@ -205,10 +206,11 @@ TEST_F(ConsoleJob, ServesTheRunningJobsFiguresAndProducts) {
     const cv::Mat blend = picture(port, "/api/image/blend/" + std::to_string(j));
     if (blend.empty()) continue;  // a projector the display leaves dark
     EXPECT_EQ(blend.size(), cv::Size(p.width, p.height)) << "blend " << j;
-    EXPECT_GT(spread(blend), 1.0) << "blend " << j << " is uniform";
-    ++blended;
+    // A projector whose light overlaps no other's (wall_south, whose beam no camera sees, at
+    // times) has a uniform mask; the overlapping ones ramp.
+    blended += spread(blend) > 1.0;
   }
-  EXPECT_GE(blended, 3) << "the office's projectors overlap: their masks ramp";
+  EXPECT_GE(blended, 3) << "the office's projectors overlap: at least three masks ramp";
   EXPECT_GE(partly_covered, 3) << "the cameras see part of each wall projector's light";
 
   runner.join();

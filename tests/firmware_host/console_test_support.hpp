@@ -26,12 +26,13 @@ inline constexpr const char* kToken = "field-token-42";
 
 // Waits for a condition of the running simulation; the bound only guards against a hang (the
 // wait ends as soon as the condition holds). Generous: under the sanitizers (Debug) the
-// simulated unit takes over a second a frame, and 60 frames did not fit in a minute.
+// simulated unit takes over a second a frame, and 60 frames did not fit in a minute. Asks 25
+// times a second: conditions that ask the server must stay under its limit of 50 a second.
 template <class F>
 bool eventually(F&& f, int seconds = 300) {
-  for (int i = 0; i < seconds * 100; ++i) {
+  for (int i = 0; i < seconds * 25; ++i) {
     if (f()) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    std::this_thread::sleep_for(std::chrono::milliseconds(40));
   }
   return false;
 }
