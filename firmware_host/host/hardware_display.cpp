@@ -101,7 +101,6 @@ std::expected<std::unique_ptr<unit::TrackerSource>, std::string> unitViewerTrack
 std::expected<HardwareDisplayResult, std::string> displayOnUnit(
     unit::HardwareUnit& hu, sched::Clock& clock, const unit::UnitCalibration& calib,
     unit::SurfaceModel& model, unit::TrackerSource& tracker, const HardwareDisplayOptions& o) {
-  const hw::UnitDescription& u = hu.unit();
   auto surface = model.surface();
   if (!surface) return std::unexpected("run: the model has no surface: expected a scan first");
   // Content, read and checked before the GPU starts.
@@ -169,17 +168,8 @@ std::expected<HardwareDisplayResult, std::string> displayOnUnit(
 
   // Hidden scanning (worker thread: captures and diagnostics) -> the model.
   std::deque<unit::CodeMaps> pending;
-  std::vector<cv::Size> cams, projs;
-  int depth = CV_8U;
-  for (const auto& c : u.cameras) {
-    cams.emplace_back(c.width, c.height);
-    if (c.pixel_format == "Y16") depth = CV_16U;
-  }
-  for (const auto& p : u.projectors) projs.emplace_back(p.width, p.height);
-  auto stream = unit::HiddenScanStream::create(
-      cams, projs, hu.plan().code_patterns, u.plan.references,
-      static_cast<std::int64_t>(hu.plan().frames.size()), depth, scanOptions().decode,
-      [&](const unit::DecodedSet& s) {
+  auto stream =
+      unit::HiddenScanStream::forUnit(hu, scanOptions().decode, [&](const unit::DecodedSet& s) {
         ++res.sets_decoded;
         if (!o.model_updates || model.maps(s.camera, s.projector) == nullptr) return;
         pending.push_back({s.camera, s.projector, s.maps->col.clone(), s.maps->row.clone()});

@@ -88,19 +88,10 @@ int scanOrRun(const HardwareRunOptions& o, unit::HardwareUnit& hu, std::int64_t 
         return cli::kExitFailure;
       }
     }
-  std::vector<cv::Size> cams, projs;
-  int depth = CV_8U;
-  for (const auto& c : u.cameras) {
-    cams.emplace_back(c.width, c.height);
-    if (c.pixel_format == "Y16") depth = CV_16U;
-  }
-  for (const auto& p : u.projectors) projs.emplace_back(p.width, p.height);
   ScanFigures fig;
   std::vector<std::pair<int, int>> done;
-  auto stream = unit::HiddenScanStream::create(
-      cams, projs, hu.plan().code_patterns, u.plan.references,
-      static_cast<std::int64_t>(hu.plan().frames.size()), depth, vision::DecodeOptions{},
-      [&](const unit::DecodedSet& s) {
+  auto stream =
+      unit::HiddenScanStream::forUnit(hu, vision::DecodeOptions{}, [&](const unit::DecodedSet& s) {
         ++fig.sets;
         if (auto r = writeSet(*out, s, u, fig); !r && fig.error.empty()) fig.error = r.error();
       });

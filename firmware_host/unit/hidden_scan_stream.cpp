@@ -61,7 +61,7 @@ std::expected<HiddenScanStream, std::string> HiddenScanStream::create(
 }
 
 std::expected<HiddenScanStream, std::string> HiddenScanStream::forUnit(
-    SimUnit& unit, const vision::DecodeOptions& options, OnSet on_set,
+    const PlanRunner& unit, const vision::DecodeOptions& options, OnSet on_set,
     const MotionOptions& motion) {
   std::vector<cv::Size> cams, projs;
   int depth = CV_8U;

@@ -70,8 +70,8 @@ class HiddenScanStream {
       const std::vector<cv::Size>& camera_sizes, const std::vector<cv::Size>& projector_sizes,
       int code_patterns, bool references, std::int64_t cycle_frames, int depth,
       const vision::DecodeOptions& options, OnSet on_set, const MotionOptions& motion = {});
-  // For a SimUnit's plan and cameras (8- or 16-bit as the sensors read out).
-  static std::expected<HiddenScanStream, std::string> forUnit(SimUnit& unit,
+  // For a unit's plan and cameras (SimUnit or HardwareUnit; 8- or 16-bit as they read out).
+  static std::expected<HiddenScanStream, std::string> forUnit(const PlanRunner& unit,
                                                               const vision::DecodeOptions& options,
                                                               OnSet on_set,
                                                               const MotionOptions& motion = {});
