@@ -7,18 +7,6 @@
 
 namespace procam::sched {
 
-std::uint64_t SplitMix64::next() {
-  // Steele, Lea, Flood: "Fast splittable pseudorandom number generators" (OOPSLA 2014).
-  std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ull);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
-
-double SplitMix64::uniform() {
-  return static_cast<double>(next() >> 11) * 0x1.0p-53;
-}
-
 RandomWakeLatency::RandomWakeLatency(std::uint64_t seed, Nanos base, Nanos tail_mean, Nanos max)
     : rng_(seed), base_(base), tail_mean_(tail_mean), max_(max) {}
 

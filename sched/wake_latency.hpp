@@ -28,12 +28,20 @@ class FixedWakeLatency final : public WakeLatency {
 
 // A small, fully specified generator (SplitMix64): the same seed gives the same draws on every
 // platform and standard library, which std::*_distribution does not promise (I9).
+// Inline: the simulated sensor draws several numbers per pixel, and a call per draw cost more
+// than the draw.
 class SplitMix64 {
  public:
   explicit SplitMix64(std::uint64_t seed) : state_(seed) {}
-  std::uint64_t next();
+  std::uint64_t next() {
+    // Steele, Lea, Flood: "Fast splittable pseudorandom number generators" (OOPSLA 2014).
+    std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+  }
   // Uniform in [0, 1) with 53 bits.
-  double uniform();
+  double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
 
  private:
   std::uint64_t state_;

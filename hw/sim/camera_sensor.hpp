@@ -2,12 +2,14 @@
 // A camera's sensor and read-out, from the light focused on it to the numbers it delivers:
 // defocus (a Gaussian blur of the optical image), photon shot noise (Poisson), read noise
 // (Gaussian), gain, a response curve (gamma) and quantisation to 8 or up to 16 bits. Noise comes
-// from a SplitMix64 stream seeded per capture, so the same seed gives the same image (I9).
+// from SplitMix64 streams seeded per capture and band of rows, so the same seed gives the same
+// image (I9) however many threads read it out.
 #include <cstdint>
 
 #include <opencv2/core.hpp>
 
 #include "hw/sim/installation.hpp"
+#include "hw/sim/ziggurat_normal.hpp"
 #include "sched/wake_latency.hpp"
 
 namespace procam::hw::sim {
@@ -20,8 +22,9 @@ cv::Mat readOutSensor(const CameraSensorSpec& sensor, const cv::Mat& electrons, 
 // the output's full scale (255, or 2^bits - 1), unrounded. For tests and calibration checks.
 double expectedLevel(const CameraSensorSpec& sensor, double electrons);
 
-// A Poisson draw of mean `mean` (Knuth's product method below 30, a rounded normal above), from
-// two uniforms per normal pair (Box-Muller). Exposed for the noise tests.
+// Noise of one read-out band: normals by the ziggurat method (ziggurat_normal.hpp), Poisson
+// draws by inversion of one uniform below a mean of 30 and a rounded normal above. Exposed for
+// the noise tests.
 class NoiseStream {
  public:
   explicit NoiseStream(std::uint64_t seed);
@@ -30,8 +33,7 @@ class NoiseStream {
 
  private:
   sched::SplitMix64 rng_;
-  double spare_ = 0;
-  bool has_spare_ = false;
+  const ZigguratNormal& normal_ = ZigguratNormal::instance();
   double uniform();
 };
 

@@ -1,5 +1,6 @@
 #include "hw/sim/light_transport.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -94,42 +95,58 @@ void LightTransport::accumulate(const Exposure& e, const CameraLayer& layer, cv:
   const double exposure_us = static_cast<double>(e.duration.count()) * 1e-3;
   const auto overlaps = world_.clock().overlaps(e.start, e.start + e.duration);
 
-  out.create(cam.model.size, CV_32FC1);
-  auto* dst = out.ptr<float>(0);
-  const auto ambient = static_cast<float>(world_.installation().ambient * exposure_us);
-  for (std::size_t p = 0; p < n; ++p) dst[p] = ambient * layer.albedo[p];
-
+  // Per projector, the planes each frame showed during the exposure.
+  struct ProjectorLight {
+    std::vector<FrameLight> frames;
+    float base = 0, on = 0;  // every mirror leaks `base` when off; on adds `on` per lit us
+  };
+  std::vector<ProjectorLight> projectors(static_cast<std::size_t>(world_.projectorCount()));
   for (int j = 0; j < world_.projectorCount(); ++j) {
-    // The planes each frame showed during the exposure.
-    std::vector<FrameLight> lights;
+    ProjectorLight& pl = projectors[static_cast<std::size_t>(j)];
     for (std::size_t i = 0; i < overlaps.size(); ++i) {
       const SlotOverlap& o = overlaps[i];
       if (i == 0 || o.frame != overlaps[i - 1].frame) {
         const cv::Mat& words = frames(j).wordsFor(o.frame);
-        lights.push_back({words.empty() ? nullptr : words.ptr<std::uint32_t>(0), {}});
+        pl.frames.push_back({words.empty() ? nullptr : words.ptr<std::uint32_t>(0), {}});
       }
-      lights.back().slots.emplace_back(
+      pl.frames.back().slots.emplace_back(
           o.slot, static_cast<float>(static_cast<double>(o.overlap.count()) * 1e-3));
     }
     const double leak = 1.0 / world_.projector(j).contrast;
-    const auto base = static_cast<float>(leak * exposure_us);  // every mirror leaks when off
-    const auto on = static_cast<float>(1.0 - leak);
-    const float* factor = layer.factor.data() + static_cast<std::size_t>(j) * n;
-    const std::int32_t* mirror = layer.proj_pixel.data() + static_cast<std::size_t>(j) * n;
-    for (std::size_t p = 0; p < n; ++p) {
-      const std::int32_t m = mirror[p];
-      if (m < 0) continue;
-      float lit = 0;
-      for (const FrameLight& fl : lights) {
-        if (!fl.words) continue;
-        const std::uint32_t w = fl.words[m];
-        for (const auto& [slot, us] : fl.slots)
-          if ((w >> slot) & 1u) lit += us;
-      }
-      dst[p] += factor[p] * (base + on * lit);
-    }
+    pl.base = static_cast<float>(leak * exposure_us);
+    pl.on = static_cast<float>(1.0 - leak);
   }
-  out *= cam.sensor.sensitivity_e_per_us;
+
+  out.create(cam.model.size, CV_32FC1);
+  auto* dst = out.ptr<float>(0);
+  const auto ambient = static_cast<float>(world_.installation().ambient * exposure_us);
+  const auto sensitivity = static_cast<float>(cam.sensor.sensitivity_e_per_us);
+  // Pixels are independent: two cores read the look-ups of half the image each.
+  constexpr int kChunk = 4096;
+  const int chunks = static_cast<int>((n + kChunk - 1) / kChunk);
+  cv::parallel_for_(cv::Range(0, chunks), [&](const cv::Range& range) {
+    const std::size_t p0 = static_cast<std::size_t>(range.start) * kChunk;
+    const std::size_t p1 = std::min(n, static_cast<std::size_t>(range.end) * kChunk);
+    for (std::size_t p = p0; p < p1; ++p) dst[p] = ambient * layer.albedo[p];
+    for (std::size_t j = 0; j < projectors.size(); ++j) {
+      const ProjectorLight& pl = projectors[j];
+      const float* factor = layer.factor.data() + j * n;
+      const std::int32_t* mirror = layer.proj_pixel.data() + j * n;
+      for (std::size_t p = p0; p < p1; ++p) {
+        const std::int32_t m = mirror[p];
+        if (m < 0) continue;
+        float lit = 0;
+        for (const FrameLight& fl : pl.frames) {
+          if (!fl.words) continue;
+          const std::uint32_t w = fl.words[m];
+          for (const auto& [slot, us] : fl.slots)
+            if ((w >> slot) & 1u) lit += us;
+        }
+        dst[p] += factor[p] * (pl.base + pl.on * lit);
+      }
+    }
+    for (std::size_t p = p0; p < p1; ++p) dst[p] *= sensitivity;
+  });
 }
 
 std::expected<cv::Mat, std::string> LightTransport::signal(const Exposure& exposure) {

@@ -1,5 +1,6 @@
 #include "hw/sim/light_transport_cache.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -122,17 +123,31 @@ void CameraCache::rebuildAll() {
   mark_.assign(n_, 0);
 }
 
+namespace {
+
+// Pixels are independent: the loops below run over chunks of them on every core, and each
+// pixel's writes (its layer entries and its mark) come from one thread.
+template <typename F>
+void forPixelChunks(std::size_t n, F&& body) {
+  constexpr std::size_t kChunk = 4096;
+  const int chunks = static_cast<int>((n + kChunk - 1) / kChunk);
+  cv::parallel_for_(cv::Range(0, chunks), [&](const cv::Range& range) {
+    body(static_cast<std::size_t>(range.start) * kChunk,
+         std::min(n, static_cast<std::size_t>(range.end) * kChunk));
+  });
+}
+
+}  // namespace
+
 void CameraCache::applyMovables() {
   const Scene& scene = world_.scene();
-  for (std::uint32_t p : dirty_) current_.copyPixel(static_, p, n_);
-  for (std::uint32_t p : dirty_) mark_[p] = 0;
-  dirty_.clear();
-  auto touch = [&](std::size_t p) {
-    if (!mark_[p]) {
-      mark_[p] = 1;
-      dirty_.push_back(static_cast<std::uint32_t>(p));
+  forPixelChunks(dirty_.size(), [&](std::size_t i0, std::size_t i1) {
+    for (std::size_t i = i0; i < i1; ++i) {
+      current_.copyPixel(static_, dirty_[i], n_);
+      mark_[dirty_[i]] = 0;
     }
-  };
+  });
+  dirty_.clear();
 
   std::vector<cv::Rect2d> rects;
   bool everywhere = false;
@@ -148,47 +163,53 @@ void CameraCache::applyMovables() {
         everywhere = true;
     }
   };
+  auto inRects = [&](const cv::Vec2f& n) {
+    bool in = everywhere;
+    for (std::size_t r = 0; r < rects.size() && !in; ++r) in = inside(rects[r], n);
+    return in;
+  };
 
   // Rays the movable objects may now intercept.
   collect(world_.camera(camera_));
   std::vector<std::uint8_t> on_movable(n_, 0);
-  for (std::size_t p = 0; p < n_; ++p) {
-    bool in = everywhere;
-    for (std::size_t r = 0; r < rects.size() && !in; ++r) in = inside(rects[r], cam_norm_[p]);
-    if (!in) continue;
-    const double t_static = std::isfinite(static_.range[p]) ? static_.range[p] : 1e300;
-    const auto hit =
-        scene.cast({centre_, cv::Vec3d(dirs_[p])}, 1e-3, t_static, Scene::Filter::Movable);
-    if (!hit) continue;
-    // A movable surface in front: everything about this pixel is new, its shadows from all.
-    evaluate(p, Scene::Filter::All, Scene::Filter::All, t_static + 1.0, current_);
-    on_movable[p] = 1;
-    touch(p);
-  }
+  forPixelChunks(n_, [&](std::size_t p0, std::size_t p1) {
+    for (std::size_t p = p0; p < p1; ++p) {
+      if (!inRects(cam_norm_[p])) continue;
+      const double t_static = std::isfinite(static_.range[p]) ? static_.range[p] : 1e300;
+      const auto hit =
+          scene.cast({centre_, cv::Vec3d(dirs_[p])}, 1e-3, t_static, Scene::Filter::Movable);
+      if (!hit) continue;
+      // A movable surface in front: everything about this pixel is new, its shadows from all.
+      evaluate(p, Scene::Filter::All, Scene::Filter::All, t_static + 1.0, current_);
+      on_movable[p] = 1;
+      mark_[p] = 1;
+    }
+  });
   // Static points the movable objects may now shadow.
   for (std::size_t j = 0; j < projectors_; ++j) {
     const ProjectorSpec& proj = world_.projector(static_cast<int>(j));
     collect(proj);
     if (rects.empty() && !everywhere) continue;
-    for (std::size_t p = 0; p < n_; ++p) {
-      const std::size_t i = j * n_ + p;
-      if (on_movable[p] || static_.factor[i] <= 0) continue;
-      bool in = everywhere;
-      for (std::size_t r = 0; r < rects.size() && !in; ++r) in = inside(rects[r], proj_norm_[i]);
-      if (!in) continue;
-      const cv::Vec3d P(static_.point[p]), n(static_.normal[p]);
-      cv::Vec3d l = proj.position_mm - P;
-      const double d = cv::norm(l);
-      l /= d;
-      if (scene.occluded({P + kShadowOffsetMm * n, l}, 0.0, d - 2 * kShadowOffsetMm,
-                         Scene::Filter::Movable)) {
-        current_.factor[i] = 0;
-        current_.proj_pixel[i] = -1;
-        current_.shadowed[i] = 1;
-        touch(p);
+    forPixelChunks(n_, [&](std::size_t p0, std::size_t p1) {
+      for (std::size_t p = p0; p < p1; ++p) {
+        const std::size_t i = j * n_ + p;
+        if (on_movable[p] || static_.factor[i] <= 0 || !inRects(proj_norm_[i])) continue;
+        const cv::Vec3d P(static_.point[p]), n(static_.normal[p]);
+        cv::Vec3d l = proj.position_mm - P;
+        const double d = cv::norm(l);
+        l /= d;
+        if (scene.occluded({P + kShadowOffsetMm * n, l}, 0.0, d - 2 * kShadowOffsetMm,
+                           Scene::Filter::Movable)) {
+          current_.factor[i] = 0;
+          current_.proj_pixel[i] = -1;
+          current_.shadowed[i] = 1;
+          mark_[p] = 1;
+        }
       }
-    }
+    });
   }
+  for (std::size_t p = 0; p < n_; ++p)
+    if (mark_[p]) dirty_.push_back(static_cast<std::uint32_t>(p));
 }
 
 std::size_t CameraCache::update() {

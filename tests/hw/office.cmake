@@ -10,6 +10,7 @@ procam_add_test(NAME hw_office_tests LABEL unit
   LIBS procam_hw_sim)
 procam_add_test(NAME hw_light_transport_tests LABEL sim
   SOURCES ${CMAKE_CURRENT_LIST_DIR}/light_transport_test.cpp
+          ${CMAKE_CURRENT_LIST_DIR}/sensor_noise_test.cpp
   LIBS procam_hw_sim)
 procam_add_test(NAME hw_light_decode_tests LABEL sim
   SOURCES ${CMAKE_CURRENT_LIST_DIR}/light_decode_test.cpp
