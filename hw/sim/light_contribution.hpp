@@ -21,11 +21,11 @@ struct Contribution {
 };
 
 // `view_dir`: unit vector from the point toward the viewpoint. `filter` selects the objects
-// that may cast the shadow.
-inline Contribution contributionAt(const Scene& scene, const ProjectorSpec& proj,
-                                   const cv::Vec3d& point, const cv::Vec3d& normal, double albedo,
-                                   double specular, double shininess, const cv::Vec3d& view_dir,
-                                   Scene::Filter filter) {
+// that may cast the shadow (a Scene::Filter or a Scene::ObjectSet).
+template <typename ObjectFilter>
+Contribution contributionAt(const Scene& scene, const ProjectorSpec& proj, const cv::Vec3d& point,
+                            const cv::Vec3d& normal, double albedo, double specular,
+                            double shininess, const cv::Vec3d& view_dir, ObjectFilter filter) {
   Contribution c;
   const cv::Point2d px = projectToDevice(proj, point);
   if (!std::isfinite(px.x)) return c;

@@ -81,6 +81,11 @@ class LightTransport {
   std::size_t lastRecomputed(int camera) const {
     return last_recomputed_[static_cast<std::size_t>(camera)];
   }
+  // Times `camera`'s static layer was computed (devices moved, objects came to rest or moved).
+  std::size_t cacheRebuilds(int camera) const {
+    const auto& c = caches_[static_cast<std::size_t>(camera)];
+    return c ? c->rebuilds() : 0;
+  }
 
   OfficeWorld& world() { return world_; }
 

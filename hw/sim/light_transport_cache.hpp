@@ -3,13 +3,14 @@
 // projector, which mirror lights it and how strongly (zero in shadow). The geometry of a capture
 // does not depend on what the projectors show, so a capture only has to look words up.
 //
-// Two layers: `static` holds the fixed objects alone and is computed once (again only when a
-// device is knocked); `current` adds the movable objects where they are now. When one moves, only
-// the pixels it can touch are redone: those whose camera ray passes the object's bounding box
-// (the box's projection is the hull of its corners' projections, in undistorted normalised
-// coordinates), and, per projector, those whose static point falls inside the box's projection
-// from that projector (the only points it can shadow). Pixels changed last time are restored from
-// `static` first.
+// Two layers: `static` holds the fixed objects and the movable ones at rest (still for the last
+// kRestUpdates updates: the board once it is put down, a person who stands), computed again only
+// when a device is knocked or an object starts or stops moving; `current` adds the moving objects
+// where they are now. Each update redoes only the pixels a moving object can touch: those whose
+// camera ray passes the object's bounding box (the box's projection is the hull of its corners'
+// projections, in undistorted normalised coordinates), and, per projector, those whose static
+// point falls inside the box's projection from that projector (the only points it can shadow).
+// Pixels changed last time are restored from `static` first.
 #include <cstdint>
 #include <vector>
 
@@ -40,6 +41,8 @@ class CameraCache {
 
   // Brings current() up to date with the world. Returns the number of pixels recomputed.
   std::size_t update();
+  // Times the static layer was computed (the first time included).
+  std::size_t rebuilds() const { return rebuilds_; }
   const CameraLayer& current() const { return current_; }
   int width() const { return w_; }
   int height() const { return h_; }
@@ -49,8 +52,8 @@ class CameraCache {
   void rebuildAll();
   void applyMovables();
   // Casts pixel p against `hit_filter`, lights it with shadows from `shadow_filter`.
-  void evaluate(std::size_t p, Scene::Filter hit_filter, Scene::Filter shadow_filter, double t_max,
-                CameraLayer& out) const;
+  void evaluate(std::size_t p, Scene::ObjectSet hit_filter, Scene::ObjectSet shadow_filter,
+                double t_max, CameraLayer& out) const;
   // Normalised-coordinate bounds of a box seen from a device; false when a corner is behind
   // it (then everything counts as inside).
   static bool boxInDevice(const Bounds& b, const DeviceSpec& d, cv::Rect2d& r);
@@ -63,11 +66,23 @@ class CameraCache {
   std::vector<cv::Vec3f> dirs_;       // world ray direction per pixel (unit)
   std::vector<cv::Vec2f> cam_norm_;   // undistorted normalised coordinates per pixel
   std::vector<cv::Vec2f> proj_norm_;  // [j * n + p]: the static point seen from projector j
+  // [d * tiles + t]: bounds of tile t's pixels in the camera (d = 0) and projector d - 1.
+  std::vector<cv::Rect2f> tile_bounds_;
   CameraLayer static_, current_;
   std::vector<std::uint32_t> dirty_;  // pixels where current_ differs from static_
   std::vector<std::uint8_t> mark_;
   std::uint64_t scene_version_ = ~0ull, device_version_ = ~0ull;
-  bool has_movables_ = false;
+  // Updates a movable object must stay still to join the static layer: one still update can be
+  // a pause between two steps; a rebuild costs about as much as 20 updates of a walking person.
+  static constexpr int kRestUpdates = 3;
+  struct ObjectTrack {
+    vision::Pose pose;
+    bool seen = false;
+    int still_updates = 0;
+  };
+  std::vector<ObjectTrack> objects_;  // per scene object (fixed ones unused)
+  Scene::ObjectSet base_;             // the objects in static_
+  std::size_t rebuilds_ = 0;
 };
 
 }  // namespace procam::hw::sim

@@ -14,6 +14,11 @@ namespace {
 
 constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
 
+cv::Vec3d inverse(const cv::Vec3d& d) {
+  // +-inf for axis-parallel rays: IEEE arithmetic handles the slab test.
+  return {1.0 / d[0], 1.0 / d[1], 1.0 / d[2]};
+}
+
 cv::Matx33d rotX(double a) {
   const double c = std::cos(a), s = std::sin(a);
   return {1, 0, 0, 0, c, -s, 0, s, c};
@@ -83,10 +88,13 @@ void Bounds::add(const cv::Vec3d& p) {
 }
 
 bool Bounds::hitBy(const Ray& ray, double t_max) const {
+  return hitBy(ray.origin, inverse(ray.dir), t_max);
+}
+
+bool Bounds::hitBy(const cv::Vec3d& origin, const cv::Vec3d& inv_dir, double t_max) const {
   double t0 = 0, t1 = t_max;
   for (int a = 0; a < 3; ++a) {
-    const double inv = 1.0 / ray.dir[a];  // +-inf for axis-parallel rays: IEEE handles the slab
-    double ta = (lo[a] - ray.origin[a]) * inv, tb = (hi[a] - ray.origin[a]) * inv;
+    double ta = (lo[a] - origin[a]) * inv_dir[a], tb = (hi[a] - origin[a]) * inv_dir[a];
     if (ta > tb) std::swap(ta, tb);
     t0 = std::max(t0, ta);
     t1 = std::min(t1, tb);
@@ -159,6 +167,10 @@ std::expected<Scene, std::string> Scene::fromInstallation(const Installation& in
     quad("wall_east", {s[0], 0, s[2]}, {0, s[1], 0}, {0, 0, -s[2]}, inst.room.wall_albedo);
     scene.addObject(std::move(room), names);
   }
+  if (inst.objects.size() + 1 > static_cast<std::size_t>(kMaxObjects))
+    return std::unexpected(inst.source_file + ": objects: " + std::to_string(inst.objects.size()) +
+                           " objects: expected at most " + std::to_string(kMaxObjects - 1) +
+                           " (the room is one more)");
   for (const auto& spec : inst.objects) {
     Object o;
     std::vector<std::string> names;
@@ -251,14 +263,32 @@ bool Scene::castLocal(const Object& o, const Ray& local, double t_min, double t_
   return found;
 }
 
+Scene::ObjectSet Scene::objects(Filter filter) const {
+  ObjectSet set;
+  for (std::size_t i = 0; i < objects_.size(); ++i)
+    if (filter == Filter::All || (filter == Filter::Movable) == objects_[i].movable)
+      set.bits |= std::uint64_t{1} << i;
+  return set;
+}
+
 std::optional<Hit> Scene::cast(const Ray& ray, double t_min, double t_max, Filter filter) const {
+  return cast(ray, t_min, t_max, objects(filter));
+}
+
+bool Scene::occluded(const Ray& ray, double t_min, double t_max, Filter filter) const {
+  return occluded(ray, t_min, t_max, objects(filter));
+}
+
+std::optional<Hit> Scene::cast(const Ray& ray, double t_min, double t_max, ObjectSet set) const {
   const Object* best_obj = nullptr;
   int best_part = -1;
   double best_t = t_max;
   cv::Vec3d best_n;
   cv::Vec2d best_uv;
-  for (const Object& o : objects_) {
-    if (!accepts(o, filter) || !o.bounds.hitBy(ray, best_t)) continue;
+  const cv::Vec3d inv_dir = inverse(ray.dir);
+  for (std::size_t i = 0; i < objects_.size(); ++i) {
+    const Object& o = objects_[i];
+    if (!set.has(static_cast<int>(i)) || !o.bounds.hitBy(ray.origin, inv_dir, best_t)) continue;
     // Rigid transforms keep lengths, so t is the same in both frames.
     const Ray local{o.to_local.apply(ray.origin), o.to_local.R * ray.dir};
     double t = 0;
@@ -289,9 +319,11 @@ std::optional<Hit> Scene::cast(const Ray& ray, double t_min, double t_max, Filte
   return h;
 }
 
-bool Scene::occluded(const Ray& ray, double t_min, double t_max, Filter filter) const {
-  for (const Object& o : objects_) {
-    if (!accepts(o, filter) || !o.bounds.hitBy(ray, t_max)) continue;
+bool Scene::occluded(const Ray& ray, double t_min, double t_max, ObjectSet set) const {
+  const cv::Vec3d inv_dir = inverse(ray.dir);
+  for (std::size_t i = 0; i < objects_.size(); ++i) {
+    const Object& o = objects_[i];
+    if (!set.has(static_cast<int>(i)) || !o.bounds.hitBy(ray.origin, inv_dir, t_max)) continue;
     const Ray local{o.to_local.apply(ray.origin), o.to_local.R * ray.dir};
     double t = 0;
     int part = -1;

@@ -42,8 +42,11 @@ struct Bounds {
   cv::Vec3d lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
   void add(const cv::Vec3d& p);
   bool empty() const { return lo[0] > hi[0]; }
-  // The ray's entry distance when it crosses the box before `t_max`.
+  // Whether the ray crosses the box before `t_max`.
   bool hitBy(const Ray& ray, double t_max) const;
+  // The same with the ray's per-axis 1 / dir worked out once (+-inf on an axis it parallels):
+  // scene casts test every object's box with one ray, and the divisions were their largest cost.
+  bool hitBy(const cv::Vec3d& origin, const cv::Vec3d& inv_dir, double t_max) const;
   std::array<cv::Vec3d, 8> corners() const;
 };
 
@@ -74,13 +77,22 @@ class Scene {
   int surfaceCount() const { return static_cast<int>(surface_names_.size()) - 1; }
   int objectOfSurface(SurfaceId id) const { return surface_object_[id]; }
 
-  // Which objects a query considers.
+  // Which objects a query considers: by kind, or any set of them (bit i: object i; a scene has
+  // at most kMaxObjects).
   enum class Filter { All, Fixed, Movable };
+  struct ObjectSet {
+    std::uint64_t bits = 0;
+    bool has(int object) const { return (bits >> object) & 1u; }
+  };
+  static constexpr int kMaxObjects = 64;
+  ObjectSet objects(Filter filter) const;
   // The nearest hit with t in (t_min, t_max); nullopt when none.
   std::optional<Hit> cast(const Ray& ray, double t_min = 1e-3, double t_max = 1e300,
                           Filter filter = Filter::All) const;
+  std::optional<Hit> cast(const Ray& ray, double t_min, double t_max, ObjectSet set) const;
   // Whether anything lies on the ray strictly between t_min and t_max (shadow rays).
   bool occluded(const Ray& ray, double t_min, double t_max, Filter filter = Filter::All) const;
+  bool occluded(const Ray& ray, double t_min, double t_max, ObjectSet set) const;
 
  private:
   struct Primitive {
@@ -101,9 +113,6 @@ class Scene {
   // part.
   static bool castLocal(const Object& o, const Ray& local, double t_min, double t_max, double& t,
                         int& part, cv::Vec3d& normal, cv::Vec2d& uv);
-  bool accepts(const Object& o, Filter f) const {
-    return f == Filter::All || (f == Filter::Movable) == o.movable;
-  }
   void addObject(Object o, const std::vector<std::string>& part_names);
 
   std::vector<Object> objects_;

@@ -187,54 +187,88 @@ TEST(LightTransport, BoardShadowsTheWallUntilItIsMoved) {
 
 // The walking person and the moved board, through the cache's partial updates, give the same
 // signal as an office where they stand still as fixed objects (computed from scratch).
+void showLitFrames(OfficeWorld& w, LightTransport& l) {
+  for (int j = 0; j < w.projectorCount(); ++j)
+    ASSERT_TRUE(l.show(j, 0, test::uniformFrame(w.projector(j).model.size, 0x00AAAAAA)));
+}
+
+// The signal of exposure `e` computed from scratch in an office whose person and board stand
+// where they are in `moving` now, as fixed objects.
+cv::Mat freshSignal(const OfficeWorld& moving, const Exposure& e) {
+  Installation still = test::officeInstallation();
+  for (auto& c : still.cameras) c.sensor = test::idealSensor(16);
+  const Scene& scene = moving.scene();
+  for (auto& obj : still.objects) {
+    if (obj.name != "person" && obj.name != "board") continue;
+    const vision::Pose pose = scene.objectPose(scene.objectIndex(obj.name));
+    // Placement angles from the rotation (x, then y, then z: R = Rz Ry Rx).
+    const double deg = 180 / 3.14159265358979323846;
+    obj.position_mm = pose.T;
+    obj.rotation_deg = {std::atan2(pose.R(2, 1), pose.R(2, 2)) * deg,
+                        -std::asin(pose.R(2, 0)) * deg,
+                        std::atan2(pose.R(1, 0), pose.R(0, 0)) * deg};
+    obj.path = {};
+    obj.movable = false;
+  }
+  auto fresh_world = test::makeWorld(still);
+  LightTransport fresh(*fresh_world);
+  showLitFrames(*fresh_world, fresh);
+  fresh_world->setTime(e.start);  // no paths: time changes nothing
+  auto expected = fresh.signal(e);
+  EXPECT_TRUE(expected);
+  return expected ? *expected : cv::Mat();
+}
+
+void expectSameSignal(const cv::Mat& cached, const cv::Mat& expected, const std::string& what) {
+  double worst = 0, peak = 0;
+  cv::minMaxLoc(cv::abs(cached - expected), nullptr, &worst);
+  cv::minMaxLoc(expected, nullptr, &peak);
+  EXPECT_LE(worst, 1e-4 * peak) << what;
+}
+
 TEST(LightTransport, CachedUpdatesAfterMotionEqualAFreshComputation) {
   Office moving;
-  const auto lit_frame = [&](OfficeWorld& w, LightTransport& l) {
-    for (int j = 0; j < w.projectorCount(); ++j)
-      ASSERT_TRUE(l.show(j, 0, test::uniformFrame(w.projector(j).model.size, 0x00AAAAAA)));
-  };
-  lit_frame(*moving.world, *moving.light);
+  showLitFrames(*moving.world, *moving.light);
   ASSERT_TRUE(moving.light->signal(moving.inSlot(1, 1)));  // builds the cache at t ~ 0
-  const vision::Pose board_pose = poseFromPlacement({1300, 2850, 750}, {-20, 0, 10});
-  ASSERT_TRUE(moving.world->moveObject("board", board_pose));
+  ASSERT_TRUE(
+      moving.world->moveObject("board", poseFromPlacement({1300, 2850, 750}, {-20, 0, 10})));
   const std::int64_t frame = 200;  // 3.3 s in: the person has walked to the east side
   for (int cam = 0; cam < 2; ++cam) {
     const Exposure e = moving.inSlot(frame, 1, Nanos(50'000), Nanos(500'000), cam);
     auto cached = moving.light->signal(e);
     ASSERT_TRUE(cached);
-
-    Installation still = test::officeInstallation();
-    for (auto& c : still.cameras) c.sensor = test::idealSensor(16);
-    const vision::Pose person =
-        moving.world->scene().objectPose(moving.world->scene().objectIndex("person"));
-    // The same poses as fixed placements: the person's is a turn about z (its heading).
-    const double heading =
-        std::atan2(person.R(1, 0), person.R(0, 0)) * 180 / 3.14159265358979323846;
-    for (auto& obj : still.objects) {
-      if (obj.name == "person") {
-        obj.position_mm = person.T;
-        obj.rotation_deg = {0, 0, heading};
-      } else if (obj.name == "board") {
-        obj.position_mm = {1300, 2850, 750};
-        obj.rotation_deg = {-20, 0, 10};
-      } else {
-        continue;
-      }
-      obj.path = {};
-      obj.movable = false;
-    }
-    auto fresh_world = test::makeWorld(still);
-    LightTransport fresh(*fresh_world);
-    lit_frame(*fresh_world, fresh);
-    fresh_world->setTime(e.start);  // no paths: time changes nothing
-    auto expected = fresh.signal(e);
-    ASSERT_TRUE(expected);
-    double worst = 0, peak = 0;
-    cv::minMaxLoc(cv::abs(*cached - *expected), nullptr, &worst);
-    cv::minMaxLoc(*expected, nullptr, &peak);
-    EXPECT_LE(worst, 1e-4 * peak) << "camera " << cam;
+    expectSameSignal(*cached, freshSignal(*moving.world, e), "camera " + std::to_string(cam));
     EXPECT_GT(moving.light->lastRecomputed(cam), 0u);
   }
+}
+
+TEST(LightTransport, ObjectsJoinAndLeaveTheStaticLayerAsTheyRestAndMove) {
+  // The person walks every frame; the board rests, joins the static layer after a few updates,
+  // is moved (and leaves it), then rests again. Every step must equal a fresh computation.
+  Office moving;
+  showLitFrames(*moving.world, *moving.light);
+  const int cam = 0;
+  auto at = [&](std::int64_t frame) {
+    return moving.inSlot(frame, 1, Nanos(50'000), Nanos(500'000), cam);
+  };
+  ASSERT_TRUE(moving.light->signal(at(1)));
+  const std::size_t first = moving.light->cacheRebuilds(cam);
+  std::int64_t frame = 2;
+  auto check = [&](const std::string& what) {
+    auto cached = moving.light->signal(at(frame));
+    ASSERT_TRUE(cached);
+    expectSameSignal(*cached, freshSignal(*moving.world, at(frame)),
+                     what + " (frame " + std::to_string(frame) + ")");
+  };
+  for (; frame < 8; ++frame) check("walking, board at rest");
+  // The board, still since the start, joined the static layer: one rebuild.
+  EXPECT_EQ(moving.light->cacheRebuilds(cam), first + 1);
+  ASSERT_TRUE(
+      moving.world->moveObject("board", poseFromPlacement({1300, 2850, 750}, {-20, 0, 10})));
+  check("board just moved");
+  EXPECT_EQ(moving.light->cacheRebuilds(cam), first + 2);  // it left the static layer
+  for (++frame; frame < 14; ++frame) check("walking, board at rest again");
+  EXPECT_EQ(moving.light->cacheRebuilds(cam), first + 3);
 }
 
 TEST(LightTransport, SameSeedSameImageOtherSeedOtherNoise) {
