@@ -1,6 +1,11 @@
 #include "firmware_host/unit/capture_match.hpp"
 
 namespace procam::unit {
+namespace {
+
+constexpr const char* kNotLocked = "frame lock not locked";
+
+}  // namespace
 
 std::string_view matchOutcomeReason(drivers::MatchOutcome o) {
   switch (o) {
@@ -43,9 +48,22 @@ MatchedCapture toMatchedCapture(int camera, const drivers::MatchResult& m,
   mc.reason = matchOutcomeReason(m.outcome);
   if (mc.valid && !marks.locked(m.trigger.frame)) {
     mc.valid = false;
-    mc.reason = "frame lock not locked";
+    mc.reason = kNotLocked;
   }
   return mc;
+}
+
+void countCapture(const MatchedCapture& capture, const drivers::MatchResult& match,
+                  SimUnitStats& stats) {
+  ++stats.captures;
+  if (capture.valid)
+    ++stats.captures_valid;
+  else if (capture.reason == kNotLocked)
+    ++stats.invalid_unlocked;
+  else if (match.outcome == drivers::MatchOutcome::LateTrigger)
+    ++stats.invalid_late;
+  else
+    ++stats.invalid_unmatched;
 }
 
 }  // namespace procam::unit

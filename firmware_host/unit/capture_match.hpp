@@ -44,4 +44,9 @@ MatchedCapture toMatchedCapture(int camera, const drivers::MatchResult& match,
                                 const drivers::CapturedFrame& frame, sched::Nanos exposure,
                                 std::int64_t base, const LockMarks& marks);
 
+// Counts the capture in the unit's statistics: captures, valid, and why not (unlocked, late,
+// unmatched).
+void countCapture(const MatchedCapture& capture, const drivers::MatchResult& match,
+                  SimUnitStats& stats);
+
 }  // namespace procam::unit

@@ -160,15 +160,7 @@ void HardwareUnit::Impl::deliver(CameraRig& cam, int index, const drivers::Captu
                                  std::int64_t base) {
   const drivers::MatchResult m = cam.matcher->match(frame);
   MatchedCapture mc = toMatchedCapture(index, m, frame, cam.exposure, base, marks);
-  ++st.captures;
-  if (mc.valid)
-    ++st.captures_valid;
-  else if (mc.reason == "frame lock not locked")
-    ++st.invalid_unlocked;
-  else if (m.outcome == drivers::MatchOutcome::LateTrigger)
-    ++st.invalid_late;
-  else
-    ++st.invalid_unmatched;
+  countCapture(mc, m, st);
   if (opt.keep_images) {
     const int type = frame.format == drivers::PixelFormat::Y16    ? CV_16UC1
                      : frame.format == drivers::PixelFormat::Yuyv ? CV_8UC2

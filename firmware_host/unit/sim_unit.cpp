@@ -503,15 +503,7 @@ void SimUnit::Impl::deliver(CameraRig& cam, int index, const drivers::CapturedFr
   const drivers::MatchResult m = cam.matcher->match(frame);
   // The same verdict as the hardware unit's (capture_match.hpp).
   MatchedCapture mc = toMatchedCapture(index, m, frame, cam.exposure, base, lock_marks);
-  ++st.captures;
-  if (mc.valid)
-    ++st.captures_valid;
-  else if (mc.reason == "frame lock not locked")
-    ++st.invalid_unlocked;
-  else if (m.outcome == drivers::MatchOutcome::LateTrigger)
-    ++st.invalid_late;
-  else
-    ++st.invalid_unmatched;
+  countCapture(mc, m, st);
   std::uint64_t h =
       fnv(st.trace_hash, static_cast<std::uint64_t>(mc.frame) * 16 +
                              static_cast<std::uint64_t>(index) * 2 + (mc.valid ? 1 : 0));
