@@ -240,11 +240,31 @@ int calibratedMode(const HardwareRunOptions& o, unit::HardwareUnit& hu, sched::C
     d.look_at_mm = o.look_at_mm;
     d.on_frame = o.on_display_frame;
     d.progress = [&](const std::string& l) { progressLine(o.progress, "run", l); };
+    // Each drift and autocalibration as it happens, on a line of its own (the progress line,
+    // when on, is cleared first and drawn again by the next progress call).
+    d.on_event = [&](const std::string& l) {
+      std::fprintf(stderr, "%sprocamd: [run] %s\n", o.progress ? "\r\033[K" : "", l.c_str());
+    };
     auto shown = displayOnUnit(hu, clock, calib, scan->model, **tracker, d);
-    if (shown)
-      report.section("Display", shown->markdown);
-    else
+    if (shown) {
+      std::string md = shown->markdown;
+      // The poses autocalibration recovered, for the technician to compare or take as --calib
+      // (the next run scans afresh either way).
+      const bool recovered = std::any_of(shown->drifts.begin(), shown->drifts.end(),
+                                         [](const auto& e) { return e.recovered; });
+      if (recovered) {
+        auto written = out.writeWith("calib_recovered.yml", [&](const std::filesystem::path& tmp) {
+          return unit::writeUnitCalibration(tmp, shown->calibration, hu.unit().name);
+        });
+        if (written)
+          md += "\nWritten: calib_recovered.yml (the calibration with the recovered poses).\n";
+        else
+          done = std::unexpected(written.error());
+      }
+      report.section("Display", md);
+    } else {
       done = std::unexpected(shown.error());
+    }
   }
   return finish(o, out, report, hu, done);
 }

@@ -17,7 +17,9 @@
 //           scanning goes on; with --calib: a scan first (the model is the room as it is now),
 //           then the display pipeline renders --content (or the test card) for the unit file's
 //           viewer onto the model, with the hidden scanning's sparse model updates
-//           (hardware_display.hpp).
+//           (hardware_display.hpp); a projector the update finds drifted is autocalibrated
+//           from its codes and the display rebuilt, each event on stderr and in report.md, the
+//           recovered poses in calib_recovered.yml.
 #include <cstdint>
 #include <filesystem>
 #include <functional>

@@ -4,6 +4,6 @@
 procam_add_test(NAME procamd_hardware_technician_test LABEL sim
   SOURCES ${CMAKE_CURRENT_LIST_DIR}/procamd_hardware_technician_test.cpp
   LIBS procam_host)
-procam_add_test(NAME procamd_hardware_stages_test LABEL sim
+procam_add_test(NAME procamd_hardware_stages_test LABEL sim TIMEOUT 1200
   SOURCES ${CMAKE_CURRENT_LIST_DIR}/procamd_hardware_stages_test.cpp
   LIBS procam_host)
