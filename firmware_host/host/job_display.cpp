@@ -71,17 +71,50 @@ double surfaceRms(unit::SurfaceModel& model, hw::sim::LightTransport& light,
   return n ? std::sqrt(sum / static_cast<double>(n)) : std::nan("");
 }
 
+// The share of one surface's pixels (all cameras, as the truth sees it now) where the model has
+// a point: the RMS above is over those only, so a model that left the changed part of a surface
+// empty would read as correct; this says how much of it the figure covers.
+double surfaceCoverage(unit::SurfaceModel& model, hw::sim::LightTransport& light,
+                       const std::string& surface) {
+  std::size_t modelled = 0, seen = 0;
+  const auto& scene = light.world().scene();
+  for (int cam = 0; cam < static_cast<int>(model.calibration().cameras.size()); ++cam) {
+    auto rep = unit::depthErrorInSimulation(light, cam, model.worldPoints(cam));
+    if (!rep) continue;
+    const cv::Mat& ids = light.trueSurfaces(cam);
+    for (int y = 0; y < ids.rows; ++y)
+      for (int x = 0; x < ids.cols; ++x)
+        if (scene.surfaceName(ids.at<int>(y, x)) == surface) {
+          ++seen;
+          if (std::isfinite(rep->error_mm.at<float>(y, x))) ++modelled;
+        }
+  }
+  return seen ? static_cast<double>(modelled) / static_cast<double>(seen) : 0.0;
+}
+
 struct Events {
   std::int64_t move_at = -1, knock_at = -1;
   bool moved = false, knocked = false;
   std::int64_t model_correct_at = -1, display_correct_at = -1;
   std::int64_t drift_seen_at = -1, autocalibrated_at = -1, psnr_back_at = -1;
   double board_rms_before = 0, board_rms_after_move = 0, board_rms_recovered = 0;
+  double board_cover_before = 0, board_cover_recovered = 0;  // surfaceCoverage
   double psnr_before_knock = 0, psnr_after_knock = 0, psnr_recovered = 0;
   unit::PoseRecovery recovery;
   int knocked_projector = -1;
   std::optional<unit::Gaze> knock_gaze;  // the viewer's eye when the projector was turned
   std::vector<std::string> log;
+  // The unit as it stood before the knock (the projector's true pose, the calibration and the
+  // surface shown), to measure at a recovery probe what the viewer would see at that frame had
+  // the projector not moved: the walking person changes the figure from frame to frame by more
+  // than the 1 dB the recovery is judged by (docs/procamd.md).
+  vision::Pose world_pose_before;
+  std::optional<unit::UnitCalibration> calib_before;
+  std::shared_ptr<const unit::PublishedSurface> surface_before;
+  double psnr_unmoved = 0;  // at the recovery probe, the projector where it was
+  // The first probe within 1 dB of the figure at the knock (another moment of the walk).
+  std::int64_t psnr_back_strict_at = -1;
+  double psnr_strict = 0;
 };
 
 }  // namespace
@@ -131,6 +164,7 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
   if (c.options.knock_projector) ev.knock_at = start + c.options.run_frames * 11 / 20;
   ev.knocked_projector = 0;  // wall_north: the projector behind the board
   ev.board_rms_before = surfaceRms(model, c.unit->light(), "board.face");
+  ev.board_cover_before = surfaceCoverage(model, c.unit->light(), "board.face");
 
   std::vector<ViewerFigures> walk;
   std::optional<BlendFigures> blend;
@@ -214,6 +248,11 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
     auto up = model.update(maps);
     if (!up) return std::unexpected("run: model update: " + up.error());
     const std::int64_t at = rendered_frame;
+    for (int j : up->held_projectors)
+      ev.log.push_back(
+          fmt("frame %.0f: codes of projector %.0f held (they disagree with the "
+              "model over most of its view, not as one drift)",
+              static_cast<double>(at - start), j));
     std::size_t px = 0;
     for (auto n : up->updated_pixels) px += n;
     if (px > 0)
@@ -225,6 +264,7 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
       if (rms <= std::max(1.5 * ev.board_rms_before, ev.board_rms_before + 1.0)) {
         ev.model_correct_at = at;
         ev.board_rms_recovered = rms;
+        ev.board_cover_recovered = surfaceCoverage(model, c.unit->light(), "board.face");
       }
     }
     for (int j : up->drifted_projectors) {
@@ -238,8 +278,16 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
                          " failed: " + rec.error());
         continue;
       }
-      if (auto r = model.setProjectorPose(j, rec->world_to_device, mine); !r)
+      // Codes that disagree with the new pose (planes of the old pose in a set shown while it
+      // turned) stay out of the model; they come back with the pair's next set.
+      std::vector<std::size_t> dropped;
+      auto kept = unit::codesAgreeingWithPose(model, j, mine, rec->world_to_device,
+                                              std::max(1.5, 3 * rec->rms_px), &dropped);
+      if (!kept) return std::unexpected("run: autocalibration: " + kept.error());
+      if (auto r = model.setProjectorPose(j, rec->world_to_device, *kept); !r)
         return std::unexpected("run: autocalibration: " + r.error());
+      std::size_t dropped_codes = 0;
+      for (auto n : dropped) dropped_codes += n;
       calib.projectors[static_cast<std::size_t>(j)].world_to_device = rec->world_to_device;
       rebuild_display = true;
       if (j == ev.knocked_projector) {
@@ -248,9 +296,10 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
       }
       ev.log.push_back(
           fmt("frame %.0f: drift of projector %.0f; autocalibration moved it by "
-              "%.2f degree, %.1f mm (%.0f inliers)",
+              "%.2f degree, %.1f mm (%.0f inliers",
               static_cast<double>(at - start), j, rec->rotation_change_deg, rec->centre_change_mm,
-              static_cast<double>(rec->inliers)));
+              static_cast<double>(rec->inliers)) +
+          fmt(", %.0f codes off the new pose left out)", static_cast<double>(dropped_codes)));
     }
     return {};
   };
@@ -329,6 +378,9 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
           vision::Pose::fromRodrigues({0, kKnockDeg * CV_PI / 180.0, 0}, {0, 0, 0}).R;
       p.R = turn * p.R;
       p.T = turn * p.T;  // turned about its own centre: the centre stays where it was
+      ev.world_pose_before = world.projector(j).world_to_device;
+      ev.calib_before = calib;
+      ev.surface_before = model.surface();
       world.setProjectorPose(j, p);
       ev.knocked = true;
       ev.knock_at = now;
@@ -338,14 +390,41 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
                        fmt(" turned by %.1f degree; viewer PSNR %.1f -> %.1f dB", kKnockDeg,
                            ev.psnr_before_knock, ev.psnr_after_knock));
     }
-    if (recovery_probe_at >= 0 && now >= recovery_probe_at && recovery_probes < 2) {
+    if (recovery_probe_at >= 0 && now >= recovery_probe_at && recovery_probes < 3) {
       ++recovery_probes;
       recovery_probe_at = -1;
+      // The same frame as the unit would have shown it with the projector never moved
+      // (simulation only: its true pose back for the look, the display of the knock).
+      const int j = ev.knocked_projector;
+      const vision::Pose knocked = world.projector(j).world_to_device;
+      auto unmoved = unit::DisplayPipeline::create(**egl, *ev.calib_before, c.unit->plan(), dopt);
+      if (!unmoved) return std::unexpected("run: display: " + unmoved.error());
+      if (auto r = (*unmoved)->setSurface(ev.surface_before->mesh); !r)
+        return std::unexpected("run: " + r.error());
+      if (auto r = (*unmoved)->setDesktop(card, kDesktopDistanceMm); !r)
+        return std::unexpected("run: " + r.error());
+      world.setProjectorPose(j, ev.world_pose_before);
+      probe.setDisplay(**unmoved);
+      auto f_unmoved = psnrFrom(ev.knock_gaze, now, false);
+      world.setProjectorPose(j, knocked);
+      probe.setDisplay(*display);
+      if (f_unmoved) ev.psnr_unmoved = f_unmoved->corrected.psnr_db;
       if (auto f = psnrFrom(ev.knock_gaze, now, false)) {
         ev.psnr_recovered = f->corrected.psnr_db;
-        if (f->corrected.psnr_db >= ev.psnr_before_knock - 1.0)
-          ev.psnr_back_at = now;
-        else
+        ev.log.push_back(
+            fmt("frame %.0f: viewer PSNR %.1f dB from the eye of the knock; "
+                "%.1f dB had the projector not moved",
+                static_cast<double>(now - start), f->corrected.psnr_db, ev.psnr_unmoved));
+        // Judged against the same frame unmoved: the figure at the knock was another moment
+        // of the walk.
+        const double reference = f_unmoved ? ev.psnr_unmoved : ev.psnr_before_knock;
+        if (ev.psnr_back_at < 0 && f->corrected.psnr_db >= reference - 1.0) ev.psnr_back_at = now;
+        // And against the figure at the knock itself, the literal "before".
+        if (ev.psnr_back_strict_at < 0 && f->corrected.psnr_db >= ev.psnr_before_knock - 1.0) {
+          ev.psnr_back_strict_at = now;
+          ev.psnr_strict = f->corrected.psnr_db;
+        }
+        if (ev.psnr_back_at < 0 || ev.psnr_back_strict_at < 0)
           recovery_probe_at = now + 60;  // the surface may still be catching up
       }
     }
@@ -482,11 +561,14 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
     if (ev.model_correct_at >= 0)
       changes +=
           fmt("- Model correct again (board RMS %.1f mm) after %.0f frames; the display "
-              "showed the new surface %.0f frames after the move.\n",
+              "showed the new surface %.0f frames after the move.",
               ev.board_rms_recovered, static_cast<double>(ev.model_correct_at - ev.move_at),
               static_cast<double>(
                   (ev.display_correct_at >= 0 ? ev.display_correct_at : ev.model_correct_at) -
-                  ev.move_at));
+                  ev.move_at)) +
+          fmt(" The model then had a point at %.0f %% of the board's pixels (%.0f %% before the "
+              "move).\n",
+              100 * ev.board_cover_recovered, 100 * ev.board_cover_before);
     else
       changes += "- The model was NOT correct again by the end of the run.\n";
   }
@@ -498,14 +580,25 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
             kKnockDeg, static_cast<double>(ev.knock_at - start), ev.psnr_before_knock,
             ev.psnr_after_knock);
     if (ev.autocalibrated_at >= 0)
-      changes += fmt("- Drift seen after %.0f frames; autocalibration after %.0f frames (pose "
-                     "change %.2f degree, reprojection RMS %.2f px); PSNR %.1f dB",
-                     static_cast<double>(ev.drift_seen_at - ev.knock_at),
-                     static_cast<double>(ev.autocalibrated_at - ev.knock_at),
-                     ev.recovery.rotation_change_deg, ev.recovery.rms_px, ev.psnr_recovered) +
-                 (ev.psnr_back_at >= 0 ? fmt(", within 1 dB of before after %.0f frames.\n",
-                                             static_cast<double>(ev.psnr_back_at - ev.knock_at))
-                                       : std::string(", NOT back within 1 dB of before.\n"));
+      changes +=
+          fmt("- Drift seen after %.0f frames; autocalibration after %.0f frames (pose "
+              "change %.2f degree, reprojection RMS %.2f px); ",
+              static_cast<double>(ev.drift_seen_at - ev.knock_at),
+              static_cast<double>(ev.autocalibrated_at - ev.knock_at),
+              ev.recovery.rotation_change_deg, ev.recovery.rms_px) +
+          fmt("PSNR %.1f dB against %.1f dB at the same frame with the projector unmoved",
+              ev.psnr_recovered, ev.psnr_unmoved) +
+          (ev.psnr_back_at >= 0 ? fmt(", within 1 dB of it after %.0f frames",
+                                      static_cast<double>(ev.psnr_back_at - ev.knock_at))
+                                : std::string(", NOT back within 1 dB of it")) +
+          (ev.psnr_back_strict_at >= 0
+               ? fmt("; within 1 dB of the %.1f dB at the knock after %.0f frames "
+                     "(%.1f dB).\n",
+                     ev.psnr_before_knock,
+                     static_cast<double>(ev.psnr_back_strict_at - ev.knock_at), ev.psnr_strict)
+               : fmt("; NOT within 1 dB of the %.1f dB at the knock by the last "
+                     "probe.\n",
+                     ev.psnr_before_knock));
     else
       changes += "- Autocalibration did NOT happen by the end of the run.\n";
   }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include <opencv2/calib3d.hpp>
@@ -75,6 +76,19 @@ std::expected<PoseRecovery, std::string> solve(const std::string& what, const Co
     for (std::size_t k = 0; k < c.world.size(); ++k)
       if (reprojection(model, pose, c.world[k], c.image[k]) <= gate) chosen.push_back(k);
   }
+  const double fraction = static_cast<double>(chosen.size()) / static_cast<double>(c.world.size());
+  if (fraction < o.min_inlier_fraction)
+    return std::unexpected(what + ": " + std::to_string(chosen.size()) + " of " +
+                           std::to_string(c.world.size()) +
+                           " correspondences agree with the "
+                           "pose, expected at least " +
+                           std::to_string(o.min_inlier_fraction) +
+                           " of them (codes of two poses: moved during the set?)");
+  if (!(rms <= o.max_rms_px))
+    return std::unexpected(what + ": reprojection RMS " + std::to_string(rms) +
+                           " px over the inliers, expected at most " +
+                           std::to_string(o.max_rms_px) +
+                           " px (codes of two poses: moved during the set?)");
   PoseRecovery r;
   r.world_to_device = pose;
   r.correspondences = c.world.size();
@@ -136,6 +150,47 @@ std::expected<PoseRecovery, std::string> recoverProjectorPose(const SurfaceModel
   return solve(what, c, dev.model, dev.world_to_device, o);
 }
 
+std::expected<std::vector<CodeMaps>, std::string> codesAgreeingWithPose(
+    const SurfaceModel& model, int projector, std::span<const CodeMaps> maps,
+    const vision::Pose& world_to_device, double gate_px, std::vector<std::size_t>* dropped) {
+  const UnitCalibration& cal = model.calibration();
+  if (projector < 0 || projector >= static_cast<int>(cal.projectors.size()))
+    return std::unexpected("autocalibration: projector " + std::to_string(projector) +
+                           ", expected 0.." + std::to_string(cal.projectors.size() - 1));
+  const auto& dev = cal.projectors[static_cast<std::size_t>(projector)];
+  const std::string what = "codes of projector " + dev.name + " against its recovered pose";
+  if (!(gate_px > 0))
+    return std::unexpected(what + ": gate_px " + std::to_string(gate_px) + ", expected > 0");
+  std::vector<CodeMaps> out;
+  if (dropped) dropped->assign(maps.size(), 0);
+  for (std::size_t k = 0; k < maps.size(); ++k) {
+    const CodeMaps& m = maps[k];
+    if (m.projector != projector)
+      return std::unexpected(what + ": maps of projector " + std::to_string(m.projector) +
+                             " given, expected only projector " + std::to_string(projector));
+    CodeMaps kept{m.camera, m.projector, m.col.clone(), m.row.clone()};
+    const cv::Mat& world = m.camera >= 0 && m.camera < static_cast<int>(cal.cameras.size())
+                               ? model.worldPoints(m.camera)
+                               : cv::Mat();
+    if (!world.empty() && kept.col.type() == CV_32FC1 && kept.row.type() == CV_32FC1 &&
+        kept.col.size() == world.size() && kept.row.size() == world.size()) {
+      for (int y = 0; y < world.rows; ++y)
+        for (int x = 0; x < world.cols; ++x) {
+          const cv::Vec3f X = world.at<cv::Vec3f>(y, x);
+          float& u = kept.col.at<float>(y, x);
+          float& v = kept.row.at<float>(y, x);
+          if (!finite3(X) || !std::isfinite(u) || !std::isfinite(v)) continue;
+          if (reprojection(dev.model, world_to_device, {X[0], X[1], X[2]}, {u, v}) <= gate_px)
+            continue;
+          u = v = std::numeric_limits<float>::quiet_NaN();
+          if (dropped) ++(*dropped)[k];
+        }
+    }
+    out.push_back(std::move(kept));
+  }
+  return out;
+}
+
 std::expected<PoseRecovery, std::string> recoverCameraPose(const SurfaceModel& model, int camera,
                                                            std::span<const CodeMaps> maps,
                                                            const AutocalibrationOptions& o) {
@@ -158,7 +213,9 @@ std::expected<PoseRecovery, std::string> recoverCameraPose(const SurfaceModel& m
     for (int s : sources) {
       const CodeMaps* ref = model.maps(s, m.projector);
       const cv::Mat& world = model.worldPoints(s);
-      if (!ref || ref->row.empty() || world.empty()) continue;
+      // A pair awaiting its codes holds those of its projector's old pose: no reference.
+      if (!ref || ref->row.empty() || world.empty() || model.awaitingCodes(s, m.projector))
+        continue;
       auto matches = vision::matchByCodes(ref->col, ref->row, world, m.col, m.row, o.cell_px);
       if (!matches) return std::unexpected(what + ": " + matches.error());
       for (const auto& mc : *matches) {

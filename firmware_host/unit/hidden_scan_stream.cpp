@@ -6,28 +6,20 @@
 namespace procam::unit {
 namespace {
 
-// Which of a set's frames are code planes whose narrowest stripe spans at least `camera_pixels`
-// camera pixels. A Gray bit b (0 least significant) has stripes 2^(b+1) code values wide (the
-// top bit its two halves, 2^b each), a binary bit 2^b; a code value is `step` projector pixels.
-// One camera pixel spans about the projector's extent over the camera's along the axis when the
-// projector's image fills the camera's view; where it fills a part of it, a pixel spans more by
-// the inverse of that part, and a plane chosen here is that much less coarse (its pixels, on an
-// edge more often, are dropped for that set only).
-std::vector<bool> coarsePlanes(const UnitCodeSet& set, cv::Size camera, double camera_pixels) {
-  std::vector<bool> coarse(set.frames.size(), false);
-  for (std::size_t i = 0; i < set.frames.size(); ++i) {
-    const vision::FrameTag& t = set.frames[i];
-    if (t.role != vision::FrameRole::kPattern) continue;
-    const vision::AxisCode& axis = set.spec.axis(t.axis);
-    const int cam_extent = t.axis == vision::Axis::kCols ? camera.width : camera.height;
-    if (!axis.present || cam_extent <= 0) continue;
-    const bool gray = set.spec.family() == vision::CodeFamily::kGray;
-    const int shift = gray && t.bit + 1 < axis.bits ? t.bit + 1 : t.bit;
-    const double stripe = axis.step * std::ldexp(1.0, shift);
-    const double per_camera_pixel = static_cast<double>(axis.extent) / cam_extent;
-    coarse[i] = stripe >= camera_pixels * per_camera_pixel;
+// Per decoder frame of a projector's set: the code planes' stripe edges (motion_mask.hpp).
+template <typename PlaneEdges>
+std::vector<PlaneEdges> planeEdges(const UnitCodeSet& set) {
+  std::vector<PlaneEdges> edges(set.frames.size());
+  for (int p = 0; p < static_cast<int>(set.patterns.size()); ++p) {
+    const auto tag = set.tagOf(sched::SlotRole::Pattern, p);
+    if (!tag) continue;
+    const auto it = std::find(set.frames.begin(), set.frames.end(), *tag);
+    if (it == set.frames.end()) continue;
+    PlaneEdges& e = edges[static_cast<std::size_t>(it - set.frames.begin())];
+    e.axis = tag->axis;
+    e.distance = stripeEdgeDistance(set.patterns[static_cast<std::size_t>(p)], tag->axis);
   }
-  return coarse;
+  return edges;
 }
 
 }  // namespace
@@ -48,14 +40,15 @@ std::expected<HiddenScanStream, std::string> HiddenScanStream::create(
   for (const cv::Size& ps : projector_sizes) {
     auto set = makeUnitCodeSet(code_patterns, references, ps);
     if (!set) return std::unexpected("hidden scan: " + set.error());
+    s.edges_.push_back(planeEdges<PlaneEdges>(*set));
     s.codes_.push_back(std::move(*set));
   }
   for (const cv::Size& cs : camera_sizes)
     for (const UnitCodeSet& set : s.codes_) {
       auto dec = vision::StreamingDecoder::create(set.spec, set.frames, cs, depth, options);
       if (!dec) return std::unexpected("hidden scan: " + dec.error());
-      s.pairs_.push_back(Pair{std::move(*dec), std::vector<bool>(set.frames.size(), false), -1, -1,
-                              Motion{}, coarsePlanes(set, cs, motion.coarse_stripe_camera_pixels)});
+      s.pairs_.push_back(
+          Pair{std::move(*dec), std::vector<bool>(set.frames.size(), false), -1, -1, Motion{}});
     }
   return s;
 }
@@ -87,6 +80,7 @@ void HiddenScanStream::clearSet(Pair& p) {
   Motion& m = p.motion;  // the previous set's references stay: they are the neighbour's
   m.white = m.black = m.first = m.mask = m.changed = cv::Mat();
   m.waiting.clear();
+  m.kept.clear();
   m.ready = false;
 }
 
@@ -120,14 +114,29 @@ void HiddenScanStream::checkMotion(Pair& p, std::size_t index, const cv::Mat& im
 void HiddenScanStream::checkCode(Pair& p, std::size_t index, const cv::Mat& image) {
   Motion& m = p.motion;
   markOutsideReferences(image, m.white, m.black, m.noise, motion_, m.mask);
-  if (index < p.coarse.size() && p.coarse[index])
-    markBetweenReferences(image, m.white, m.black, m.changed, m.noise, motion_, m.mask);
+  // The changed pixels' test needs the set's decoded codes: keep the capture until they are in.
+  if (cv::countNonZero(m.changed) > 0) m.kept.push_back({index, image.clone()});
 }
 
-bool HiddenScanStream::finishMotion(Pair& p) {
+bool HiddenScanStream::finishMotion(Pair& p, int projector) {
   Motion& m = p.motion;
   if (!references_ || !motion_.enabled || !m.ready) return true;
   const auto decoded = static_cast<std::size_t>(cv::countNonZero(result_.mask));
+  if (!m.kept.empty()) {
+    const double cap = motion_.max_footprint_projector_pixels;
+    const cv::Mat foot_col = codeFootprint(result_.col, cap);
+    const cv::Mat foot_row = result_.row.empty() ? cv::Mat() : codeFootprint(result_.row, cap);
+    const auto& edges = edges_[static_cast<std::size_t>(projector)];
+    for (const Motion::Waiting& k : m.kept) {
+      const PlaneEdges& e = edges[k.index];
+      const bool cols = e.axis == vision::Axis::kCols;
+      if (e.distance.empty() || (!cols && result_.row.empty())) continue;
+      markBetweenAwayFromEdges(k.image, m.white, m.black, m.changed,
+                               cols ? result_.col : result_.row, cols ? foot_col : foot_row,
+                               e.distance, m.noise, motion_, m.mask);
+    }
+    m.kept.clear();
+  }
   const std::size_t dropped = applyMotionMask(m.mask, result_);
   const bool first = m.prev_white.empty();
   m.prev_white = m.white;
@@ -175,6 +184,14 @@ void HiddenScanStream::consume(const MatchedCapture& c) {
     ++counters_.restarted;
     restart(p);
   }
+  // A set is one pass of the plan, from its first frame on: one begun mid-pass (at the start of
+  // a run, or after a lost capture) would be completed by the next pass, a cycle later, and a
+  // change in between would leave it codes of both surfaces (the desk's sets in procamd's job
+  // straddled every cycle so, and the moved board was modelled a second cycle late).
+  if (p.first < 0 && index != 0) {
+    ++counters_.unaligned;
+    return;
+  }
   if (auto r = p.decoder.add(index, c.image); !r) {
     ++counters_.errors;
     last_error_ = r.error();
@@ -193,7 +210,7 @@ void HiddenScanStream::consume(const MatchedCapture& c) {
     restart(p);
     return;
   }
-  const bool hand_on = finishMotion(p);
+  const bool hand_on = finishMotion(p, c.projector);
   const DecodedSet set{c.camera, c.projector, p.first, p.last, &result_};
   clearSet(p);  // the decoder starts the next set by itself
   if (!hand_on) return;

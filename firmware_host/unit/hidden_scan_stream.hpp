@@ -2,10 +2,10 @@
 // Keeps scanning while the unit displays: every valid capture of a pattern or reference slot goes
 // to the streaming decoder of its (camera, projector) pair; when that pair's code set is complete
 // the decoded maps are handed on and the decoder starts the next set. Invalid captures are
-// rejected and counted, never decoded. A set spans less than one plan cycle: a frame the set
-// already has (the last pass lost one of its captures) or a capture a whole cycle after the
-// set's first frame starts the set over, so a set holds each code frame once, all from the
-// cycle's length of frames before it completed (its end may be the previous pass's tail).
+// rejected and counted, never decoded. A set is one pass of the plan: it starts only at the
+// set's first frame (the white reference; captures before it are counted as unaligned), and a
+// frame the set already has (the pass lost one of its captures) or a capture a whole cycle after
+// the set's first frame starts it over, so a set holds each code frame once, all from one pass.
 //
 // Motion (motion_mask.hpp). The plan shows a set's white and black first, so they cannot
 // bracket its codes; a set's references are compared instead with those of the same pair's
@@ -19,11 +19,14 @@
 // references are handed on unchecked.
 // A pixel whose references differ from the previous set's changed before this set began (a
 // board moved: change detection's input, to be modelled now) or during it (motion). They are
-// told apart inside the set: such a pixel is kept when every coarse code capture (stripes
-// MotionOptions::coarse_stripe_camera_pixels wide in the camera, where a pixel is rarely on an
-// edge) is within the threshold of this set's white or its black, and passes the test against
-// the references as every pixel does; otherwise it is dropped. The first version dropped every
-// such pixel, and a moved board was modelled one cycle late (152 frames instead of 60).
+// told apart inside the set, once it is decoded: such a pixel is kept when every code capture
+// on whose plane its own decoded coordinate lies MotionOptions::edge_margin_camera_pixels or
+// more from a stripe edge (in camera pixels, through the local gradient of its codes) is within
+// the threshold of this set's white or its black, and it passes the test against the references
+// as every pixel does; otherwise it is dropped. The first version dropped every such pixel; the
+// second tested the planes whose stripes were wide for the projector's whole image in the
+// camera, which on the board (2-4 projector pixels a camera pixel, the camera's blur) dropped 569
+// of wall_north's 1,570 changed board pixels in procamd's job as straddling edges.
 #include <cstdint>
 #include <expected>
 #include <functional>
@@ -50,6 +53,7 @@ struct HiddenScanCounters {
   std::uint64_t rejected = 0;   // invalid captures (never decoded)
   std::uint64_t ignored = 0;    // valid, but no code plane (display, dark) or no such pair
   std::uint64_t restarted = 0;  // sets started over (a lost capture, or too old)
+  std::uint64_t unaligned = 0;  // valid captures before a pass's first frame (a set starts there)
   std::uint64_t completed = 0;  // sets decoded and handed on
   std::uint64_t errors = 0;     // decoder refusals (wrong size or type)
   // Motion (completed sets only).
@@ -95,13 +99,20 @@ class HiddenScanStream {
       cv::Mat image;
     };
     std::vector<Waiting> waiting;  // code captures that came before them
+    // Code captures kept for the test of the changed pixels, which needs the set's decoded codes
+    // (only while the set has changed pixels).
+    std::vector<Waiting> kept;
   };
   struct Pair {
     vision::StreamingDecoder decoder;
     std::vector<bool> have;
     std::int64_t first = -1, last = -1;
     Motion motion;
-    std::vector<bool> coarse;  // per decoder frame: a code plane with stripes wide in the camera
+  };
+  // One decoder frame of a projector's set: for a code plane, its axis and stripeEdgeDistance.
+  struct PlaneEdges {
+    vision::Axis axis = vision::Axis::kCols;
+    std::vector<float> distance;  // empty: not a code plane
   };
   HiddenScanStream() = default;
   void restart(Pair& p);
@@ -109,15 +120,17 @@ class HiddenScanStream {
   void checkMotion(Pair& p, std::size_t index, const cv::Mat& image);
   // The tests of one code capture, once the set's references and noise are in.
   void checkCode(Pair& p, std::size_t index, const cv::Mat& image);
-  // Applies the set's mask to result_; false when the set is not to be handed on.
-  bool finishMotion(Pair& p);
+  // The test of the changed pixels against the set's own decoded codes (result_), then the
+  // set's mask applied to result_; false when the set is not to be handed on.
+  bool finishMotion(Pair& p, int projector);
 
   int projectors_ = 0;
   std::int64_t cycle_ = 1;
   bool references_ = false;  // frames 0 and 1 of every set are white and black
   MotionOptions motion_;
-  std::vector<UnitCodeSet> codes_;  // per projector
-  std::vector<Pair> pairs_;         // [camera * projectors + projector]
+  std::vector<UnitCodeSet> codes_;              // per projector
+  std::vector<std::vector<PlaneEdges>> edges_;  // per projector, per decoder frame
+  std::vector<Pair> pairs_;                     // [camera * projectors + projector]
   vision::DecodeResult result_;
   OnSet on_set_;
   HiddenScanCounters counters_;

@@ -86,6 +86,13 @@ std::size_t markOutside(const cv::Mat& v, const cv::Mat& white, const cv::Mat& b
   return marked;
 }
 
+// Whether a capture's level lies beyond the noise of both the white and the black reference:
+// no stripe of this set can have given it.
+bool awayFromBoth(double c, double w, double b, const NoiseModel& noise, const MotionOptions& o) {
+  return std::abs(c - w) > motionThreshold(noise, o, std::max(c, w)) &&
+         std::abs(c - b) > motionThreshold(noise, o, std::max(c, b));
+}
+
 template <typename T>
 std::size_t markBetween(const cv::Mat& v, const cv::Mat& white, const cv::Mat& black,
                         const cv::Mat& only, const NoiseModel& noise, const MotionOptions& o,
@@ -99,9 +106,35 @@ std::size_t markBetween(const cv::Mat& v, const cv::Mat& white, const cv::Mat& b
     std::uint8_t* m = mask.ptr<std::uint8_t>(y);
     for (int x = 0; x < v.cols; ++x) {
       if (m[x] || !q[x]) continue;
-      const double c = pv[x], w = pw[x], b = pb[x];
-      if (std::abs(c - w) > motionThreshold(noise, o, std::max(c, w)) &&
-          std::abs(c - b) > motionThreshold(noise, o, std::max(c, b))) {
+      if (awayFromBoth(pv[x], pw[x], pb[x], noise, o)) {
+        m[x] = 255;
+        ++marked;
+      }
+    }
+  }
+  return marked;
+}
+
+template <typename T>
+std::size_t markBetweenEdges(const cv::Mat& v, const cv::Mat& white, const cv::Mat& black,
+                             const cv::Mat& only, const cv::Mat& coord, const cv::Mat& footprint,
+                             const std::vector<float>& edge, const NoiseModel& noise,
+                             const MotionOptions& o, cv::Mat& mask) {
+  std::size_t marked = 0;
+  const int last = static_cast<int>(edge.size()) - 1;
+  for (int y = 0; y < v.rows; ++y) {
+    const T* pv = v.ptr<T>(y);
+    const T* pw = white.ptr<T>(y);
+    const T* pb = black.ptr<T>(y);
+    const std::uint8_t* q = only.ptr<std::uint8_t>(y);
+    const float* u = coord.ptr<float>(y);
+    const float* f = footprint.ptr<float>(y);
+    std::uint8_t* m = mask.ptr<std::uint8_t>(y);
+    for (int x = 0; x < v.cols; ++x) {
+      if (m[x] || !q[x] || !std::isfinite(u[x])) continue;
+      const int i = std::clamp(static_cast<int>(std::lround(u[x])), 0, last);
+      if (edge[static_cast<std::size_t>(i)] < o.edge_margin_camera_pixels * f[x]) continue;
+      if (awayFromBoth(pv[x], pw[x], pb[x], noise, o)) {
         m[x] = 255;
         ++marked;
       }
@@ -255,6 +288,86 @@ std::size_t markBetweenReferences(const cv::Mat& capture, const cv::Mat& white,
     return markBetween<std::uint16_t>(capture, white, black, only, noise, options, mask);
   if (capture.depth() == CV_8U)
     return markBetween<std::uint8_t>(capture, white, black, only, noise, options, mask);
+  return 0;
+}
+
+std::vector<float> stripeEdgeDistance(const cv::Mat& plane, vision::Axis axis) {
+  if (plane.empty() || plane.type() != CV_8UC1) return {};
+  const bool cols = axis == vision::Axis::kCols;
+  const int n = cols ? plane.cols : plane.rows;
+  auto value = [&](int i) {
+    return cols ? plane.at<std::uint8_t>(plane.rows / 2, i)
+                : plane.at<std::uint8_t>(i, plane.cols / 2);
+  };
+  // Edges sit half-way between pixels whose values differ, and at both ends of the image.
+  std::vector<float> d(static_cast<std::size_t>(n));
+  float since = 0.5f;  // from the left end
+  for (int i = 0; i < n; ++i) {
+    if (i > 0) since = value(i) != value(i - 1) ? 0.5f : since + 1.0f;
+    d[static_cast<std::size_t>(i)] = since;
+  }
+  float until = 0.5f;  // to the right end
+  for (int i = n - 1; i >= 0; --i) {
+    if (i < n - 1) until = value(i) != value(i + 1) ? 0.5f : until + 1.0f;
+    d[static_cast<std::size_t>(i)] = std::min(d[static_cast<std::size_t>(i)], until);
+  }
+  return d;
+}
+
+cv::Mat codeFootprint(const cv::Mat& coord, double max_px) {
+  cv::Mat out(coord.size(), CV_32F, cv::Scalar(static_cast<float>(max_px)));
+  if (coord.type() != CV_32FC1) return out;
+  const auto at = [&](int y, int x) {
+    return x >= 0 && y >= 0 && x < coord.cols && y < coord.rows
+               ? coord.at<float>(y, x)
+               : std::numeric_limits<float>::quiet_NaN();
+  };
+  // One axis's derivative: central where both neighbours are valid, else one-sided. `linear`:
+  // central, and the second difference small beside the first (plus a pixel of code noise).
+  const auto derivative = [](float c, float lo, float hi, bool& ok, bool& linear) {
+    ok = true;
+    linear = false;
+    if (std::isfinite(lo) && std::isfinite(hi)) {
+      const double g = 0.5 * (hi - lo);
+      linear = std::abs(static_cast<double>(hi) + lo - 2.0 * c) <= 0.5 * std::abs(g) + 1.0;
+      return g;
+    }
+    if (std::isfinite(hi)) return static_cast<double>(hi - c);
+    if (std::isfinite(lo)) return static_cast<double>(c - lo);
+    ok = false;
+    return 0.0;
+  };
+  for (int y = 0; y < coord.rows; ++y)
+    for (int x = 0; x < coord.cols; ++x) {
+      const float c = coord.at<float>(y, x);
+      if (!std::isfinite(c)) continue;
+      bool okx = false, oky = false, linx = false, liny = false;
+      const double gx = derivative(c, at(y, x - 1), at(y, x + 1), okx, linx);
+      const double gy = derivative(c, at(y - 1, x), at(y + 1, x), oky, liny);
+      if (!okx && !oky) continue;
+      const double g = std::max(std::sqrt(gx * gx + gy * gy), 0.5);
+      out.at<float>(y, x) = static_cast<float>(linx && liny ? g : std::min(g, max_px));
+    }
+  return out;
+}
+
+std::size_t markBetweenAwayFromEdges(const cv::Mat& capture, const cv::Mat& white,
+                                     const cv::Mat& black, const cv::Mat& only,
+                                     const cv::Mat& coord, const cv::Mat& footprint,
+                                     const std::vector<float>& edge_distance,
+                                     const NoiseModel& noise, const MotionOptions& options,
+                                     cv::Mat& mask) {
+  if (!sameShape(capture, white) || !sameShape(capture, black) || edge_distance.empty()) return 0;
+  for (const cv::Mat* m : {&only, &coord, &footprint})
+    if (m->size() != capture.size()) return 0;
+  if (only.type() != CV_8UC1 || coord.type() != CV_32FC1 || footprint.type() != CV_32FC1) return 0;
+  ensureMask(mask, capture.size());
+  if (capture.depth() == CV_16U)
+    return markBetweenEdges<std::uint16_t>(capture, white, black, only, coord, footprint,
+                                           edge_distance, noise, options, mask);
+  if (capture.depth() == CV_8U)
+    return markBetweenEdges<std::uint8_t>(capture, white, black, only, coord, footprint,
+                                          edge_distance, noise, options, mask);
   return 0;
 }
 

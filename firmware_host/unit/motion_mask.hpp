@@ -18,9 +18,11 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
+#include "vision/code_pattern.hpp"
 #include "vision/decoder.hpp"
 
 namespace procam::unit {
@@ -39,13 +41,21 @@ struct MotionOptions {
   // Hidden scanning: a set with more than this share of its decoded pixels masked is rejected
   // whole (the room's light changed, the camera's exposure changed: not something moving).
   double reject_fraction = 0.5;
-  // Hidden scanning, pixels whose references changed since the pair's previous set: a code plane
-  // is "coarse" when its stripes are at least this many camera pixels wide (stripe width in
-  // projector pixels over the projector pixels one camera pixel spans, taken as the projector's
-  // extent over the camera's along the axis). On such a plane a camera pixel straddles a stripe
-  // edge with a chance of about 1 in this (summed over the coarse planes, 1 in 8), so its
-  // capture is either white or black; one between them saw the surface change during the set.
-  double coarse_stripe_camera_pixels = 16.0;
+  // Hidden scanning, pixels whose references changed since the pair's previous set: such a
+  // pixel's capture of a code plane must be at its white or its black wherever its own decoded
+  // coordinate lies at least this many camera pixels from the plane's nearest stripe edge (the
+  // projector pixels to the edge over the projector pixels one camera pixel spans there, from
+  // the decoded map's gradient); one between them saw the surface change during the set. Two:
+  // the camera's defocus (sigma 0.5 px in the simulated office) and the pixel's own width leave
+  // a still pixel partly lit only within about 1.5 pixels of an edge.
+  double edge_margin_camera_pixels = 2.0;
+  // The most projector pixels one camera pixel is taken to span where its codes do not vary
+  // linearly across its neighbours: a pixel whose codes are mixed (its surface changed during the
+  // set) has neighbours with unrelated codes and an arbitrarily large gradient, which would
+  // excuse every plane; capped, it is still tested on the coarse planes away from their edges.
+  // Where the codes are locally linear (a still surface, however oblique) the gradient is taken
+  // as it is.
+  double max_footprint_projector_pixels = 8.0;
 };
 
 // One capture's noise as a function of its level (grey levels of the camera's read-out).
@@ -92,6 +102,31 @@ std::size_t markBetweenReferences(const cv::Mat& capture, const cv::Mat& white,
                                   const cv::Mat& black, const cv::Mat& only,
                                   const NoiseModel& noise, const MotionOptions& options,
                                   cv::Mat& mask);
+
+// Per projector pixel along the plane's axis (the stripes of a column plane are constant down a
+// column, those of a row plane along a row), the distance in projector pixels from the pixel's
+// centre to the nearest change of the plane's value or to the end of the image (where the light
+// ends). `plane` CV_8UC1, projector size.
+std::vector<float> stripeEdgeDistance(const cv::Mat& plane, vision::Axis axis);
+
+// The projector pixels one camera pixel spans at each pixel of a decoded coordinate map (CV_32F,
+// NaN invalid): the gradient's magnitude from central differences (one-sided beside an invalid
+// neighbour), at least 0.5; at most max_px unless both axes' differences are central and
+// linear (second difference within half the first plus one projector pixel); max_px where no
+// neighbour is valid. CV_32F.
+cv::Mat codeFootprint(const cv::Mat& coord, double max_px);
+
+// The between test with the edges taken from the decoded codes: ORs into `mask` the pixels
+// selected by `only` (CV_8U) and decoded (`coord` finite) whose coordinate lies at least
+// edge_margin_camera_pixels (in camera pixels, through `footprint`) from the plane's nearest
+// edge (`edge_distance`, stripeEdgeDistance of the plane) and whose capture lies beyond the
+// threshold from both references. Returns the pixels it newly marked.
+std::size_t markBetweenAwayFromEdges(const cv::Mat& capture, const cv::Mat& white,
+                                     const cv::Mat& black, const cv::Mat& only,
+                                     const cv::Mat& coord, const cv::Mat& footprint,
+                                     const std::vector<float>& edge_distance,
+                                     const NoiseModel& noise, const MotionOptions& options,
+                                     cv::Mat& mask);
 
 // Invalidates the masked pixels of decoded maps (codes NaN, mask and confidence 0). Returns how
 // many of them had been decoded.

@@ -26,6 +26,9 @@ std::string describe(const cv::Mat& m) {
 struct SurfaceModel::Impl {
   struct Pair {
     bool present = false;
+    // The device moved and was recalibrated without new codes of this pair: `ref` holds the old
+    // pose's codes, so the pair is out of the fusion until its next set is taken whole.
+    bool awaiting = false;
     CodeMaps ref;
     std::optional<vision::TriangulationTable> table;
     vision::TriangulationAxis axis = vision::TriangulationAxis::kBoth;
@@ -37,6 +40,7 @@ struct SurfaceModel::Impl {
   int cameras = 0, projectors = 0;
   std::vector<Pair> pairs;
   std::vector<cv::Mat> cam_points, world_points;
+  std::vector<char> held;  // per projector: its last update was held (ModelUpdate::held_projectors)
   mutable std::mutex publish_mutex;  // guards `published` only: readers never wait for a build
   std::shared_ptr<const PublishedSurface> published;
   std::uint64_t version = 0;
@@ -78,6 +82,7 @@ struct SurfaceModel::Impl {
       pr.table = std::move(*table);
     }
     pr.present = true;
+    pr.awaiting = false;
     pr.ref = {m.camera, m.projector, m.col.clone(), m.row.empty() ? cv::Mat() : m.row.clone()};
     pr.axis =
         m.row.empty() ? vision::TriangulationAxis::kColumns : vision::TriangulationAxis::kBoth;
@@ -93,7 +98,7 @@ struct SurfaceModel::Impl {
     std::vector<detail::PairPoints> out;
     for (int p = 0; p < projectors; ++p) {
       const Pair& pr = pair(c, p);
-      if (!pr.present) continue;
+      if (!pr.present || pr.awaiting) continue;
       const auto& proj = calib.projectors[static_cast<std::size_t>(p)];
       // The projector's centre in the camera frame: X_proj = R X_cam + T gives C = -R^T T.
       const vision::Pose cam_to_proj = calib.rig(c, p).cam_to_proj;
@@ -171,8 +176,13 @@ struct SurfaceModel::Impl {
         const CodeMaps* given = nullptr;
         for (const CodeMaps& m : maps)
           if (m.camera == c && m.projector == p) given = &m;
-        const CodeMaps current = given ? *given : pair(c, p).ref;
-        if (auto ok = setPair(current); !ok) return ok;
+        if (!given) {
+          // Its codes are the old pose's: re-triangulated with the new one they would put the
+          // surface where it is not. Out of the model until its next set (update()).
+          pair(c, p).awaiting = true;
+          continue;
+        }
+        if (auto ok = setPair(*given); !ok) return ok;
       }
     for (const CodeMaps& m : maps)
       if (!pair(m.camera, m.projector).present)
@@ -220,6 +230,7 @@ std::expected<SurfaceModel, std::string> SurfaceModel::create(const UnitCalibrat
   impl->pairs.resize(static_cast<std::size_t>(impl->cameras * impl->projectors));
   impl->cam_points.resize(static_cast<std::size_t>(impl->cameras));
   impl->world_points.resize(static_cast<std::size_t>(impl->cameras));
+  impl->held.assign(static_cast<std::size_t>(impl->projectors), 0);
   return SurfaceModel(std::move(impl));
 }
 
@@ -234,6 +245,7 @@ std::expected<void, std::string> SurfaceModel::build(std::span<const CodeMaps> m
     s = 1;
   }
   for (auto& pr : m.pairs) pr.present = false;
+  std::fill(m.held.begin(), m.held.end(), 0);
   for (const CodeMaps& cm : maps)
     if (auto ok = m.setPair(cm); !ok) return ok;
   for (int c = 0; c < m.cameras; ++c) {
@@ -260,6 +272,12 @@ std::expected<ModelUpdate, std::string> SurfaceModel::update(std::span<const Cod
   out.updated_box.assign(static_cast<std::size_t>(m.cameras), {});
   for (const CodeMaps& cm : maps) {
     const auto& pr = m.pair(cm.camera, cm.projector);
+    if (pr.awaiting) {
+      PairChange renewed{cm.camera, cm.projector, vision::ChangeReport{}};
+      renewed.renewed = true;
+      out.pairs.push_back(std::move(renewed));
+      continue;
+    }
     // A pair with no pixel valid in both sets (a projector the camera barely sees, or one gone
     // dark) has nothing to compare: its reference stays, and a full scan redoes it.
     if (pr.ref.col.size() == cm.col.size() &&
@@ -290,12 +308,13 @@ std::expected<ModelUpdate, std::string> SurfaceModel::update(std::span<const Cod
   for (int c = 0; c < m.cameras; ++c) {
     int n = 0, all_moved = 1, witnessed = 1;
     for (const auto& pc : out.pairs) {
-      if (pc.camera != c) continue;
+      if (pc.camera != c || pc.renewed) continue;
       ++n;
       all_moved &= moved(pc);
       bool still = false;
       for (const auto& other : out.pairs)
-        if (other.projector == pc.projector && other.camera != c && !moved(other)) still = true;
+        if (other.projector == pc.projector && other.camera != c && !other.renewed && !moved(other))
+          still = true;
       witnessed &= still;
     }
     if (n >= 1 && all_moved && witnessed) out.drifted_cameras.push_back(c);
@@ -305,23 +324,46 @@ std::expected<ModelUpdate, std::string> SurfaceModel::update(std::span<const Cod
            out.drifted_cameras.end();
   };
   for (int p = 0; p < m.projectors; ++p) {
-    int n = 0, d = 0, by_camera = 0;
+    int n = 0, d = 0, big = 0, by_camera = 0;
     for (const auto& pc : out.pairs)
-      if (pc.projector == p) ++n, d += drifted(pc), by_camera += cameraMoved(pc.camera);
-    if (n >= 1 && d == n && by_camera < n) out.drifted_projectors.push_back(p);
+      if (pc.projector == p && !pc.renewed)
+        ++n, d += drifted(pc), big += moved(pc), by_camera += cameraMoved(pc.camera);
+    if (n == 0) continue;
+    if (d == n && by_camera < n) {
+      out.drifted_projectors.push_back(p);
+    } else if (big == n && by_camera == 0 && !m.held[static_cast<std::size_t>(p)]) {
+      // Every pair disagrees over most of its view, and not as one drift: the projector may
+      // have turned while this set was shown. Hold its codes until the next set decides.
+      out.held_projectors.push_back(p);
+    }
+    m.held[static_cast<std::size_t>(p)] =
+        std::find(out.held_projectors.begin(), out.held_projectors.end(), p) !=
+        out.held_projectors.end();
   }
   auto projectorMoved = [&](int p) {
     return std::find(out.drifted_projectors.begin(), out.drifted_projectors.end(), p) !=
            out.drifted_projectors.end();
   };
+  auto projectorHeld = [&](int p) {
+    return std::find(out.held_projectors.begin(), out.held_projectors.end(), p) !=
+           out.held_projectors.end();
+  };
+
+  // Pairs awaiting their codes since their device was recalibrated: taken whole.
+  std::vector<char> refuse(static_cast<std::size_t>(m.cameras), 0);
+  for (std::size_t k = 0; k < out.pairs.size(); ++k) {
+    if (!out.pairs[k].renewed) continue;
+    if (auto ok = m.setPair(maps[k]); !ok) return std::unexpected(ok.error());
+    refuse[static_cast<std::size_t>(maps[k].camera)] = 1;
+  }
 
   // Surface changes: take over the new codes at the changed pixels, re-triangulate those only.
   std::vector<std::vector<char>> touched(static_cast<std::size_t>(m.cameras));
   for (std::size_t k = 0; k < out.pairs.size(); ++k) {
     const PairChange& pc = out.pairs[k];
     // A moved device's codes say nothing about the office until it is recalibrated.
-    if (pc.report.kind != vision::ChangeKind::kSurfaceChanged || cameraMoved(pc.camera) ||
-        projectorMoved(pc.projector))
+    if (pc.renewed || pc.report.kind != vision::ChangeKind::kSurfaceChanged ||
+        cameraMoved(pc.camera) || projectorMoved(pc.projector) || projectorHeld(pc.projector))
       continue;
     const CodeMaps& cm = maps[k];
     auto& pr = m.pair(pc.camera, pc.projector);
@@ -342,6 +384,16 @@ std::expected<ModelUpdate, std::string> SurfaceModel::update(std::span<const Cod
   }
   bool any = false;
   for (int c = 0; c < m.cameras; ++c) {
+    if (refuse[static_cast<std::size_t>(c)]) {
+      // A renewed pair changes the camera's fusion wherever it has codes: fused whole.
+      const cv::Size size = m.calib.cameras[static_cast<std::size_t>(c)].model.size;
+      m.cam_points[static_cast<std::size_t>(c)].release();
+      m.fuse(c, {});
+      out.updated_pixels[static_cast<std::size_t>(c)] = static_cast<std::size_t>(size.area());
+      out.updated_box[static_cast<std::size_t>(c)] = cv::Rect({0, 0}, size);
+      any = true;
+      continue;
+    }
     const auto& t = touched[static_cast<std::size_t>(c)];
     if (t.empty()) continue;
     const int w = m.calib.cameras[static_cast<std::size_t>(c)].model.size.width;
@@ -396,6 +448,13 @@ const CodeMaps* SurfaceModel::maps(int camera, int projector) const {
     return nullptr;
   const auto& pr = m.pair(camera, projector);
   return pr.present ? &pr.ref : nullptr;
+}
+
+bool SurfaceModel::awaitingCodes(int camera, int projector) const {
+  const Impl& m = *impl_;
+  if (camera < 0 || camera >= m.cameras || projector < 0 || projector >= m.projectors) return false;
+  const auto& pr = m.pair(camera, projector);
+  return pr.present && pr.awaiting;
 }
 
 const UnitCalibration& SurfaceModel::calibration() const {

@@ -84,6 +84,9 @@ struct PublishedSurface {
 struct PairChange {
   int camera = -1, projector = -1;
   vision::ChangeReport report;
+  // The pair's device moved and was recalibrated before this pair's codes came (awaitingCodes):
+  // these maps were taken whole, not compared (report left empty, kind kNone).
+  bool renewed = false;
 };
 
 // What one update did.
@@ -96,6 +99,12 @@ struct ModelUpdate {
   // office did not change, the device did. Their pairs are left as they were, for
   // autocalibration (autocalibration.hpp).
   std::vector<int> drifted_projectors, drifted_cameras;
+  // Projectors whose every pair disagreed with the model over more than half the compared
+  // pixels without one coherent drift: what a projector turned while its code set was being
+  // shown gives (the set's first planes from the old pose, the rest from the new one). Such
+  // codes are not taken over once: the projector's next set decides (a drift, or the same change
+  // again, which is then taken). A real change that large is taken one set later.
+  std::vector<int> held_projectors;
   std::uint64_t version = 0;  // of the surface published after it (unchanged: nothing changed)
 };
 
@@ -115,6 +124,9 @@ class SurfaceModel {
   std::expected<ModelUpdate, std::string> update(std::span<const CodeMaps> maps);
   // A device's new pose (autocalibration.hpp): its pairs' tables are rebuilt and their maps
   // replaced by `maps` (its current codes), fully re-triangulated, and the surface republished.
+  // A pair of the device that `maps` lacks holds codes of the old pose, which the new pose
+  // would triangulate wrong: it is left out of the model (awaitingCodes) until update() brings
+  // its next set, which is then taken whole.
   std::expected<void, std::string> setProjectorPose(int projector,
                                                     const vision::Pose& world_to_device,
                                                     std::span<const CodeMaps> maps);
@@ -126,8 +138,11 @@ class SurfaceModel {
   // Fused points of one camera, CV_32FC3: world frame / that camera's frame (mm, NaN none).
   const cv::Mat& worldPoints(int camera) const;
   const cv::Mat& cameraPoints(int camera) const;
-  // The reference codes the model holds for a pair (null when it has none).
+  // The reference codes the model holds for a pair (null when it has none). For a pair that is
+  // awaitingCodes they are the old pose's codes (the pair is still in the model's scanning).
   const CodeMaps* maps(int camera, int projector) const;
+  // True for a pair whose device was given a new pose without new codes of this pair.
+  bool awaitingCodes(int camera, int projector) const;
   const UnitCalibration& calibration() const;
   const SurfaceModelOptions& options() const;
 

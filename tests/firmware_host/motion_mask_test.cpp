@@ -8,6 +8,8 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <limits>
+#include <opencv2/imgproc.hpp>
 #include <random>
 #include <vector>
 
@@ -145,7 +147,11 @@ class HiddenMotion : public ::testing::Test {
   // The capture of frame f of the cycle. `person`: inside the square the camera sees a nearer,
   // brighter surface (white 230) lit by projector pixel 300 columns further on. `light`: the
   // room's light scaled (a lamp switched on).
-  cv::Mat capture(int f, bool person, double light = 1.0) {
+  cv::Mat capture(int f, bool person, double light = 1.0) { return captureOf(f, person, light, 0); }
+  // `oblique` > 0: the person's surface spans that many projector columns a camera pixel (seen
+  // at a grazing angle, like the board from the desk projector), and the camera blurs (sigma
+  // 0.5 px, the simulated office's defocus), so its pixels near stripe edges are partly lit.
+  cv::Mat captureOf(int f, bool person, double light, int oblique) {
     const int i = f % kFrames;
     const sched::SlotRole role = i == 0   ? sched::SlotRole::White
                                  : i == 1 ? sched::SlotRole::Black
@@ -155,11 +161,14 @@ class HiddenMotion : public ::testing::Test {
     for (int y = 0; y < cam.height; ++y)
       for (int x = 0; x < cam.width; ++x) {
         const bool on_person = person && square.contains({x, y});
-        const int px = 10 * x + 5 + (on_person ? 300 : 0), py = 10 * y + 5;
+        const int px = oblique > 0 && on_person ? 5 + oblique * (x - square.x)
+                                                : 10 * x + 5 + (on_person ? 300 : 0),
+                  py = 10 * y + 5;
         const bool lit = plane.at<std::uint8_t>(py, px % proj.width) != 0;
         const double w = on_person ? 230 : 120, b = 6;
         level.at<float>(y, x) = static_cast<float>(light * (lit ? w : b));
       }
+    if (oblique > 0) cv::GaussianBlur(level, level, {5, 5}, 0.5);
     return noisy(level, 0.5, 0.04, rng_);
   }
 
@@ -177,10 +186,10 @@ class HiddenMotion : public ::testing::Test {
     return c;
   }
 
-  HiddenScanStream stream(bool motion, double coarse_stripe_camera_pixels = 16.0) {
+  HiddenScanStream stream(bool motion, double edge_margin_camera_pixels = 2.0) {
     MotionOptions m;
     m.enabled = motion;
-    m.coarse_stripe_camera_pixels = coarse_stripe_camera_pixels;
+    m.edge_margin_camera_pixels = edge_margin_camera_pixels;
     auto s = HiddenScanStream::create(
         {cam}, {proj}, 20, true, kFrames, CV_8U, vision::DecodeOptions{.shadow_threshold = 10},
         [this](const DecodedSet& d) {
@@ -303,7 +312,7 @@ TEST_F(HiddenMotion, ASurfaceThatChangedBetweenSetsAndMovesDuringOneIsMasked) {
       s.consume(matched(f, capture(f, f >= kFrames && f < kFrames + 4)));
     rng_ = keep;
   };
-  // No plane coarse (stripes would have to be wider than the projector): the changed pixels'
+  // No plane tested (every pixel taken to be nearer an edge than the margin): the changed pixels'
   // only test is against the references, which the departing person passes; their codes mix.
   // The decoder itself refuses most of the square (the wall's lit 120 is near the person's
   // midpoint, 118); what it decodes there is wrong (21 pixels with this seed).
@@ -311,22 +320,98 @@ TEST_F(HiddenMotion, ASurfaceThatChangedBetweenSetsAndMovesDuringOneIsMasked) {
   feed(unchecked);
   ASSERT_EQ(sets_.size(), 3u);
   EXPECT_GE(decodedIn(sets_[1].col, square) - rightColumns(sets_[1].col, square), 12)
-      << "the departing person must corrupt codes the coarse planes guard";
+      << "the departing person must corrupt codes the edge-aware test guards";
   sets_.clear();
 
   auto s = stream(true);
   feed(s);
   ASSERT_EQ(sets_.size(), 3u);
-  // What still decodes in the square is where the wall is dark on every coarse plane after the
-  // person left (the 3 coarse column and 3 coarse row planes of this geometry): there it looks
-  // like the person's black. In this square that is columns 38-39 of rows 10-12, 6 pixels; the
-  // next set, still, models the wall there.
+  // What could still decode in the square is where the wall is dark on every plane tested
+  // after the person left: there it looks like the person's black (6 pixels with the
+  // stripe-width rule before this one); the next set, still, models the wall there.
   EXPECT_LE(decodedIn(sets_[1].col, square), 6);
   const cv::Rect all(0, 0, cam.width, cam.height);
   EXPECT_GE(rightColumns(sets_[1].col, all), all.area() - square.area() - 2);
   // Set 2: the wall again, its references differ from set 1's, its codes agree: modelled.
   EXPECT_GE(rightColumns(sets_[2].col, all), all.area() - 2);
   EXPECT_EQ(s.counters().motion_rejected, 0u);
+}
+
+// The stream joins mid-pass (frame 7, as a run does whose first captures fell in the frame
+// lock's warm-up) and the square changes at frame 22, between passes. Frames 7-21 must not be
+// completed by the next pass's 0-6: that set would hold codes of both surfaces (in procamd's job
+// the desk's sets straddled every cycle so, and the moved board was modelled a cycle late).
+TEST_F(HiddenMotion, ASetStartsAtThePassesFirstFrame) {
+  auto s = stream(true);
+  for (int f = 7; f < 3 * kFrames; ++f) s.consume(matched(f, capture(f, f >= kFrames)));
+  ASSERT_EQ(sets_.size(), 2u);
+  EXPECT_EQ(sets_[0].first, kFrames);
+  EXPECT_EQ(sets_[1].first, 2 * kFrames);
+  EXPECT_EQ(s.counters().unaligned, static_cast<std::uint64_t>(kFrames - 7));
+  EXPECT_EQ(s.counters().restarted, 0u);
+  const cv::Rect all(0, 0, cam.width, cam.height);
+  for (const auto& set : sets_) {
+    int person = 0;
+    for (int y = square.y; y < square.br().y; ++y)
+      for (int x = square.x; x < square.br().x; ++x)
+        if (std::abs(set.col.at<float>(y, x) - static_cast<float>(10 * x + 305)) <= 1.0f) ++person;
+    EXPECT_GE(person, square.area() - 2);
+    EXPECT_GE(rightColumns(set.col, all), all.area() - square.area() - 2);
+  }
+}
+
+// An oblique surface (28 projector columns a camera pixel, nearly three times the view's
+// average) arrives between sets and stays: set 1's references differ from set 0's, its codes
+// agree with them. Blurred, its pixels next to a stripe edge are partly lit (the moved board in
+// procamd's job lost 569 of its 1,570 changed pixels so to the earlier stripe-width rule);
+// the edges at each pixel's own decoded code, at its own footprint, keep it whole inside its
+// border (whose pixels mix the two surfaces).
+TEST_F(HiddenMotion, AnObliqueSurfaceArrivedBetweenSetsIsKeptWhole) {
+  auto s = stream(true);
+  constexpr int kOblique = 28;
+  for (int f = 0; f < 3 * kFrames; ++f)
+    s.consume(matched(f, captureOf(f, f >= kFrames, 1.0, kOblique)));
+  ASSERT_EQ(sets_.size(), 3u);
+  int kept = 0, right = 0;
+  const cv::Rect inner(square.x + 1, square.y + 1, square.width - 2, square.height - 2);
+  for (int y = inner.y; y < inner.br().y; ++y)
+    for (int x = inner.x; x < inner.br().x; ++x) {
+      const float c = sets_[1].col.at<float>(y, x);
+      if (std::isnan(c)) continue;
+      ++kept;
+      if (std::abs(c - static_cast<float>(5 + kOblique * (x - square.x))) <= 2.0f) ++right;
+    }
+  // Columns 0-19 of the square cover projector columns 5-537 at 28 a pixel.
+  EXPECT_GE(kept, inner.area() * 97 / 100);
+  EXPECT_GE(right, kept - 4);
+  EXPECT_EQ(s.counters().motion_rejected, 0u);
+}
+
+TEST(MotionEdges, StripeDistancesAndFootprintsComeFromThePlaneAndTheCodes) {
+  cv::Mat plane(4, 64, CV_8UC1, cv::Scalar(0));
+  plane(cv::Rect(32, 0, 32, 4)) = cv::Scalar(255);  // an edge between columns 31 and 32
+  const auto d = stripeEdgeDistance(plane, vision::Axis::kCols);
+  ASSERT_EQ(d.size(), 64u);
+  EXPECT_FLOAT_EQ(d[0], 0.5f);  // the image's end is an edge: the light ends there
+  EXPECT_FLOAT_EQ(d[10], 10.5f);
+  EXPECT_FLOAT_EQ(d[31], 0.5f);
+  EXPECT_FLOAT_EQ(d[32], 0.5f);
+  EXPECT_FLOAT_EQ(d[40], 8.5f);
+  EXPECT_EQ(stripeEdgeDistance(plane, vision::Axis::kRows).size(), 4u);
+
+  // Codes 3.5 projector px a camera pixel across, 1.5 down: linear, taken as they are even
+  // above the cap; one wild code (a pixel of mixed codes) caps its neighbours' footprint.
+  cv::Mat coord(8, 8, CV_32F);
+  for (int y = 0; y < 8; ++y)
+    for (int x = 0; x < 8; ++x) coord.at<float>(y, x) = 3.5f * x + 1.5f * y + 10.f;
+  cv::Mat f = codeFootprint(coord, 2.0);
+  EXPECT_NEAR(f.at<float>(4, 4), std::hypot(3.5, 1.5), 1e-4);
+  EXPECT_FLOAT_EQ(f.at<float>(0, 0), 2.0f);  // one-sided at the border: not known linear, capped
+  coord.at<float>(4, 4) = 500.f;
+  f = codeFootprint(coord, 2.0);
+  EXPECT_FLOAT_EQ(f.at<float>(4, 5), 2.0f);
+  coord.at<float>(2, 2) = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_NEAR(codeFootprint(coord, 2.0).at<float>(6, 6), std::hypot(3.5, 1.5), 1e-4);
 }
 
 TEST_F(HiddenMotion, ASetWhoseLightChangedDuringItIsRejectedWhole) {

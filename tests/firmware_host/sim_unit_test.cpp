@@ -161,8 +161,8 @@ TEST(SimUnit, HiddenScanDecodesToTheTrueColumns) {
   ASSERT_TRUE(u->run(132, hooks));
   EXPECT_EQ(valid_outside_slot, 0) << "of " << valid;
   ASSERT_FALSE(maps0.empty()) << "no complete set; rejected " << stream->counters().rejected;
-  // The set is the newest capture of each of its frames within one plan cycle (110 frames): it
-  // completes on the second pass of the cycle and may reach back into the first one's end.
+  // A set starts only at its pass's first frame (the first pass, in the lock's warm-up, is
+  // skipped), so the set is the second pass of the cycle, within one plan cycle (110 frames).
   EXPECT_GE(first, 0);
   EXPECT_GE(last, 110);
   EXPECT_LE(last, 131);

@@ -12,11 +12,13 @@
 // defocused pixel straddling two surfaces has no one depth.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <functional>
+#include <limits>
 #include <map>
 #include <memory>
 
@@ -401,6 +403,224 @@ TEST_F(SurfaceModelOffice, TurnedProjectorIsDetectedAsDriftAndRecoveredWithoutAB
   }
 }
 
+// The code set a camera decodes when the projector turned while the set was shown: the planes
+// of each axis down to `old_bits[axis]` (most significant first, the order the hidden plan
+// shows them) lit by the old pose, the rest by the new one. Per pixel the Gray words of both
+// decodes are mixed bit by bit and decoded again; a pixel valid in only one is invalid.
+CodeMaps turnedDuringSet(const CodeMaps& before, const CodeMaps& after,
+                         const vision::CodeSpec& spec, const int old_bits[2]) {
+  CodeMaps out{before.camera, before.projector, cv::Mat(before.col.size(), CV_32F),
+               cv::Mat(before.row.size(), CV_32F)};
+  const cv::Mat* b[2] = {&before.col, &before.row};
+  const cv::Mat* a[2] = {&after.col, &after.row};
+  cv::Mat* o[2] = {&out.col, &out.row};
+  for (int ax = 0; ax < 2; ++ax) {
+    const vision::AxisCode& code = spec.axis(static_cast<vision::Axis>(ax));
+    const std::uint32_t high =
+        ((1u << code.bits) - 1u) & ~((1u << (code.bits - old_bits[ax])) - 1u);
+    for (int i = 0; i < static_cast<int>(out.col.total()); ++i) {
+      const float vb = b[ax]->ptr<float>(0)[i], va = a[ax]->ptr<float>(0)[i];
+      float& v = o[ax]->ptr<float>(0)[i];
+      v = std::nanf("");
+      if (!std::isfinite(vb) || !std::isfinite(va)) continue;
+      auto word = [&](float coord) {
+        const auto c = static_cast<std::uint32_t>(std::max(0.0, std::round(code.codeOf(coord))));
+        return c ^ (c >> 1);  // Gray
+      };
+      const std::uint32_t wb = word(vb), wa = word(va), w = (wb & high) | (wa & ~high);
+      if (w == wa) {
+        v = va;
+      } else if (w == wb) {
+        v = vb;
+      } else {
+        std::uint32_t c = w;
+        for (std::uint32_t s = 1; s < 32; s <<= 1) c ^= c >> s;  // Gray to binary
+        v = static_cast<float>(code.centreOf(c));
+      }
+    }
+  }
+  return out;
+}
+
+// Finite values and NaN in the same places, finite ones within tol.
+double maxPointDifference(const cv::Mat& a, const cv::Mat& b) {
+  if (a.size() != b.size()) return std::numeric_limits<double>::infinity();
+  double worst = 0;
+  for (int y = 0; y < a.rows; ++y)
+    for (int x = 0; x < a.cols; ++x) {
+      const cv::Vec3f p = a.at<cv::Vec3f>(y, x), q = b.at<cv::Vec3f>(y, x);
+      if (std::isfinite(p[2]) != std::isfinite(q[2]))
+        return std::numeric_limits<double>::infinity();
+      if (std::isfinite(p[2])) worst = std::max(worst, cv::norm(cv::Vec3d(p - q)));
+    }
+  return worst;
+}
+
+// A projector turned while its set was being shown: the mixed codes must not enter the model
+// (they are held); its next, clean set is a drift, autocalibrated; recalibrated with one
+// camera's codes only, the other camera's pair is left out until its own set comes, and then
+// the model equals one built afresh from the recovered pose and the new codes (its part redone,
+// nothing left of the old codes), within the depth bounds against the simulation's truth.
+TEST_F(SurfaceModelOffice, ProjectorTurnedDuringItsSetIsHeldThenItsPartRedone) {
+  Office& office = *office_;
+  const int j = north_;
+  auto model = SurfaceModel::create(office.calibration);
+  ASSERT_TRUE(model) << model.error();
+  ASSERT_TRUE(model->build(base_));
+  const vision::Pose before = office.world->projector(j).world_to_device;
+  const vision::Pose truth = turned(before, 1.0);
+  const Restore restore{[&] { office.world->setProjectorPose(j, before); }};
+  office.world->setProjectorPose(j, truth);
+  const auto after = office.scan({j});
+
+  auto mix = [&](int old_column_planes) {
+    const int old_bits[2] = {old_column_planes, 0};  // the rows come after the columns
+    std::vector<CodeMaps> out;
+    for (const auto& m : after)
+      for (const auto& o : base_)
+        if (o.camera == m.camera && o.projector == j)
+          out.push_back(turnedDuringSet(o, m, office.code, old_bits));
+    return out;
+  };
+  // Turned after the 8 coarsest of the 10 column planes: the codes fit a pose near the old one,
+  // loosely (measured 1.0 px RMS, 0.7 degree off the truth): refused.
+  const auto late = mix(8);
+  auto refused = recoverProjectorPose(*model, j, late);
+  ASSERT_FALSE(refused) << "a pose from mixed codes was accepted";
+  std::printf("  turned after 8 column planes: %s\n", refused.error().c_str());
+  EXPECT_NE(refused.error().find("RMS"), std::string::npos) << refused.error();
+
+  // Turned after the 5 coarsest column planes: no drift explains the codes, nearly every pixel
+  // differs (measured 97-99 %): held.
+  const auto mixed = mix(5);
+  ASSERT_EQ(mixed.size(), after.size());
+  std::vector<cv::Mat> points_before;
+  for (int c = 0; c < office.world->cameraCount(); ++c)
+    points_before.push_back(model->worldPoints(c).clone());
+  auto held = model->update(mixed);
+  ASSERT_TRUE(held) << held.error();
+  for (const auto& pc : held->pairs)
+    std::printf("  mixed set, camera %d: %s, %zu of %zu px changed\n", pc.camera,
+                vision::changeKindName(pc.report.kind), pc.report.pixels.size(),
+                pc.report.compared);
+  EXPECT_EQ(held->held_projectors, std::vector<int>{j});
+  EXPECT_TRUE(held->drifted_projectors.empty());
+  EXPECT_EQ(held->version, 1u) << "held codes must not be meshed";
+  for (int c = 0; c < office.world->cameraCount(); ++c)
+    EXPECT_EQ(maxPointDifference(points_before[static_cast<std::size_t>(c)], model->worldPoints(c)),
+              0.0)
+        << "camera " << c << ": the mixed codes entered the model";
+
+  auto drift = model->update(after);
+  ASSERT_TRUE(drift) << drift.error();
+  ASSERT_EQ(drift->drifted_projectors, std::vector<int>{j});
+  auto rec = recoverProjectorPose(*model, j, after);
+  ASSERT_TRUE(rec) << rec.error();
+  EXPECT_LT(vision::rotationDifferenceDeg(rec->world_to_device.R, truth.R), 0.05);
+  EXPECT_LT(cv::norm(rec->world_to_device.centreOfTarget() - truth.centreOfTarget()), 2.0);
+
+  // Recalibrated from camera 0's codes alone: camera 1's pair holds the old pose's codes.
+  std::vector<CodeMaps> first, second;
+  for (const auto& m : after) (m.camera == 0 ? first : second).push_back(m);
+  ASSERT_FALSE(second.empty());
+  ASSERT_TRUE(model->setProjectorPose(j, rec->world_to_device, first));
+  EXPECT_FALSE(model->awaitingCodes(0, j));
+  EXPECT_TRUE(model->awaitingCodes(1, j));
+  for (int c = 0; c < office.world->cameraCount(); ++c) {
+    const auto r = office.depth(*model, c);
+    printReport(r);
+    EXPECT_LT(r.all.rms_mm, kAllRmsMm) << r.camera << ": old codes with the new pose?";
+    EXPECT_LT(r.all.p99_mm, kAllP99Mm) << r.camera << ": old codes with the new pose?";
+  }
+  auto renewed = model->update(second);
+  ASSERT_TRUE(renewed) << renewed.error();
+  ASSERT_EQ(renewed->pairs.size(), 1u);
+  EXPECT_TRUE(renewed->pairs[0].renewed);
+  EXPECT_TRUE(renewed->drifted_projectors.empty());
+  EXPECT_FALSE(model->awaitingCodes(1, j));
+
+  // The same model built afresh from the recovered pose and the new codes.
+  UnitCalibration recalibrated = office.calibration;
+  recalibrated.projectors[static_cast<std::size_t>(j)].world_to_device = rec->world_to_device;
+  auto fresh = SurfaceModel::create(recalibrated);
+  ASSERT_TRUE(fresh) << fresh.error();
+  std::vector<CodeMaps> now = after;
+  for (const auto& m : base_)
+    if (m.projector != j) now.push_back(m);
+  ASSERT_TRUE(fresh->build(now));
+  for (int c = 0; c < office.world->cameraCount(); ++c) {
+    EXPECT_LT(maxPointDifference(fresh->worldPoints(c), model->worldPoints(c)), 1e-3)
+        << "camera " << c << ": the projector's part was not redone";
+    const auto r = office.depth(*model, c);
+    printReport(r);
+    expectStaticBounds(r, kTwoProjectorCoverage);
+  }
+}
+
+// Turned after the 3 coarsest column planes: the drift still fits and the pose is good, but a
+// part of the codes is wrong (old coarse planes, new fine ones). Those must be dropped, against
+// the truth of the clean codes of the new pose, before the model takes the set.
+TEST_F(SurfaceModelOffice, MixedCodesThatStillGiveAPoseAreDroppedBeforeTheModelTakesThem) {
+  Office& office = *office_;
+  const int j = north_;
+  auto model = SurfaceModel::create(office.calibration);
+  ASSERT_TRUE(model) << model.error();
+  ASSERT_TRUE(model->build(base_));
+  const vision::Pose before = office.world->projector(j).world_to_device;
+  const vision::Pose truth = turned(before, 1.0);
+  const Restore restore{[&] { office.world->setProjectorPose(j, before); }};
+  office.world->setProjectorPose(j, truth);
+  const auto after = office.scan({j});
+  const int old_bits[2] = {3, 0};
+  std::vector<CodeMaps> mixed;
+  for (const auto& m : after)
+    for (const auto& o : base_)
+      if (o.camera == m.camera && o.projector == j)
+        mixed.push_back(turnedDuringSet(o, m, office.code, old_bits));
+  auto rec = recoverProjectorPose(*model, j, mixed);
+  ASSERT_TRUE(rec) << rec.error();
+  EXPECT_LT(vision::rotationDifferenceDeg(rec->world_to_device.R, truth.R), 0.05);
+  std::vector<std::size_t> dropped;
+  auto kept = codesAgreeingWithPose(*model, j, mixed, rec->world_to_device,
+                                    std::max(1.5, 3 * rec->rms_px), &dropped);
+  ASSERT_TRUE(kept) << kept.error();
+  ASSERT_EQ(kept->size(), mixed.size());
+  for (std::size_t k = 0; k < mixed.size(); ++k) {
+    // Truth: the clean codes of the new pose at the same camera pixels.
+    const CodeMaps& clean = after[k];
+    ASSERT_EQ(clean.camera, mixed[k].camera);
+    const cv::Mat& world = model->worldPoints(clean.camera);
+    std::size_t wrong = 0, wrong_kept = 0, right = 0, right_dropped = 0;
+    for (int i = 0; i < static_cast<int>(world.total()); ++i) {
+      const float mc = mixed[k].col.ptr<float>(0)[i], cc = clean.col.ptr<float>(0)[i];
+      if (!std::isfinite(mc) || !std::isfinite(cc) || !std::isfinite(world.ptr<cv::Vec3f>(0)[i][2]))
+        continue;
+      const bool is_kept = std::isfinite((*kept)[k].col.ptr<float>(0)[i]);
+      if (std::abs(mc - cc) > 4) {
+        ++wrong;
+        wrong_kept += is_kept;
+      } else if (std::abs(mc - cc) < 0.5) {
+        ++right;
+        right_dropped += !is_kept;
+      }
+    }
+    std::printf(
+        "  camera %d: %zu dropped; %zu wrong codes (mixed), %zu of them kept; %zu right, %zu of "
+        "them dropped\n",
+        clean.camera, dropped[k], wrong, wrong_kept, right, right_dropped);
+    EXPECT_GT(wrong, 1000u) << "the mixed set should have wrong codes";
+    EXPECT_LT(wrong_kept, wrong / 100 + 10) << "mixed codes kept";
+    EXPECT_LT(right_dropped, right / 50) << "good codes dropped";
+  }
+  ASSERT_TRUE(model->setProjectorPose(j, rec->world_to_device, *kept));
+  for (int c = 0; c < office.world->cameraCount(); ++c) {
+    const auto r = office.depth(*model, c);
+    printReport(r);
+    EXPECT_LT(r.all.rms_mm, kAllRmsMm) << r.camera;
+    EXPECT_LT(r.all.p99_mm, kAllP99Mm) << r.camera;
+  }
+}
+
 TEST_F(SurfaceModelOffice, TurnedCameraIsDetectedAsDriftAndRecoveredWithoutABoard) {
   Office& office = *office_;
   const int cam = office.world->cameraIndex("cam_right");
@@ -419,7 +639,14 @@ TEST_F(SurfaceModelOffice, TurnedCameraIsDetectedAsDriftAndRecoveredWithoutABoar
     std::printf("  camera %d projector %d: %s, %.2f px drift, %zu of %zu px changed\n", pc.camera,
                 pc.projector, vision::changeKindName(pc.report.kind), pc.report.drift_magnitude,
                 pc.report.pixels.size(), pc.report.compared);
-  EXPECT_EQ(update->version, 1u) << "a moved camera must not be meshed as a changed office";
+  // None of the moved camera's codes may be meshed as a changed office. The unmoved camera's
+  // rescan of the still office may find a noise-level region (a few tens of pixels where codes
+  // flip along a stripe edge, depending on the capture times' noise) and update it sparsely, as
+  // it would any change.
+  ASSERT_EQ(update->updated_pixels.size(), 2u);
+  EXPECT_EQ(update->updated_pixels[static_cast<std::size_t>(cam)], 0u)
+      << "a moved camera must not be meshed as a changed office";
+  EXPECT_LT(update->updated_pixels[static_cast<std::size_t>(1 - cam)], 200u);
   ASSERT_EQ(update->drifted_cameras, std::vector<int>{cam});
   EXPECT_TRUE(update->drifted_projectors.empty());
 
