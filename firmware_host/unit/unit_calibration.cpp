@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <optional>
 #include <tuple>
+#include <type_traits>
 #include <utility>
 
 #include "firmware_host/unit/unit_calibration_corners.hpp"
@@ -171,24 +172,24 @@ void refineWhole(const vision::BoardSpec& board, const std::vector<View>& views,
 void applyRefinement(BundleResult r, UnitCalibrationResult& out) {
   out.calibration = out.unrefined;
   out.refined = true;
-  for (std::size_t c = 0; c < out.calibration.cameras.size() && c < r.cameras.size(); ++c) {
-    auto& d = out.calibration.cameras[c];
-    if (!d.calibrated || r.camera_reports[c].corners == 0) continue;
-    d.model = r.cameras[c].model;
-    d.world_to_device = r.cameras[c].world_to_device;
-    d.rms_px = r.camera_reports[c].rms_px;
-    if (!out.cameras[c].detail.ends_with("; refined jointly"))
-      out.cameras[c].detail += "; refined jointly";
-  }
-  for (std::size_t p = 0; p < out.calibration.projectors.size() && p < r.projectors.size(); ++p) {
-    auto& d = out.calibration.projectors[p];
-    if (!d.calibrated || r.projector_reports[p].codes == 0) continue;
-    d.model = r.projectors[p].model;
-    d.world_to_device = r.projectors[p].world_to_device;
-    d.rms_px = r.projector_reports[p].rms_px;
-    if (!out.projectors[p].detail.ends_with("; refined jointly"))
-      out.projectors[p].detail += "; refined jointly";
-  }
+  // Cameras and projectors alike: a device the refinement had data for (corners for a camera,
+  // code samples for a projector) takes its refined lens and pose.
+  auto take = [](auto& devices, auto& results, const auto& refined, const auto& reports,
+                 std::size_t BundleDeviceReport::*samples) {
+    for (std::size_t i = 0; i < devices.size() && i < refined.size(); ++i) {
+      auto& d = devices[i];
+      if (!d.calibrated || reports[i].*samples == 0) continue;
+      d.model = refined[i].model;
+      d.world_to_device = refined[i].world_to_device;
+      d.rms_px = reports[i].rms_px;
+      if (!results[i].detail.ends_with("; refined jointly"))
+        results[i].detail += "; refined jointly";
+    }
+  };
+  take(out.calibration.cameras, out.cameras, r.cameras, r.camera_reports,
+       &BundleDeviceReport::corners);
+  take(out.calibration.projectors, out.projectors, r.projectors, r.projector_reports,
+       &BundleDeviceReport::codes);
   out.refinement = std::move(r);
 }
 

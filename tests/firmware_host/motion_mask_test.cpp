@@ -200,12 +200,13 @@ class HiddenMotion : public ::testing::Test {
     return std::move(*s);
   }
 
-  // Columns within a projector pixel of the wall's truth, over `where`.
-  static int rightColumns(const cv::Mat& col, const cv::Rect& where) {
+  // Columns within a projector pixel of the truth over `where`: the wall's (10 x + 5), or with
+  // `offset` 305 the person's surface.
+  static int rightColumns(const cv::Mat& col, const cv::Rect& where, int offset = 5) {
     int n = 0;
     for (int y = where.y; y < where.br().y; ++y)
       for (int x = where.x; x < where.br().x; ++x)
-        if (std::abs(col.at<float>(y, x) - static_cast<float>(10 * x + 5)) <= 1.0f) ++n;
+        if (std::abs(col.at<float>(y, x) - static_cast<float>(10 * x + offset)) <= 1.0f) ++n;
     return n;
   }
   static int decodedIn(const cv::Mat& col, const cv::Rect& where) {
@@ -267,12 +268,7 @@ TEST_F(HiddenMotion, APersonArrivingDuringASetIsMaskedAndModelledOnceStill) {
   // but its codes agree with its own references: the person's surface (300 columns on) is
   // modelled from set 2, not a cycle later.
   for (std::size_t i : {2u, 3u}) {
-    int person = 0;
-    for (int y = square.y; y < square.br().y; ++y)
-      for (int x = square.x; x < square.br().x; ++x)
-        if (std::abs(sets_[i].col.at<float>(y, x) - static_cast<float>(10 * x + 305)) <= 1.0f)
-          ++person;
-    EXPECT_GE(person, square.area() - 2) << "set " << i;
+    EXPECT_GE(rightColumns(sets_[i].col, square, 305), square.area() - 2) << "set " << i;
   }
   const auto area = static_cast<std::uint64_t>(square.area());
   EXPECT_GE(on.counters().motion_masked, area);
@@ -289,12 +285,7 @@ TEST_F(HiddenMotion, ASurfaceChangedBetweenSetsIsModelledFromTheFirstSetAfter) {
   for (int f = 0; f < 3 * kFrames; ++f) s.consume(matched(f, capture(f, f >= kFrames)));
   ASSERT_EQ(sets_.size(), 3u);
   for (std::size_t i : {1u, 2u}) {
-    int person = 0;
-    for (int y = square.y; y < square.br().y; ++y)
-      for (int x = square.x; x < square.br().x; ++x)
-        if (std::abs(sets_[i].col.at<float>(y, x) - static_cast<float>(10 * x + 305)) <= 1.0f)
-          ++person;
-    EXPECT_GE(person, square.area() - 2) << "set " << i;
+    EXPECT_GE(rightColumns(sets_[i].col, square, 305), square.area() - 2) << "set " << i;
   }
   const auto area = static_cast<std::uint64_t>(square.area());
   EXPECT_LE(s.counters().motion_masked, 4u);
