@@ -16,9 +16,12 @@ if(PROCAM_WERROR)
   add_compile_options(-Werror)
   # GCC 12 at -O3 reports -Wrestrict inside std::string concatenation that cannot happen (GCC
   # bugs 105329 and 105651, fixed in 13). Keep the warning visible but not fatal there, so the
-  # release build for benchmarks is not stopped by the compiler's false positive.
+  # release build for benchmarks is not stopped by the compiler's false positive. With the
+  # standard headers precompiled (ProcamPch.cmake) GCC 12 inlines std::string's move into
+  # std::unexpected differently and reports the same kind of impossible -Warray-bounds in
+  # char_traits.h (GCC bug 105762): likewise visible, not fatal.
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
-    add_compile_options(-Wno-error=restrict)
+    add_compile_options(-Wno-error=restrict -Wno-error=array-bounds)
   endif()
 endif()
 if(PROCAM_SANITIZE)
@@ -26,13 +29,25 @@ if(PROCAM_SANITIZE)
   add_link_options(-fsanitize=${PROCAM_SANITIZE})
 endif()
 
+# ccache when installed: rebuilds of unchanged files (another build folder, a branch switched
+# back) cost nothing. The sloppiness lets it cache the files that use the precompiled headers.
+find_program(PROCAM_CCACHE ccache)
+if(PROCAM_CCACHE)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CMAKE_COMMAND} -E env
+      CCACHE_SLOPPINESS=pch_defines,time_macros,include_file_mtime,include_file_ctime
+      ${PROCAM_CCACHE})
+  message(STATUS "compiler launcher: ${PROCAM_CCACHE}")
+endif()
+
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 find_package(yaml-cpp REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_SOURCE_DIR}/cmake")
+include(ProcamPch)
 include(ProcamTest)
 
 # Headers are included by their path from the repository root ("sched/clock.hpp").

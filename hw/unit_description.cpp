@@ -1,5 +1,6 @@
 #include "hw/unit_description.hpp"
 
+#include <filesystem>
 #include <optional>
 #include <string>
 #include <utility>
@@ -21,7 +22,7 @@ constexpr std::size_t kMaxTasks = 64;
 // Names of a list's items, each with the path of the item that has it.
 using SeenNames = std::vector<std::pair<std::string, std::string>>;
 
-void readDocument(MapReader& top, UnitDescription& u) {
+void readDocument(MapReader& top, const std::string& folder, UnitDescription& u) {
   if (top.string("name", u.name, kNameExpected, true) && !isName(u.name))
     top.reject("name", kNameExpected);
   top.string("description", u.description, "free text");
@@ -67,6 +68,8 @@ void readDocument(MapReader& top, UnitDescription& u) {
   if (auto viewer = section(top, "viewer")) readViewer(*viewer, u.viewer);
   if (auto lock = section(top, "frame_lock")) readFrameLock(*lock, u.lock);
   if (auto realtime = section(top, "realtime")) readRealtime(*realtime, u.realtime);
+  if (auto simulation = section(top, "simulation"))
+    readSimulation(*simulation, folder, u.simulation);
 
   names.clear();
   const bool listed =
@@ -87,9 +90,10 @@ std::expected<UnitDescription, std::string> parseUnitText(const std::string& tex
   Diagnostics diag(name_for_messages);
   UnitDescription u;
   u.source_file = name_for_messages;
+  const std::string folder = std::filesystem::path(name_for_messages).parent_path().string();
   parseDocument(text, diag, "a map of unit settings with at least 'name' and 'projectors'",
                 "a unit description that can be read",
-                [&](MapReader& top) { readDocument(top, u); });
+                [&](MapReader& top) { readDocument(top, folder, u); });
   if (!diag.empty()) return std::unexpected(diag.text());
   return u;
 }

@@ -41,6 +41,13 @@ struct ViewerDescription {
   std::array<double, 3> position_m{0.0, 0.0, 1.7};
 };
 
+struct SimulationDescription {
+  // The installation file of the simulated office this unit belongs to (hw/installations/),
+  // resolved against the unit file's folder when read: absolute and normalised, so it does not
+  // depend on the working directory. "" when the unit names none (a real rig).
+  std::string installation;
+};
+
 struct UnitDescription {
   std::string name;
   std::string description;
@@ -52,10 +59,12 @@ struct UnitDescription {
   ViewerDescription viewer;
   sched::FrameLockConfig lock;  // nominal_period follows timing.frame_rate_hz
   sched::RealtimeOptions realtime;
+  SimulationDescription simulation;
 };
 
 std::expected<UnitDescription, std::string> loadUnitFile(const std::string& path);
-// `name_for_messages` stands for the file name in messages and in source_file.
+// `name_for_messages` stands for the file name in messages and in source_file; relative paths in
+// the text resolve against its folder (the working directory when it names none).
 std::expected<UnitDescription, std::string> parseUnitText(const std::string& text,
                                                           const std::string& name_for_messages);
 

@@ -19,6 +19,8 @@ void readViewer(MapReader& m, ViewerDescription& v);
 void readFrameLock(MapReader& m, sched::FrameLockConfig& c);
 void readRealtime(MapReader& m, sched::RealtimeOptions& r);
 void readTask(MapReader& m, sched::TaskSpec& task);
+// `folder`: the unit file's, which the section's paths are relative to.
+void readSimulation(MapReader& m, const std::string& folder, SimulationDescription& s);
 
 double framePeriodMicros(const sched::UnitTiming& t);
 // The shortest slot of the grid (I1 makes slots floor(P/S) or one nanosecond longer).

@@ -95,4 +95,18 @@ void readTask(MapReader& m, sched::TaskSpec& task) {
   m.finish();
 }
 
+void readSimulation(MapReader& m, const std::string& folder, SimulationDescription& s) {
+  const std::string expected =
+      "a path to an installation file (YAML), relative to the unit file's folder, e.g. "
+      "../installations/office1998.yaml";
+  std::string path;
+  if (m.string("installation", path, expected)) {
+    if (path.empty())
+      m.reject("installation", expected);
+    else
+      s.installation = resolveIn(folder, path);
+  }
+  m.finish();
+}
+
 }  // namespace procam::hw

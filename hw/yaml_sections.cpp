@@ -42,6 +42,21 @@ std::expected<std::string, std::string> readDescriptionFile(const std::string& p
   return text.str();
 }
 
+std::string resolveIn(const std::string& folder, const std::string& path) {
+  namespace fs = std::filesystem;
+  const fs::path joined = fs::path(folder) / path;
+  std::error_code ec;
+  const fs::path full = fs::absolute(joined, ec);
+  if (ec) return joined.lexically_normal().string();  // no working directory to anchor it
+  // Folders are followed through their symlinks ('..' after a linked folder goes where the system
+  // goes); the file keeps the name written, so a linked file's own relative paths stay beside it.
+  const fs::path name = full.filename();
+  const bool file_name = !name.empty() && name != "." && name != "..";
+  const fs::path folders = fs::weakly_canonical(file_name ? full.parent_path() : full, ec);
+  if (ec) return full.lexically_normal().string();
+  return (file_name ? folders / name : folders).string();
+}
+
 void parseDocument(const std::string& text, Diagnostics& diag, const std::string& empty_expected,
                    const std::string& readable_expected,
                    const std::function<void(MapReader&)>& read) {

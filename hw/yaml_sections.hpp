@@ -23,6 +23,12 @@ inline constexpr const char* kNameExpected = "a name of 1 to 64 letters, digits,
 std::expected<std::string, std::string> readDescriptionFile(const std::string& path,
                                                             const std::string& expected);
 
+// `path` as written in a description file, resolved against `folder` (the file's own folder, itself
+// relative to the working directory unless absolute; "" is the working directory): absolute and
+// normalised, so it names the same file whatever the working directory is later. An absolute
+// `path` ignores `folder`.
+std::string resolveIn(const std::string& folder, const std::string& path);
+
 // Parses `text` as exactly one YAML document whose root is read by `read`; reports an empty
 // document ("expected <empty_expected>"), a second document, YAML syntax errors and anything
 // else thrown ("expected <readable_expected>") to `diag`.

@@ -317,8 +317,7 @@ ExecutiveStats Executive::stats() const {
     ts.total = Nanos(t->total_ns.load());
     s.tasks.push_back(ts);
   }
-  s.lock_state =
-      edges_ ? lockStateName(static_cast<LockState>(lock_state_.load())) : "free-running";
+  s.lock_state = edges_ ? static_cast<LockState>(lock_state_.load()) : LockState::FreeRunning;
   s.lock_period_ns = lock_period_ns_.load();
   s.lock_phase_error = Nanos(lock_phase_ns_.load());
   s.trace_hash = fnv(rt_hash_.load(), worker_hash_.load());

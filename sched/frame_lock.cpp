@@ -15,6 +15,8 @@ const char* lockStateName(LockState s) {
       return "locked";
     case LockState::Holdover:
       return "holdover";
+    case LockState::FreeRunning:
+      return "free-running";
   }
   return "?";
 }

@@ -14,7 +14,9 @@
 
 namespace procam::sched {
 
-enum class LockState : std::uint8_t { Unlocked, Acquiring, Locked, Holdover };
+// FreeRunning is never a FrameLock's own state: it is an executive's with no frame-start edges to
+// lock to (ExecutiveStats::lock_state), kept in the same type so that one name set serves both.
+enum class LockState : std::uint8_t { Unlocked, Acquiring, Locked, Holdover, FreeRunning };
 const char* lockStateName(LockState s);
 
 struct FrameLockConfig {

@@ -18,7 +18,7 @@ std::string ExecutiveStats::report() const {
   out += line;
   out += "wake latency: " + wake.summary() + "\n";
   std::snprintf(line, sizeof line, "frame lock: %s, period %.1f ns, last phase error %.2f us\n",
-                lock_state, lock_period_ns, toMicros(lock_phase_error));
+                lockStateName(lock_state), lock_period_ns, toMicros(lock_phase_error));
   out += line;
   std::snprintf(line, sizeof line, "%-14s %8s %10s %10s %10s %10s %8s %6s %8s\n", "task", "runs",
                 "budget us", "min us", "avg us", "max us", "overrun", "slip", "deferred");

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "sched/frame_lock.hpp"
 #include "sched/latency_histogram.hpp"
 #include "sched/trigger_sink.hpp"
 
@@ -31,7 +32,7 @@ struct ExecutiveStats {
   std::uint64_t ring_dropped = 0;  // samples lost because the statistics ring was full
   LatencyHistogram wake;           // every timed wake of the real-time thread
   std::vector<TaskStats> tasks;
-  const char* lock_state = "unlocked";
+  LockState lock_state = LockState::Unlocked;
   double lock_period_ns = 0;
   Nanos lock_phase_error{0};
   std::uint64_t trace_hash = 0;

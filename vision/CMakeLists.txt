@@ -23,7 +23,8 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
   if(PROCAM_HAVE_AVX2_FMA_FLAGS)
     set(PROCAM_TRIANGULATION_AVX2 1)
     set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/triangulation_avx2.cpp
-                                PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
+                                PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma"
+                                           SKIP_PRECOMPILE_HEADERS ON)
   endif()
 endif()
 target_compile_definitions(procam_vision PRIVATE PROCAM_TRIANGULATION_AVX2=${PROCAM_TRIANGULATION_AVX2})

@@ -8,7 +8,7 @@
 
 #include "firmware_host/console/assets.hpp"
 #include "firmware_host/console/console_json.hpp"
-#include "firmware_host/unit/display_test_patterns.hpp"
+#include "firmware_host/display/display_test_patterns.hpp"
 #include "sched/monotonic_clock.hpp"
 
 namespace procam::console {

@@ -1,4 +1,4 @@
-# The console's page and its assets, compiled into procam_host as byte arrays so procamd serves
+# The console's page and its assets, compiled into procam_console as byte arrays so procamd serves
 # them with no files beside the binary and no network (issue 9). Included from
 # firmware_host/CMakeLists.txt after procam_host exists; the bytes are regenerated whenever an
 # asset changes (a build-time step, not a configure-time read).
@@ -11,4 +11,4 @@ add_custom_command(
   DEPENDS ${PROCAM_CONSOLE_ASSETS} ${CMAKE_CURRENT_LIST_DIR}/embed_assets_script.cmake
   COMMENT "Embedding the diagnostics console's page"
   VERBATIM)
-target_sources(procam_host PRIVATE ${PROCAM_CONSOLE_ASSETS_CPP})
+target_sources(procam_console PRIVATE ${PROCAM_CONSOLE_ASSETS_CPP})

@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "firmware_host/console/picture_store.hpp"
-#include "firmware_host/unit/surface_model.hpp"
+#include "firmware_host/surface_model/surface_model.hpp"
 #include "hw/unit_description.hpp"
 
 namespace procam::console {

@@ -4,7 +4,7 @@ namespace procam::console {
 
 void addExecutiveFigures(ConsoleStatus& s, const sched::ExecutiveStats& st) {
   s.frames = st.frames;
-  s.lock_state = st.lock_state;
+  s.lock_state = sched::lockStateName(st.lock_state);
   s.lock_phase_error_us = sched::toMicros(st.lock_phase_error);
   s.lock_period_us = st.lock_period_ns / 1000.0;
   for (const auto& t : st.tasks)

@@ -1,8 +1,8 @@
 // procamd: the unit daemon. Loads a unit description, builds and validates its slot plan and
-// runs the unit. With --simulate it runs in the simulated office (hw/installations/) on the
-// lockstep simulated clock, through the same driver code as on hardware: calibrate, scan, then
-// display to the walking viewer while scanning (docs/procamd.md). --mode timing runs the
-// executive alone, for the timing figures.
+// runs the unit. With --simulate it runs in the simulated office (hw/installations/; by default
+// the one the unit file names) on the lockstep simulated clock, through the same driver code as on
+// hardware: calibrate, scan, then display to the walking viewer while scanning (docs/procamd.md).
+// --mode timing runs the executive alone, for the timing figures.
 #include <unistd.h>
 
 #include <algorithm>
@@ -10,15 +10,17 @@
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "firmware_host/cli/args.hpp"
 #include "firmware_host/cli/duration.hpp"
-#include "firmware_host/host/console_run.hpp"
-#include "firmware_host/host/daemon_run.hpp"
-#include "firmware_host/host/hardware_run.hpp"
-#include "firmware_host/host/signals.hpp"
-#include "firmware_host/host/unit_job.hpp"
+#include "firmware_host/daemon/daemon_run.hpp"
+#include "firmware_host/daemon/hardware_run.hpp"
+#include "firmware_host/daemon/signals.hpp"
+#include "firmware_host/sim_job/console_run.hpp"
+#include "firmware_host/sim_job/unit_job.hpp"
+#include "hw/unit_description.hpp"
 
 namespace {
 
@@ -31,6 +33,26 @@ bool parseCount(const std::string& option, const std::string& text, std::uint64_
     return false;
   }
   return true;
+}
+
+// --installation as the user typed it (relative to the working directory), else the office the
+// unit file names, which the unit reader has already resolved against the unit file's folder.
+std::optional<std::string> installationFile(const procam::cli::ArgParser& args) {
+  if (args.has("--installation")) return *args.get("--installation");
+  const std::string unit_file = *args.get("--unit");
+  auto unit = procam::hw::loadUnitFile(unit_file);
+  if (!unit) {
+    std::fprintf(stderr, "procamd: %s\n", unit.error().c_str());
+    return std::nullopt;
+  }
+  if (unit->simulation.installation.empty()) {
+    std::fprintf(stderr,
+                 "procamd: %s: key 'simulation.installation': missing: expected the simulated "
+                 "office the unit runs in (or --installation FILE)\n",
+                 unit_file.c_str());
+    return std::nullopt;
+  }
+  return unit->simulation.installation;
 }
 
 }  // namespace
@@ -58,8 +80,9 @@ int main(int argc, char** argv) {
       "SIGINT/SIGTERM stop cleanly (the report is still written); SIGHUP reloads the unit file.");
   args.option("--unit", "FILE", "unit description (YAML, see docs/unit_description.md)", true)
       .flag("--simulate", "run in the simulated office on the simulated clock (no hardware)")
-      .option("--installation", "FILE", "simulation: the office (YAML, docs/simulated_office.md)",
-              false, "hw/installations/office1998.yaml")
+      .option("--installation", "FILE",
+              "simulation: the office (YAML, docs/simulated_office.md); default the unit file's "
+              "simulation.installation")
       .option("--mode", "MODE",
               "all | calibrate | scan | run | timing | console (hardware: calibrate, scan, run, "
               "timing)",
@@ -112,7 +135,9 @@ int main(int argc, char** argv) {
   if (mode == "console" && args.has("--simulate")) {
     host::ConsoleRunOptions copt;
     copt.unit_file = *args.get("--unit");
-    copt.installation_file = *args.get("--installation");
+    const auto installation = installationFile(args);
+    if (!installation) return cli::kExitBadInput;
+    copt.installation_file = *installation;
     copt.listen = *args.get("--console");
     copt.token = args.getOr("--console-token", "");
     copt.calibration_file = args.getOr("--calib", "");
@@ -218,7 +243,9 @@ int main(int argc, char** argv) {
     return cli::kExitBadInput;
   }
   job.unit_file = *args.get("--unit");
-  job.installation_file = *args.get("--installation");
+  const auto installation = installationFile(args);
+  if (!installation) return cli::kExitBadInput;
+  job.installation_file = *installation;
   job.calibration_file = args.getOr("--calib", "");
   job.out_dir = *args.get("--out");
   job.run_frames = static_cast<std::int64_t>(frames);

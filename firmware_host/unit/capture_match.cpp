@@ -54,7 +54,7 @@ MatchedCapture toMatchedCapture(int camera, const drivers::MatchResult& m,
 }
 
 void countCapture(const MatchedCapture& capture, const drivers::MatchResult& match,
-                  SimUnitStats& stats) {
+                  UnitStats& stats) {
   ++stats.captures;
   if (capture.valid)
     ++stats.captures_valid;

@@ -9,7 +9,7 @@
 
 #include "drivers/camera.hpp"
 #include "drivers/frame_matcher.hpp"
-#include "firmware_host/unit/sim_unit.hpp"
+#include "firmware_host/unit/unit_types.hpp"
 
 namespace procam::unit {
 
@@ -47,6 +47,6 @@ MatchedCapture toMatchedCapture(int camera, const drivers::MatchResult& match,
 // Counts the capture in the unit's statistics: captures, valid, and why not (unlocked, late,
 // unmatched).
 void countCapture(const MatchedCapture& capture, const drivers::MatchResult& match,
-                  SimUnitStats& stats);
+                  UnitStats& stats);
 
 }  // namespace procam::unit

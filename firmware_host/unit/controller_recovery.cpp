@@ -3,7 +3,7 @@
 namespace procam::unit {
 
 void pollController(drivers::ProjectorController& controller, bool& lost, int projector,
-                    const ControllerSequence& sequence, SimUnitStats& stats) {
+                    const ControllerSequence& sequence, UnitStats& stats) {
   auto s = controller.status();
   if (!s) {
     ++stats.usb_errors;

@@ -6,7 +6,7 @@
 // with its sequence stopped (a power cycle forgets it), the plan's sequence is programmed into it
 // again and started. The unit's frame timing never waits for this: it runs in a worker task.
 #include "drivers/projector_controller.hpp"
-#include "firmware_host/unit/sim_unit.hpp"
+#include "firmware_host/unit/unit_types.hpp"
 #include "hw/unit_description.hpp"
 #include "sched/slot_plan.hpp"
 
@@ -24,6 +24,6 @@ struct ControllerSequence {
 // controller between polls. Adds to stats.usb_errors (a failed poll or a failed reprogramming)
 // and stats.controller_reprograms (a sequence programmed and started again).
 void pollController(drivers::ProjectorController& controller, bool& lost, int projector,
-                    const ControllerSequence& sequence, SimUnitStats& stats);
+                    const ControllerSequence& sequence, UnitStats& stats);
 
 }  // namespace procam::unit

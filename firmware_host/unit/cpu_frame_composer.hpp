@@ -19,7 +19,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "firmware_host/unit/sim_unit_codes.hpp"
+#include "firmware_host/unit/unit_codes.hpp"
 #include "sched/slot_plan.hpp"
 
 namespace procam::unit {

@@ -19,7 +19,7 @@
 #include <vector>
 
 #include "drivers/scanout.hpp"
-#include "firmware_host/unit/sim_unit.hpp"
+#include "firmware_host/unit/unit_types.hpp"
 #include "sched/clock.hpp"
 
 namespace procam::unit {

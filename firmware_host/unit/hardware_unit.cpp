@@ -18,6 +18,7 @@ constexpr int kStallRuns = 3;
 
 HardwareUnit::HardwareUnit(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 HardwareUnit::~HardwareUnit() {
+  // Nothing is left to tell of a stop that fails here: the devices close with the unit.
   for (auto& c : impl_->cams)
     if (c.driver) (void)c.driver->stop();
   for (auto& r : impl_->controllers)
@@ -69,16 +70,20 @@ std::expected<void, std::string> HardwareUnit::Impl::execute(const sched::SlotPl
       auto m = composer->compose(r.projector, *r.slots);
       return m ? *m : cv::Mat();
     };
-  for (auto& s : scanouts) s->start(source);
-  (void)executive.bind(tasks.capture,
-                       [this, base](const sched::TaskContext&) { captureTask(base); });
-  (void)executive.bind(tasks.present, [&, base](const sched::TaskContext& ctx) {
+  TaskBinder binder(executive);
+  binder.bind(tasks.capture, [this, base](const sched::TaskContext&) { captureTask(base); });
+  binder.bind(tasks.present, [&, base](const sched::TaskContext& ctx) {
     presentTask(executive, p, ctx.frame, base);
   });
   if (tasks.diagnostics)
-    (void)executive.bind("diagnostics", [this](const sched::TaskContext&) { diagnosticsTask(); });
+    binder.bind("diagnostics", [this](const sched::TaskContext&) { diagnosticsTask(); });
   if (run_hooks.on_render && !tasks.render.empty())
-    (void)executive.bind(tasks.render, RenderTask(run_hooks.on_render, p, base, period));
+    binder.bind(tasks.render, RenderTask(run_hooks.on_render, p, base, period));
+  if (!binder.error().empty()) {
+    hooks = nullptr;
+    return std::unexpected("run: " + binder.error());
+  }
+  for (auto& s : scanouts) s->start(source);
   executive.run(frames);
   for (auto& s : scanouts) s->stop();
   // The last frames' captures arrive after the last capture run: wait out the slowest camera's
@@ -91,7 +96,7 @@ std::expected<void, std::string> HardwareUnit::Impl::execute(const sched::SlotPl
   for (auto& c : cams) c.matcher->expire(clock->now() + Nanos(1'000'000'000), Nanos(0));
 
   const sched::ExecutiveStats es = executive.stats();
-  if (std::string_view(es.lock_state) == "locked") carried_grid = executive.grid();
+  if (es.lock_state == sched::LockState::Locked) carried_grid = executive.grid();
   realtime_warning = executive.realtimeWarning();
   hooks = nullptr;
   st.frames += es.frames + es.frames_skipped;
@@ -146,7 +151,11 @@ void HardwareUnit::Impl::captureTask(std::int64_t base) {
     } else if (cam.fired_pending > 0 && ++cam.dry_runs >= kStallRuns && !cam.stalled) {
       cam.stalled = true;
       ++st.camera_stalls;
-      (void)cam.driver->stop();
+      // A stop that fails leaves the stream as it was; the start that follows reports it.
+      if (auto r = cam.driver->stop(); !r) {
+        ++hc.camera_errors;
+        hc.last_error = "camera " + unit.cameras[c].name + ": " + r.error().message;
+      }
       if (auto r = cam.driver->start(); !r) {
         ++hc.camera_errors;
         hc.last_error = "camera " + unit.cameras[c].name + ": " + r.error().message;
@@ -193,8 +202,8 @@ void HardwareUnit::Impl::diagnosticsTask() {
   if (hooks != nullptr && hooks->on_diagnostics) hooks->on_diagnostics(snapshot());
 }
 
-SimUnitStats HardwareUnit::Impl::snapshot() const {
-  SimUnitStats s = st;
+UnitStats HardwareUnit::Impl::snapshot() const {
+  UnitStats s = st;
   for (const auto& c : cams) {
     s.missed_triggers += c.matcher->counters().missed;
     s.sequence_drops += c.matcher->counters().sequence_drops;
@@ -211,7 +220,7 @@ SimUnitStats HardwareUnit::Impl::snapshot() const {
   return s;
 }
 
-SimUnitStats HardwareUnit::stats() const {
+UnitStats HardwareUnit::stats() const {
   return impl_->snapshot();
 }
 

@@ -25,7 +25,7 @@
 #include "firmware_host/unit/hardware_devices.hpp"
 #include "firmware_host/unit/hardware_scanout.hpp"
 #include "firmware_host/unit/plan_runner.hpp"
-#include "firmware_host/unit/sim_unit.hpp"
+#include "firmware_host/unit/unit_types.hpp"
 #include "hw/unit_description.hpp"
 #include "sched/clock.hpp"
 #include "sched/slot_plan.hpp"
@@ -43,7 +43,7 @@ struct HardwareUnitOptions {
   bool keep_images = true;                   // copy each capture's pixels into MatchedCapture
 };
 
-// What hardware mode counts beyond SimUnitStats (whose fields it fills the same way).
+// What hardware mode counts beyond UnitStats (whose fields it fills the same way).
 struct HardwareCounters {
   std::uint64_t frame_edges = 0;     // frame-start edges read from the GPIO input
   std::uint64_t edge_errors = 0;     // failed edge reads
@@ -82,7 +82,7 @@ class HardwareUnit final : public PlanRunner {
   const hw::UnitDescription& unit() const override;
   const sched::SlotPlan& plan() const override;
   CpuFrameComposer& composer();
-  SimUnitStats stats() const;
+  UnitStats stats() const;
   HardwareCounters counters() const;
   std::int64_t nextFrame() const;
   int edgeProjector() const;

@@ -52,7 +52,7 @@ struct HardwareUnit::Impl {
   std::unique_ptr<CpuFrameComposer> composer;
   std::vector<std::string> device_lines;
 
-  SimUnitStats st;
+  UnitStats st;
   HardwareCounters hc;
   LockMarks marks;
   std::int64_t next_frame = 0;
@@ -80,7 +80,7 @@ struct HardwareUnit::Impl {
   void presentTask(sched::Executive& exec, const sched::SlotPlan& p, std::int64_t f,
                    std::int64_t base);
   void diagnosticsTask();
-  SimUnitStats snapshot() const;
+  UnitStats snapshot() const;
 };
 
 }  // namespace procam::unit

@@ -9,7 +9,7 @@
 // on either.
 #include "firmware_host/unit/plan_runner.hpp"
 #include "firmware_host/unit/plane_capture.hpp"
-#include "firmware_host/unit/sim_unit.hpp"
+#include "firmware_host/unit/unit_types.hpp"
 
 namespace procam::unit {
 

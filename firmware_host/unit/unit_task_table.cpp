@@ -44,4 +44,9 @@ void RenderTask::operator()(const sched::TaskContext& ctx) {
   next_ = last + 1;
 }
 
+void TaskBinder::bind(const std::string& task, sched::TaskFn fn) {
+  if (auto r = executive_.bind(task, std::move(fn)); !r && error_.empty())
+    error_ = "task '" + task + "': " + r.error();
+}
+
 }  // namespace procam::unit

@@ -11,7 +11,7 @@
 #include <functional>
 #include <string>
 
-#include "firmware_host/unit/sim_unit.hpp"
+#include "firmware_host/unit/unit_types.hpp"
 #include "hw/unit_description.hpp"
 #include "sched/executive.hpp"
 
@@ -28,6 +28,20 @@ struct UnitTaskNames {
 // "render" task on the real-time thread (it draws: DESIGN.md keeps the real-time thread to
 // triggers, scanout hand-off and dispatch).
 std::expected<UnitTaskNames, std::string> unitTaskNames(const hw::UnitDescription& unit);
+
+// Binds a run's tasks to the executive and keeps the first refusal (a task name the unit's table
+// lacks), so the run returns it instead of running with a task left a no-op.
+class TaskBinder {
+ public:
+  explicit TaskBinder(sched::Executive& executive) : executive_(executive) {}
+  void bind(const std::string& task, sched::TaskFn fn);
+  // Empty when every bind succeeded.
+  const std::string& error() const { return error_; }
+
+ private:
+  sched::Executive& executive_;
+  std::string error_;
+};
 
 // The render task's body for one run, bound the same way by both units. Released in the run's
 // frame f (unit frame base + f), it asks for unit frame base + f + 2: the present task of frame

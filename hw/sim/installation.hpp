@@ -36,7 +36,7 @@ struct MaterialSpec {
   double albedo = 0.5;    // diffuse reflectance, 0..1
   double specular = 0.0;  // Blinn-Phong weight of a glossy highlight (0: matte)
   double shininess = 20;  // Blinn-Phong exponent
-  std::string texture;    // PNG path resolved against the installation file's folder ("" none)
+  std::string texture;    // PNG, absolute (written relative to the installation file) ("" none)
 };
 
 struct PartSpec {

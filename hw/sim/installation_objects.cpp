@@ -75,7 +75,7 @@ void readPart(MapReader& m, const std::string& base_dir, PartSpec& p) {
   m.number("shininess", p.material.shininess, 1, 10000);
   std::string texture;
   if (m.string("texture", texture, "a PNG file beside the installation file")) {
-    const std::filesystem::path full = std::filesystem::path(base_dir) / texture;
+    const std::filesystem::path full = resolveIn(base_dir, texture);
     std::error_code ec;
     if (given == 1 && p.shape.kind != ShapeKind::Quad)
       m.reject("texture", "no texture: only quads carry one");

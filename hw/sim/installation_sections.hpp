@@ -16,6 +16,7 @@ namespace procam::hw::sim::detail {
 using hw::forEachItem;
 using hw::isName;
 using hw::kNameExpected;
+using hw::resolveIn;
 using hw::section;
 
 bool readVec3(MapReader& m, const std::string& key, cv::Vec3d& out, double lo, double hi,

@@ -58,3 +58,6 @@ viewer:
 
 realtime:
   fifo: false
+
+simulation:
+  installation: ../installations/office1998.yaml   # the office it runs in (relative to this file)

@@ -62,3 +62,6 @@ viewer:
 realtime:
   fifo: true
   cpu: 1
+
+simulation:
+  installation: ../installations/office1998.yaml   # its simulated office (relative to this file)

@@ -239,7 +239,7 @@ TEST(GpioEdgeSource, ExecutiveLocksToSimulatedProjectorFrames) {
   sched::Executive exec(clock, ec, &sink, &src);
   exec.run(60);
   const auto st = exec.stats();
-  EXPECT_STREQ(st.lock_state, "locked");
+  EXPECT_EQ(st.lock_state, sched::LockState::Locked);
   EXPECT_NEAR(st.lock_period_ns, static_cast<double>(period.count()), 50.0);
   EXPECT_GE(src.edges(), 55u);
   // Frames late in the run start on the projector's edges (within latency and jitter).

@@ -13,7 +13,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "firmware_host/unit/display_test_patterns.hpp"
+#include "firmware_host/display/display_test_patterns.hpp"
 #include "tests/firmware_host/console_test_support.hpp"
 #include "tests/support/run_command.hpp"
 

@@ -6,7 +6,7 @@
 #include "firmware_host/console/console_json.hpp"
 #include "firmware_host/console/console_server.hpp"
 #include "firmware_host/console/executive_feed.hpp"
-#include "firmware_host/console/sim_unit_console.hpp"
+#include "firmware_host/sim_job/sim_unit_console.hpp"
 
 namespace procam::console {
 namespace {

@@ -12,7 +12,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "firmware_host/console/console_server.hpp"
-#include "firmware_host/console/sim_unit_console.hpp"
+#include "firmware_host/sim_job/sim_unit_console.hpp"
 #include "tests/support/run_command.hpp"
 #include "tests/support/test_paths.hpp"
 

@@ -21,9 +21,9 @@
 #include <opencv2/core.hpp>
 
 #include "firmware_host/console/console_server.hpp"
-#include "firmware_host/console/job_console.hpp"
-#include "firmware_host/host/unit_job.hpp"
-#include "firmware_host/unit/unit_calibration_io.hpp"
+#include "firmware_host/rig_calibration/unit_calibration_io.hpp"
+#include "firmware_host/sim_job/job_console.hpp"
+#include "firmware_host/sim_job/unit_job.hpp"
 #include "hw/sim/installation.hpp"
 #include "hw/sim/office_world.hpp"
 #include "render/egl_context.hpp"

@@ -17,8 +17,8 @@
 #include <opencv2/core.hpp>
 
 #include "firmware_host/console/console_server.hpp"
-#include "firmware_host/console/sim_unit_console.hpp"
-#include "firmware_host/unit/sim_unit.hpp"
+#include "firmware_host/sim_job/sim_unit_console.hpp"
+#include "firmware_host/sim_unit/sim_unit.hpp"
 
 namespace procam::console {
 

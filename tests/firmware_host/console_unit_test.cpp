@@ -12,7 +12,7 @@
 #include "firmware_host/console/console_server.hpp"
 #include "firmware_host/console/executive_feed.hpp"
 #include "firmware_host/console/images.hpp"
-#include "firmware_host/console/sim_unit_console.hpp"
+#include "firmware_host/sim_job/sim_unit_console.hpp"
 
 namespace procam::console {
 namespace {
@@ -88,7 +88,7 @@ TEST(ConsoleFeed, RunsAddUpToOneUnit) {
   b.wake.add(sched::Nanos(5'900));
   b.tasks = {{"capture", 1, 0, 0, 3, sched::Nanos(50), sched::Nanos(400), sched::Nanos(400),
               sched::Nanos(500)}};
-  b.lock_state = "locked";
+  b.lock_state = sched::LockState::Locked;
   const sched::ExecutiveStats s = combineRuns(a, b);
   EXPECT_EQ(s.frames, 630);
   EXPECT_EQ(s.frames_skipped, 2);
@@ -105,7 +105,7 @@ TEST(ConsoleFeed, RunsAddUpToOneUnit) {
   EXPECT_EQ(s.tasks[0].min, sched::Nanos(10));
   EXPECT_EQ(s.tasks[0].max, sched::Nanos(900));
   EXPECT_EQ(s.tasks[0].total, sched::Nanos(4400));
-  EXPECT_STREQ(s.lock_state, "locked");
+  EXPECT_EQ(s.lock_state, sched::LockState::Locked);
   const LatencyView v = latencyView(s.wake);
   ASSERT_EQ(v.buckets.size(), 3u);
   EXPECT_EQ(v.buckets[2].us, 90);

@@ -17,8 +17,8 @@
 #include <thread>
 #include <vector>
 
-#include "firmware_host/unit/display_frame_handoff.hpp"
-#include "firmware_host/unit/sim_unit.hpp"
+#include "firmware_host/display/display_frame_handoff.hpp"
+#include "firmware_host/sim_unit/sim_unit.hpp"
 #include "firmware_host/unit/unit_task_table.hpp"
 #include "hw/sim/installation.hpp"
 #include "tests/firmware_host/display_test_support.hpp"
@@ -150,7 +150,7 @@ struct RenderRun {
   std::vector<bool> slots_are_the_plans;
   std::vector<std::pair<std::int64_t, std::int64_t>> presented;  // frame asked, label got
   std::map<std::int64_t, sched::TimePoint> present_starts;       // frame -> start asked with
-  SimUnitStats stats;
+  UnitStats stats;
   DisplayFrameHandoff::Counts handoff;
 };
 

@@ -8,12 +8,12 @@
 #include <algorithm>
 #include <random>
 
-#include "firmware_host/unit/display_frame_source.hpp"
-#include "firmware_host/unit/display_packing.hpp"
-#include "firmware_host/unit/display_pipeline.hpp"
-#include "firmware_host/unit/display_test_patterns.hpp"
-#include "firmware_host/unit/display_true_surface.hpp"
-#include "firmware_host/unit/sim_unit_codes.hpp"
+#include "firmware_host/display/display_frame_source.hpp"
+#include "firmware_host/display/display_packing.hpp"
+#include "firmware_host/display/display_pipeline.hpp"
+#include "firmware_host/display/display_test_patterns.hpp"
+#include "firmware_host/ground_truth/display_true_surface.hpp"
+#include "firmware_host/unit/unit_codes.hpp"
 #include "render/bitplane_decode.hpp"
 #include "tests/firmware_host/display_test_support.hpp"
 

@@ -4,9 +4,7 @@
 # thread (needs EGL, Mesa's llvmpipe in CI; skips without it).
 procam_add_test(NAME display_handoff_tests LABEL sim
   SOURCES ${CMAKE_CURRENT_LIST_DIR}/display_handoff_test.cpp
-          ${CMAKE_CURRENT_LIST_DIR}/display_test_support.cpp
-  LIBS procam_host)
+  LIBS display_test_support procam_host)
 procam_add_test(NAME display_render_task_tests LABEL sim TIMEOUT 300
   SOURCES ${CMAKE_CURRENT_LIST_DIR}/display_render_task_test.cpp
-          ${CMAKE_CURRENT_LIST_DIR}/display_test_support.cpp
-  LIBS procam_host)
+  LIBS display_test_support procam_host)

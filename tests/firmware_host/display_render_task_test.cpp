@@ -9,10 +9,10 @@
 #include <map>
 #include <thread>
 
-#include "firmware_host/unit/display_frame_handoff.hpp"
-#include "firmware_host/unit/display_frame_source.hpp"
-#include "firmware_host/unit/display_gl_thread.hpp"
-#include "firmware_host/unit/sim_unit.hpp"
+#include "firmware_host/display/display_frame_handoff.hpp"
+#include "firmware_host/display/display_frame_source.hpp"
+#include "firmware_host/display/display_gl_thread.hpp"
+#include "firmware_host/sim_unit/sim_unit.hpp"
 #include "tests/firmware_host/display_test_support.hpp"
 
 namespace procam::unit {

@@ -2,5 +2,4 @@
 # eye-image cache, each against the slow path it replaces. CPU only (no EGL).
 procam_add_test(NAME display_runtime_tests LABEL sim
   SOURCES ${CMAKE_CURRENT_LIST_DIR}/display_runtime_test.cpp
-          ${CMAKE_CURRENT_LIST_DIR}/display_test_support.cpp
-  LIBS procam_host)
+  LIBS display_test_support procam_host)

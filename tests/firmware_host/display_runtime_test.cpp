@@ -8,9 +8,9 @@
 
 #include <random>
 
-#include "firmware_host/unit/display_eye_cache.hpp"
-#include "firmware_host/unit/display_packing.hpp"
-#include "firmware_host/unit/viewer_metrics.hpp"
+#include "firmware_host/display/display_packing.hpp"
+#include "firmware_host/ground_truth/display_eye_cache.hpp"
+#include "firmware_host/ground_truth/viewer_metrics.hpp"
 #include "tests/firmware_host/display_test_support.hpp"
 
 namespace procam::unit {

@@ -4,8 +4,8 @@
 #include <cstdlib>
 #include <filesystem>
 
-#include "firmware_host/unit/display_packing.hpp"
-#include "firmware_host/unit/display_true_surface.hpp"
+#include "firmware_host/display/display_packing.hpp"
+#include "firmware_host/ground_truth/display_true_surface.hpp"
 #include "hw/unit_description.hpp"
 #include "sched/plan_builder.hpp"
 

@@ -8,8 +8,8 @@
 
 #include <opencv2/core.hpp>
 
-#include "firmware_host/unit/display_pipeline.hpp"
-#include "firmware_host/unit/unit_calibration.hpp"
+#include "firmware_host/display/display_pipeline.hpp"
+#include "firmware_host/rig_calibration/unit_calibration.hpp"
 #include "hw/sim/installation.hpp"
 #include "hw/sim/light_transport.hpp"
 #include "hw/sim/office_world.hpp"

@@ -1,7 +1,7 @@
 // What the tracked viewer sees in the shipped office (hw/installations/office1998.yaml, unit
 // hw/units/default.yaml, its hidden slot plan), from three eye positions along the viewer's walk,
-// measured by the run stage's own ViewerProbe (firmware_host/host/viewer_probe.hpp): the pipeline
-// draws for the eye, the frames are packed for the simulated projectors, and the eye image
+// measured by the run stage's own ViewerProbe (firmware_host/sim_job/viewer_probe.hpp): the
+// pipeline draws for the eye, the frames are packed for the simulated projectors, and the eye image
 // integrates the light at the eye over each frame. The eye image is normalised per pixel by the
 // eye images of a white and a black desired image through the same path (viewer_metrics.hpp) and
 // compared with the desired image in sRGB grey levels over the covered display-surface pixels.
@@ -26,9 +26,9 @@
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "firmware_host/host/viewer_probe.hpp"
-#include "firmware_host/unit/display_pipeline.hpp"
-#include "firmware_host/unit/viewer_metrics.hpp"
+#include "firmware_host/display/display_pipeline.hpp"
+#include "firmware_host/ground_truth/viewer_metrics.hpp"
+#include "firmware_host/sim_job/viewer_probe.hpp"
 #include "tests/firmware_host/display_test_support.hpp"
 
 namespace procam::unit {

@@ -1,4 +1,4 @@
-// Motion inside a code set (firmware_host/unit/motion_mask.hpp, hidden_scan_stream.hpp) on
+// Motion inside a code set (firmware_host/surface_model/motion_mask.hpp, hidden_scan_stream.hpp) on
 // synthetic captures whose truth is known exactly: the camera noise the thresholds come from,
 // the two tests (references that differ, codes outside their references), and the hidden
 // stream's masking and rejection of sets with a square that walks in, and with the room's light
@@ -13,9 +13,9 @@
 #include <random>
 #include <vector>
 
-#include "firmware_host/unit/hidden_scan_stream.hpp"
-#include "firmware_host/unit/motion_mask.hpp"
-#include "firmware_host/unit/sim_unit_codes.hpp"
+#include "firmware_host/surface_model/hidden_scan_stream.hpp"
+#include "firmware_host/surface_model/motion_mask.hpp"
+#include "firmware_host/unit/unit_codes.hpp"
 
 namespace procam::unit {
 namespace {

@@ -13,12 +13,12 @@
 #include <mutex>
 #include <opencv2/imgproc.hpp>
 
-#include "firmware_host/host/test_card.hpp"
+#include "firmware_host/daemon/test_card.hpp"
+#include "firmware_host/sim_unit/sim_unit.hpp"
+#include "firmware_host/sim_unit/sim_unit_devices.hpp"
+#include "firmware_host/surface_model/hidden_scan_stream.hpp"
 #include "firmware_host/unit/cpu_frame_composer.hpp"
 #include "firmware_host/unit/hardware_unit.hpp"
-#include "firmware_host/unit/hidden_scan_stream.hpp"
-#include "firmware_host/unit/sim_unit.hpp"
-#include "firmware_host/unit/sim_unit_devices.hpp"
 #include "hw/sim/installation.hpp"
 #include "hw/sim/sim_gpio.hpp"
 #include "hw/unit_description.hpp"
@@ -172,14 +172,14 @@ TEST(HardwareOffice, ScansTheOfficeLockedToItsFrameEdges) {
   // second (frames 110-131) is the set decoded.
   constexpr std::int64_t kFrames = 132;
   ASSERT_TRUE(hu.run(kFrames, hooks).has_value());
-  const SimUnitStats s = hu.stats();
+  const UnitStats s = hu.stats();
   const HardwareCounters hc = hu.counters();
 
   // The lock followed the office's clock (35 ppm fast: 583 ns a frame) through the GPIO edges.
   // Its period is a least-squares slope through 32 edges with 3 us timestamp jitter, whose
   // standard error is 3000 / sqrt(32 (32^2 - 1) / 12) = 57 ns: within 4 of those of the truth,
   // and so further than 350 ns from the nominal period.
-  EXPECT_STREQ(s.last_run.lock_state, "locked");
+  EXPECT_EQ(s.last_run.lock_state, sched::LockState::Locked);
   const double true_period = sim.world().clock().truePeriodNs();
   EXPECT_NEAR(s.last_run.lock_period_ns, true_period, 230.0);
   EXPECT_GT(std::abs(s.last_run.lock_period_ns - 16'666'667.0), 350.0);
@@ -277,7 +277,7 @@ TEST(HardwareOffice, ShowsWhatTheScanoutsAreGivenInTheOffice) {
   };
   constexpr std::int64_t kFrames = 40;
   ASSERT_TRUE(hu.run(kFrames, hooks).has_value());
-  const SimUnitStats s = hu.stats();
+  const UnitStats s = hu.stats();
   EXPECT_EQ(hu.counters().scanout_errors, 0u) << hu.counters().last_error;
   EXPECT_EQ(s.presents + s.present_repeats, static_cast<std::uint64_t>(kFrames) * 5);
   EXPECT_GE(s.presents, static_cast<std::uint64_t>(kFrames - 4) * 5);

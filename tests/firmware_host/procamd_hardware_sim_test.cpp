@@ -16,7 +16,7 @@
 #include <set>
 #include <sstream>
 
-#include "firmware_host/host/hardware_run.hpp"
+#include "firmware_host/daemon/hardware_run.hpp"
 #include "firmware_host/unit/cpu_frame_composer.hpp"
 #include "firmware_host/unit/hardware_unit.hpp"
 #include "hw/sim/sim_dlpc350.hpp"
@@ -275,13 +275,13 @@ TEST(HardwareUnit, RunsTheTaskTableLockedToTheProjectorsFrames) {
   unit::RunHooks hooks;
   hooks.on_capture = [&](const unit::MatchedCapture& c) { caps.push_back(c); };
   int diagnostics = 0;
-  hooks.on_diagnostics = [&](const unit::SimUnitStats&) { ++diagnostics; };
+  hooks.on_diagnostics = [&](const unit::UnitStats&) { ++diagnostics; };
   ASSERT_TRUE(hu.run(kFrames, hooks).has_value());
-  const unit::SimUnitStats s = hu.stats();
+  const unit::UnitStats s = hu.stats();
   const unit::HardwareCounters hc = hu.counters();
 
   // The executive locked onto the projector's edges and every frame's triggers went out.
-  EXPECT_STREQ(s.last_run.lock_state, "locked");
+  EXPECT_EQ(s.last_run.lock_state, sched::LockState::Locked);
   std::uint64_t planned = 0;
   for (std::int64_t f = 0; f < kFrames; ++f) planned += plan.frame(f).triggers.size();
   EXPECT_EQ(s.triggers, planned);

@@ -11,11 +11,11 @@
 #include <sstream>
 #include <streambuf>
 
-#include "firmware_host/host/hardware_technician.hpp"
-#include "firmware_host/unit/calibration_board_poses.hpp"
+#include "firmware_host/daemon/hardware_technician.hpp"
+#include "firmware_host/sim_unit/calibration_board_poses.hpp"
+#include "firmware_host/sim_unit/sim_calibration_board.hpp"
+#include "firmware_host/sim_unit/sim_unit.hpp"
 #include "firmware_host/unit/rig_plane_capture.hpp"
-#include "firmware_host/unit/sim_calibration_board.hpp"
-#include "firmware_host/unit/sim_unit.hpp"
 #include "hw/sim/installation.hpp"
 #include "tests/support/test_paths.hpp"
 

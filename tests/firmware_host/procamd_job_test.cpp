@@ -10,7 +10,7 @@
 #include <regex>
 #include <sstream>
 
-#include "firmware_host/unit/unit_calibration_io.hpp"
+#include "firmware_host/rig_calibration/unit_calibration_io.hpp"
 #include "hw/sim/installation.hpp"
 #include "hw/sim/office_world.hpp"
 #include "tests/support/run_command.hpp"

@@ -6,7 +6,7 @@
 #include <bit>
 
 #include "firmware_host/unit/cpu_frame_composer.hpp"
-#include "firmware_host/unit/sim_unit_codes.hpp"
+#include "firmware_host/unit/unit_codes.hpp"
 
 namespace procam::unit {
 namespace {

@@ -11,7 +11,7 @@
 #include <cstdlib>
 #include <filesystem>
 
-#include "firmware_host/unit/sim_unit.hpp"
+#include "firmware_host/sim_unit/sim_unit.hpp"
 
 namespace procam::unit {
 namespace {
@@ -51,7 +51,7 @@ TEST(SimUnitLong, OneHourRunsWithSteadyMemory) {
   getrusage(RUSAGE_SELF, &end);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-  const SimUnitStats s = u.stats();
+  const UnitStats s = u.stats();
   constexpr std::int64_t kHour = kMinute * kMinutes;
   EXPECT_EQ(s.frames, kHour);
   EXPECT_EQ(s.runs, kMinutes);
@@ -65,7 +65,7 @@ TEST(SimUnitLong, OneHourRunsWithSteadyMemory) {
   EXPECT_LE(s.invalid_unlocked, static_cast<std::uint64_t>(kMinutes) * 2 * 20);
   EXPECT_EQ(s.presents, static_cast<std::uint64_t>(kHour) * u.unit().projectors.size());
   EXPECT_EQ(s.present_repeats, 0u);
-  EXPECT_STREQ(s.last_run.lock_state, "locked");
+  EXPECT_EQ(s.last_run.lock_state, sched::LockState::Locked);
   EXPECT_EQ(last_valid, kHour - 1);
   const long growth_kib = end.ru_maxrss - warm.ru_maxrss;
   EXPECT_LT(growth_kib, 8 * 1024) << "max RSS grew by " << growth_kib << " KiB";

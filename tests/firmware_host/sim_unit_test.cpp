@@ -10,10 +10,10 @@
 #include <filesystem>
 #include <map>
 
-#include "firmware_host/unit/hidden_scan_stream.hpp"
+#include "firmware_host/sim_unit/sim_light_plane_capture.hpp"
+#include "firmware_host/sim_unit/sim_unit.hpp"
+#include "firmware_host/surface_model/hidden_scan_stream.hpp"
 #include "firmware_host/unit/rig_plane_capture.hpp"
-#include "firmware_host/unit/sim_light_plane_capture.hpp"
-#include "firmware_host/unit/sim_unit.hpp"
 #include "hw/sim/installation.hpp"
 #include "vision/code_pattern.hpp"
 
@@ -110,7 +110,7 @@ TEST(SimUnit, CleanRunKeepsInvariantsAndPresentsEveryFrame) {
   };
   constexpr std::int64_t kFrames = 600;
   ASSERT_TRUE(u->run(kFrames, hooks));
-  const SimUnitStats s = u->stats();
+  const UnitStats s = u->stats();
   EXPECT_EQ(s.frames, kFrames);
   EXPECT_EQ(s.triggers_late, 0u);
   EXPECT_EQ(s.frames_skipped, 0);
@@ -123,7 +123,7 @@ TEST(SimUnit, CleanRunKeepsInvariantsAndPresentsEveryFrame) {
   // Only the frames before the lock locked are untrusted.
   EXPECT_LE(s.invalid_unlocked, 2u * 20);
   EXPECT_EQ(s.captures_valid + s.invalid_unlocked, s.captures);
-  EXPECT_STREQ(s.last_run.lock_state, "locked");
+  EXPECT_EQ(s.last_run.lock_state, sched::LockState::Locked);
   const double true_period = u->world().clock().truePeriodNs();
   EXPECT_NEAR(s.last_run.lock_period_ns, true_period, 20.0);
   EXPECT_GT(std::abs(s.last_run.lock_period_ns - 16'666'667.0), 400.0);  // 35 ppm: 583 ns
@@ -205,7 +205,7 @@ TEST(SimUnitFaults, DroppedFramesAreCountedAndNeverValid) {
   };
   constexpr std::int64_t kFrames = 300;
   ASSERT_TRUE(u->run(kFrames, hooks));
-  const SimUnitStats s = u->stats();
+  const UnitStats s = u->stats();
   EXPECT_EQ(s.sensor_drops, static_cast<std::uint64_t>(kFrames / 7));
   EXPECT_EQ(s.sequence_drops, s.sensor_drops);   // the driver saw each gap
   EXPECT_EQ(s.missed_triggers, s.sensor_drops);  // and each trigger without its frame
@@ -228,7 +228,7 @@ TEST(SimUnitFaults, StalledCameraIsRestartedAndRecovers) {
   };
   constexpr std::int64_t kFrames = 300;
   ASSERT_TRUE(u->run(kFrames, hooks));
-  const SimUnitStats s = u->stats();
+  const UnitStats s = u->stats();
   EXPECT_EQ(s.camera_stalls, 1u);
   EXPECT_EQ(s.camera_restarts, 1u);
   EXPECT_EQ(s.camera_recoveries, 1u);
@@ -256,7 +256,7 @@ TEST(SimUnitFaults, LateWakesInvalidateTheirCapturesOnly) {
   };
   constexpr std::int64_t kFrames = 600;
   ASSERT_TRUE(u->run(kFrames, hooks));
-  const SimUnitStats s = u->stats();
+  const UnitStats s = u->stats();
   EXPECT_GT(s.injected_late_wakes, 20u);
   EXPECT_GE(s.triggers_late, s.injected_late_wakes);
   EXPECT_EQ(s.invalid_late, s.triggers_late);  // each late trigger's frame came back invalid
@@ -275,7 +275,7 @@ TEST(SimUnitFaults, WakesLateByFramesSkipThemAndKeepGoing) {
   auto u = makeUnit(opt);
   constexpr std::int64_t kFrames = 600;
   ASSERT_TRUE(u->run(kFrames));
-  const SimUnitStats s = u->stats();
+  const UnitStats s = u->stats();
   EXPECT_GT(s.frames_skipped, 0);
   EXPECT_EQ(s.triggers_skipped, static_cast<std::uint64_t>(s.frames_skipped) * 2);
   EXPECT_EQ(s.frames, kFrames);
@@ -291,7 +291,7 @@ TEST(SimUnitFaults, UsbUnplugIsCountedAndTheControllerReprogrammed) {
   ASSERT_TRUE(u->hasController(1));
   constexpr std::int64_t kFrames = 400;
   ASSERT_TRUE(u->run(kFrames));
-  const SimUnitStats s = u->stats();
+  const UnitStats s = u->stats();
   // Diagnostics polls every 30 frames: 120, 150, 180 fall in the outage.
   EXPECT_GE(s.usb_errors, 3u);
   EXPECT_LE(s.usb_errors, 4u);
@@ -312,18 +312,18 @@ TEST(SimUnitFaults, VanishedProjectorIsCountedAndComesBack) {
   };
   constexpr std::int64_t kFrames = 400;
   ASSERT_TRUE(u->run(kFrames, hooks));
-  const SimUnitStats s = u->stats();
+  const UnitStats s = u->stats();
   EXPECT_EQ(s.present_refused, 60u);
   EXPECT_EQ(s.projector_losses, 1u);
   EXPECT_EQ(s.projector_returns, 1u);
   EXPECT_EQ(s.presents, framesTimesProjectors(*u, kFrames) - 60);
   // Without its edges the lock held over: those captures were not trusted.
   EXPECT_GT(s.invalid_unlocked, 2u * 40);
-  EXPECT_STREQ(s.last_run.lock_state, "locked");
+  EXPECT_EQ(s.last_run.lock_state, sched::LockState::Locked);
   EXPECT_EQ(last_valid, kFrames - 1);
 }
 
-SimUnitStats runTraced(std::uint64_t seed) {
+UnitStats runTraced(std::uint64_t seed) {
   SimUnitOptions opt = options(true, seed);
   opt.faults.drop_every = 5;
   opt.faults.late_wake_every = 13;
@@ -334,7 +334,7 @@ SimUnitStats runTraced(std::uint64_t seed) {
 }
 
 TEST(SimUnit, SameSeedSameTrace) {
-  const SimUnitStats a = runTraced(7), b = runTraced(7), c = runTraced(8);
+  const UnitStats a = runTraced(7), b = runTraced(7), c = runTraced(8);
   EXPECT_EQ(a.trace_hash, b.trace_hash);
   EXPECT_EQ(a.captures, b.captures);
   EXPECT_NE(a.trace_hash, c.trace_hash);

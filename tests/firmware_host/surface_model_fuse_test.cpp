@@ -6,7 +6,7 @@
 #include <cmath>
 #include <vector>
 
-#include "firmware_host/unit/surface_model_fuse.hpp"
+#include "firmware_host/surface_model/surface_model_fuse.hpp"
 
 namespace procam::unit::detail {
 namespace {

@@ -6,5 +6,4 @@ procam_add_test(NAME surface_model_projectors_test LABEL sim TIMEOUT 900
   LIBS procam_host)
 procam_add_test(NAME surface_model_fuse_test LABEL unit
   SOURCES ${CMAKE_CURRENT_LIST_DIR}/surface_model_fuse_test.cpp
-          ${CMAKE_SOURCE_DIR}/firmware_host/unit/surface_model_fuse.cpp
-  LIBS procam_vision)
+  LIBS procam_surface_model)

@@ -15,13 +15,13 @@
 #include <cstdio>
 #include <memory>
 
-#include "firmware_host/host/job_stages.hpp"
-#include "firmware_host/unit/depth_truth.hpp"
-#include "firmware_host/unit/plane_scan.hpp"
+#include "firmware_host/ground_truth/depth_truth.hpp"
+#include "firmware_host/ground_truth/surface_model_pair_truth.hpp"
+#include "firmware_host/sim_job/job_stages.hpp"
+#include "firmware_host/sim_unit/sim_unit.hpp"
+#include "firmware_host/surface_model/plane_scan.hpp"
+#include "firmware_host/surface_model/surface_model.hpp"
 #include "firmware_host/unit/rig_plane_capture.hpp"
-#include "firmware_host/unit/sim_unit.hpp"
-#include "firmware_host/unit/surface_model.hpp"
-#include "firmware_host/unit/surface_model_pair_truth.hpp"
 #include "hw/sim/installation.hpp"
 #include "tests/support/test_paths.hpp"
 

@@ -24,11 +24,11 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "firmware_host/unit/autocalibration.hpp"
-#include "firmware_host/unit/depth_truth.hpp"
-#include "firmware_host/unit/plane_scan.hpp"
-#include "firmware_host/unit/sim_light_plane_capture.hpp"
-#include "firmware_host/unit/surface_model.hpp"
+#include "firmware_host/ground_truth/depth_truth.hpp"
+#include "firmware_host/sim_unit/sim_light_plane_capture.hpp"
+#include "firmware_host/surface_model/autocalibration.hpp"
+#include "firmware_host/surface_model/plane_scan.hpp"
+#include "firmware_host/surface_model/surface_model.hpp"
 #include "hw/sim/installation.hpp"
 #include "hw/sim/scene.hpp"
 #include "vision/ply_io.hpp"

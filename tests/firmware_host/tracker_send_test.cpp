@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "firmware_host/unit/tracker_udp.hpp"
+#include "firmware_host/tracker/tracker_udp.hpp"
 #include "sched/monotonic_clock.hpp"
 #include "tests/support/run_command.hpp"
 

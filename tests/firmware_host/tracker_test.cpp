@@ -8,12 +8,12 @@
 #include <numbers>
 #include <vector>
 
-#include "firmware_host/unit/tracker_datagram.hpp"
-#include "firmware_host/unit/tracker_fixed.hpp"
-#include "firmware_host/unit/tracker_path.hpp"
-#include "firmware_host/unit/tracker_predictor.hpp"
-#include "firmware_host/unit/tracker_stereo.hpp"
-#include "firmware_host/unit/tracker_walking.hpp"
+#include "firmware_host/sim_unit/tracker_walking.hpp"
+#include "firmware_host/tracker/tracker_datagram.hpp"
+#include "firmware_host/tracker/tracker_fixed.hpp"
+#include "firmware_host/tracker/tracker_path.hpp"
+#include "firmware_host/tracker/tracker_predictor.hpp"
+#include "firmware_host/tracker/tracker_stereo.hpp"
 #include "hw/sim/installation.hpp"
 #include "tests/firmware_host/tracker_test_support.hpp"
 #include "tests/support/test_paths.hpp"

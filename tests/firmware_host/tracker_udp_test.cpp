@@ -9,7 +9,7 @@
 #include <numbers>
 #include <vector>
 
-#include "firmware_host/unit/tracker_udp.hpp"
+#include "firmware_host/tracker/tracker_udp.hpp"
 #include "tests/firmware_host/tracker_test_support.hpp"
 
 namespace procam::unit {

@@ -14,11 +14,11 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
-#include "firmware_host/unit/calibration_board_poses.hpp"
-#include "firmware_host/unit/sim_calibration.hpp"
-#include "firmware_host/unit/sim_calibration_board.hpp"
-#include "firmware_host/unit/sim_light_plane_capture.hpp"
-#include "firmware_host/unit/unit_calibration_corners.hpp"
+#include "firmware_host/rig_calibration/unit_calibration_corners.hpp"
+#include "firmware_host/sim_unit/calibration_board_poses.hpp"
+#include "firmware_host/sim_unit/sim_calibration.hpp"
+#include "firmware_host/sim_unit/sim_calibration_board.hpp"
+#include "firmware_host/sim_unit/sim_light_plane_capture.hpp"
 #include "hw/sim/light_transport.hpp"
 #include "hw/unit_description.hpp"
 #include "vision/calib_camera.hpp"

@@ -11,7 +11,7 @@
 
 #include <opencv2/core/persistence.hpp>
 
-#include "firmware_host/unit/unit_calibration_io.hpp"
+#include "firmware_host/rig_calibration/unit_calibration_io.hpp"
 
 namespace procam::unit {
 namespace {

@@ -104,6 +104,24 @@ TEST(OfficeInstallation, MatchesItsUnitDescription) {
   EXPECT_NE(ok.error().find("camera 'cam_right': missing"), std::string::npos) << ok.error();
 }
 
+TEST(OfficeInstallation, TexturesResolveBesideTheFileWhateverTheWorkingDirectory) {
+  // Loaded by a path relative to the working directory: the texture is kept absolute, so it still
+  // names the poster beside the file once the working directory is another.
+  const fs::path back = fs::current_path();
+  fs::current_path(test::repoRoot() / "hw");
+  auto inst = loadInstallationFile("installations/office1998.yaml");
+  fs::current_path(back);
+  ASSERT_TRUE(inst) << inst.error();
+  std::string texture;
+  for (const auto& o : inst->objects)
+    for (const auto& p : o.parts)
+      if (!p.material.texture.empty()) texture = p.material.texture;
+  EXPECT_EQ(
+      texture,
+      (fs::weakly_canonical(test::repoRoot() / "hw" / "installations") / "poster.png").string());
+  EXPECT_TRUE(fs::is_regular_file(texture)) << texture;
+}
+
 TEST(OfficeInstallation, DevicePoseLooksAtItsTarget) {
   auto inst = parseInstallationText(R"(name: t
 room: {size_mm: [3000, 3000, 3000]}

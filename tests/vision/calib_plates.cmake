@@ -3,5 +3,4 @@
 # tests of the sample already fill their time limit on a loaded machine.
 procam_add_test(NAME calib_plate_hypotheses_test LABEL data TIMEOUT 900
                 SOURCES ${CMAKE_CURRENT_LIST_DIR}/calib_plate_hypotheses_test.cpp
-                        ${CMAKE_CURRENT_LIST_DIR}/calib_sample.cpp
-                LIBS procam_vision)
+                LIBS calib_test_sample procam_vision)

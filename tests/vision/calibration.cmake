@@ -8,8 +8,7 @@ procam_add_test(NAME calib_synthetic_test LABEL unit TIMEOUT 300
                 LIBS calib_test_synthetic procam_vision)
 procam_add_test(NAME calib_projector_data_test LABEL data TIMEOUT 300
                 SOURCES ${CMAKE_CURRENT_LIST_DIR}/calib_projector_data_test.cpp
-                        ${CMAKE_CURRENT_LIST_DIR}/calib_sample.cpp
-                LIBS procam_vision)
+                LIBS calib_test_sample procam_vision)
 procam_add_test(NAME triangul_test LABEL unit TIMEOUT 120
                 SOURCES ${CMAKE_CURRENT_LIST_DIR}/triangul_test.cpp
                 LIBS calib_test_synthetic procam_vision)

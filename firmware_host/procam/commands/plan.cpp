@@ -4,7 +4,7 @@
 
 #include "firmware_host/cli/args.hpp"
 #include "firmware_host/cli/command_registry.hpp"
-#include "firmware_host/host/plan_table.hpp"
+#include "firmware_host/daemon/plan_table.hpp"
 #include "hw/unit_description.hpp"
 #include "sched/plan_builder.hpp"
 #include "sched/plan_validator.hpp"

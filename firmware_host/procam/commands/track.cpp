@@ -20,9 +20,9 @@
 #include "firmware_host/cli/args.hpp"
 #include "firmware_host/cli/command_registry.hpp"
 #include "firmware_host/cli/duration.hpp"
-#include "firmware_host/unit/tracker_datagram.hpp"
-#include "firmware_host/unit/tracker_path.hpp"
-#include "firmware_host/unit/tracker_stereo.hpp"
+#include "firmware_host/tracker/tracker_datagram.hpp"
+#include "firmware_host/tracker/tracker_path.hpp"
+#include "firmware_host/tracker/tracker_stereo.hpp"
 #include "sched/monotonic_clock.hpp"
 
 namespace procam {

@@ -1,0 +1,98 @@
+#pragma once
+// The display pipeline as the unit's frame maker: every projector's frame f for the viewer's
+// gaze at that frame's start, as the units want them, CV_32SC1 slot words.
+//
+// Render and pack are split. A full render (DisplayPipeline::renderDrives: pass 1, pass 2 and
+// the composite on the GPU) gives each projector's drive images; every frame then packs them on
+// the CPU with that frame's code planes and dither phase (DisplayPipeline::packWords, bit-exact
+// to the GPU's packer). The code planes change every frame, the picture only when the viewer
+// moves or the display changes, so a full render happens
+//   - on the first frame, and after invalidate() (new surface, content, pipeline);
+//   - when `render_every` frames have passed since the last one;
+//   - when the viewer's head moved `rerender_move_mm` or more from where it was drawn for (or
+//     the gaze target moved), if that is set.
+// Between renders the projectors show the last render's picture with fresh code planes: with a
+// head-locked desktop that lags the walking viewer by up to the move threshold. Stereo keeps the
+// drive images of each eye apart (a frame is packed only from its own eye's render).
+//
+// Two ways to run it. In the render task (render(), RunHooks::on_render, on the executive's
+// worker thread, with the EGL context current there): each request makes every projector's words
+// of one frame, by the rules above, and publishes them to a DisplayFrameHandoff, whose frame
+// source the present task takes them from without waiting (display_frame_handoff.hpp); what
+// procamd's run stage does. Or inline (operator(), a FrameSource itself): the first request of a
+// frame makes it on the caller's thread, which must then be the EGL context's; for tests and
+// tools that call it directly. Either way one thread at a time.
+#include <array>
+#include <cstdint>
+#include <expected>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "firmware_host/display/display_frame_handoff.hpp"
+#include "firmware_host/display/display_pipeline.hpp"
+#include "firmware_host/unit/unit_types.hpp"
+
+namespace procam::unit {
+
+struct FrameSourceOptions {
+  std::int64_t render_every = 1;  // full renders at most this many frames apart (>= 1)
+  double rerender_move_mm = 0;    // and when the head moved this far (0: the cadence alone)
+};
+
+class DisplayFrameSource {
+ public:
+  // The viewer's gaze at a time; nullopt: no position (the frame fails, lastError() says so).
+  using GazeAt = std::function<std::optional<Gaze>(sched::TimePoint)>;
+  DisplayFrameSource(DisplayPipeline& display, GazeAt gaze, FrameSourceOptions options = {});
+
+  // The words of r.projector in frame r.frame; empty (the projector repeats its last frame) when
+  // the render failed or the request is out of range (lastError() says why).
+  cv::Mat operator()(const FrameRequest& r);
+  // The render task's side: makes every projector's words of r.frame (slots checked against the
+  // display's plan) and publishes them to `out`. Fails, saying why, when the frame cannot be
+  // made (no viewer position, a render error, another plan's slots); nothing is published then
+  // and the present task repeats the projectors' last frame.
+  std::expected<void, std::string> render(const RenderRequest& r, DisplayFrameHandoff& out);
+  // The display changed (surface, content, test pattern, scanning is fine without): the next
+  // frame renders in full.
+  void invalidate() { drives_ = {}; }
+  // A rebuilt pipeline (after a recalibration); renders in full next.
+  void setDisplay(DisplayPipeline& display) {
+    display_ = &display;
+    invalidate();
+  }
+  const std::string& lastError() const { return error_; }
+
+  // Full renders, by reason, and frames packed.
+  struct Counts {
+    std::uint64_t renders = 0;
+    std::uint64_t renders_changed = 0;  // first frame, invalidate()
+    std::uint64_t renders_cadence = 0;  // render_every reached
+    std::uint64_t renders_moved = 0;    // the head moved rerender_move_mm
+    std::uint64_t packs = 0;
+    double render_s = 0, pack_s = 0;  // wall time in each (the run's report)
+  };
+  const Counts& counts() const { return counts_; }
+  std::uint64_t renders() const { return counts_.renders; }
+
+ private:
+  struct Drawn {
+    std::int64_t frame = -1;  // -1: nothing drawn
+    Gaze gaze;
+    std::vector<cv::Mat> drive;
+  };
+  bool makeFrame(std::int64_t frame, sched::TimePoint start);
+
+  DisplayPipeline* display_;
+  GazeAt gaze_;
+  FrameSourceOptions options_;
+  std::array<Drawn, 2> drives_;  // per eye (mono: [0])
+  std::int64_t frame_ = -1;
+  std::vector<cv::Mat> words_;
+  std::string error_;
+  Counts counts_;
+};
+
+}  // namespace procam::unit

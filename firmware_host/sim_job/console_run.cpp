@@ -1,0 +1,143 @@
+#include "firmware_host/sim_job/console_run.hpp"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <optional>
+
+#include "firmware_host/cli/args.hpp"
+#include "firmware_host/console/console_server.hpp"
+#include "firmware_host/daemon/output_dir.hpp"
+#include "firmware_host/daemon/signals.hpp"
+#include "firmware_host/rig_calibration/unit_calibration_io.hpp"
+#include "firmware_host/sim_job/job_console.hpp"
+#include "firmware_host/sim_job/sim_unit_console.hpp"
+#include "firmware_host/sim_unit/sim_calibration_board.hpp"
+
+namespace procam::host {
+namespace {
+
+// --console HOST:PORT as the server's options; nullopt (message on stderr) when malformed.
+std::optional<console::ServerOptions> listenOptions(const std::string& listen,
+                                                    const std::string& token) {
+  const auto colon = listen.rfind(':');
+  char* end = nullptr;
+  const long port =
+      colon == std::string::npos ? -1 : std::strtol(listen.c_str() + colon + 1, &end, 10);
+  if (colon == std::string::npos || colon == 0 || *end != '\0' || port < 0 || port > 65535) {
+    std::fprintf(stderr, "procamd: --console '%s': expected HOST:PORT, e.g. 127.0.0.1:8080\n",
+                 listen.c_str());
+    return std::nullopt;
+  }
+  console::ServerOptions sopt;
+  sopt.host = listen.substr(0, colon);
+  sopt.port = static_cast<int>(port);
+  sopt.token = token;
+  return sopt;
+}
+
+void printServing(const console::ConsoleServer& server, const std::string& token,
+                  const char* what) {
+  std::printf("procamd: console on http://%s:%d/ (%s)%s\n", server.host().c_str(), server.port(),
+              token.empty() ? "read-only: actions need --console-token" : "token set", what);
+  std::fflush(stdout);
+}
+
+}  // namespace
+
+int runJobWithConsole(const UnitJobOptions& job) {
+  auto sopt = listenOptions(job.console, job.console_token);
+  if (!sopt) return cli::kExitBadInput;
+  // The job loads the unit again and reports a bad file the same way; the console needs its
+  // names and plan before the job's first stage.
+  auto desc = hw::loadUnitFile(job.unit_file);
+  if (!desc) {
+    std::fprintf(stderr, "procamd: %s\n", desc.error().c_str());
+    return cli::kExitBadInput;
+  }
+  auto backend = console::JobConsole::create(std::move(*desc));
+  if (!backend) {
+    std::fprintf(stderr, "procamd: %s\n", backend.error().c_str());
+    return cli::kExitBadInput;
+  }
+  auto server = console::ConsoleServer::start(**backend, *sopt);
+  if (!server) {
+    std::fprintf(stderr, "procamd: --console: %s\n", server.error().c_str());
+    return cli::kExitBadInput;
+  }
+  printServing(**server, job.console_token, " while the job runs");
+  UnitJobOptions with = job;
+  with.live_console = backend->get();
+  const int rc = runUnitJob(with);
+  (*backend)->finish(stopRequested()      ? "stopped by a signal"
+                     : rc == cli::kExitOk ? "done"
+                                          : "failed (exit " + std::to_string(rc) + ")");
+  (*server)->stop();
+  std::printf("procamd: console stopped\n");
+  return rc;
+}
+
+int runConsoleUnit(const ConsoleRunOptions& o) {
+  auto sopt = listenOptions(o.listen, o.token);
+  if (!sopt) return cli::kExitBadInput;
+  auto desc = hw::loadUnitFile(o.unit_file);
+  if (!desc) {
+    std::fprintf(stderr, "procamd: %s\n", desc.error().c_str());
+    return cli::kExitBadInput;
+  }
+  auto inst = hw::sim::loadInstallationFile(o.installation_file);
+  if (!inst) {
+    std::fprintf(stderr, "procamd: %s\n", inst.error().c_str());
+    return cli::kExitBadInput;
+  }
+  console::SimUnitConsoleOptions copt;
+  copt.pace = std::chrono::microseconds(16667);  // a live unit's frame rate
+  if (!o.calibration_file.empty()) {
+    auto calib = unit::readUnitCalibration(o.calibration_file);
+    if (!calib) {
+      std::fprintf(stderr, "procamd: --calib: %s\n", calib.error().c_str());
+      return cli::kExitBadInput;
+    }
+    copt.calibration = std::move(*calib);
+  }
+  auto out = OutputDir::open(o.out_dir);
+  if (!out) {
+    std::fprintf(stderr, "procamd: --out: %s\n", out.error().c_str());
+    return cli::kExitBadInput;
+  }
+  // The technician's board, parked out of sight until a calibration asks for it.
+  unit::SimChessboard board;
+  if (auto r = unit::addSimChessboard(*inst, board, o.out_dir); !r) {
+    std::fprintf(stderr, "procamd: calibration board: %s\n", r.error().c_str());
+    return cli::kExitFailure;
+  }
+  copt.board = board;
+  unit::SimUnitOptions uopt;
+  uopt.seed = o.seed;
+  auto sim = unit::SimUnit::create(std::move(*desc), std::move(*inst), uopt);
+  if (!sim) {
+    std::fprintf(stderr, "procamd: %s\n", sim.error().c_str());
+    return cli::kExitBadInput;
+  }
+  auto unit = console::SimUnitConsole::create(**sim, std::move(copt));
+  if (!unit) {
+    std::fprintf(stderr, "procamd: %s\n", unit.error().c_str());
+    return cli::kExitBadInput;
+  }
+  auto server = console::ConsoleServer::start(**unit, *sopt);
+  if (!server) {
+    std::fprintf(stderr, "procamd: --console: %s\n", server.error().c_str());
+    return cli::kExitBadInput;
+  }
+  (*unit)->start();
+  printServing(**server, o.token, "; SIGINT or SIGTERM stops");
+  while (!stopRequested()) ::usleep(100'000);
+  (*server)->stop();
+  (*unit)->stop();
+  std::printf("procamd: stopped\n");
+  return cli::kExitOk;
+}
+
+}  // namespace procam::host

@@ -1,0 +1,165 @@
+#include "firmware_host/sim_job/unit_job.hpp"
+
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "firmware_host/cli/args.hpp"
+#include "firmware_host/daemon/signals.hpp"
+#include "firmware_host/rig_calibration/unit_calibration_io.hpp"
+#include "firmware_host/sim_job/job_stages.hpp"
+
+namespace procam::host {
+
+void JobProgress::update(const std::string& stage, const std::string& text) {
+  if (!enabled_) return;
+  std::fprintf(stderr, "\r\033[Kprocamd: [%s] %s", stage.c_str(), text.c_str());
+  open_ = true;
+}
+
+void JobProgress::done() {
+  if (enabled_ && open_) std::fputc('\n', stderr);
+  open_ = false;
+}
+
+namespace {
+
+const char* modeName(JobMode m) {
+  switch (m) {
+    case JobMode::All:
+      return "all";
+    case JobMode::Calibrate:
+      return "calibrate";
+    case JobMode::Scan:
+      return "scan";
+    case JobMode::Run:
+      return "run";
+  }
+  return "?";
+}
+
+// People in the office stand still while the board is calibrated, as a technician would ask:
+// calibration trusts each board pose's code sets whole. During the scan and run stages they
+// walk; motion inside a code set is found and its pixels kept out of the model there
+// (firmware_host/surface_model/motion_mask.hpp). Returns the objects held (those with a path).
+std::vector<std::string> holdPeopleStill(unit::SimUnit& unit) {
+  std::vector<std::string> held;
+  for (const auto& o : unit.world().installation().objects)
+    if (!o.path.waypoints.empty() && unit.world().setWalking(o.name, false)) held.push_back(o.name);
+  return held;
+}
+
+void letPeopleWalk(unit::SimUnit& unit, const std::vector<std::string>& held) {
+  for (const auto& name : held) (void)unit.world().setWalking(name, true);
+}
+
+std::expected<void, std::string> runStages(JobContext& c) {
+  const JobMode mode = c.options.mode;
+  if (mode == JobMode::All || mode == JobMode::Calibrate) {
+    const auto held = holdPeopleStill(*c.unit);
+    auto r = runCalibrateStage(c);
+    letPeopleWalk(*c.unit, held);
+    if (!r) return r;
+  }
+  if (stopRequested() || mode == JobMode::Calibrate) return {};
+  if (auto r = runScanStage(c); !r) return r;
+  if (stopRequested() || mode == JobMode::Scan) return {};
+  return runDisplayStage(c);
+}
+
+}  // namespace
+
+int runUnitJob(const UnitJobOptions& o) {
+  if (o.mode != JobMode::All && o.mode != JobMode::Calibrate && o.calibration_file.empty()) {
+    std::fprintf(stderr, "procamd: --mode %s needs --calib FILE (written by --mode calibrate)\n",
+                 modeName(o.mode));
+    return cli::kExitBadInput;
+  }
+  auto unit = hw::loadUnitFile(o.unit_file);
+  if (!unit) {
+    std::fprintf(stderr, "procamd: %s\n", unit.error().c_str());
+    return cli::kExitBadInput;
+  }
+  auto inst = hw::sim::loadInstallationFile(o.installation_file);
+  if (!inst) {
+    std::fprintf(stderr, "procamd: %s\n", inst.error().c_str());
+    return cli::kExitBadInput;
+  }
+  // A given calibration is checked before anything is written.
+  std::optional<unit::UnitCalibration> given;
+  if (o.mode != JobMode::All && o.mode != JobMode::Calibrate) {
+    auto calib = unit::readUnitCalibration(o.calibration_file);
+    if (!calib) {
+      std::fprintf(stderr, "procamd: --calib: %s\n", calib.error().c_str());
+      return cli::kExitBadInput;
+    }
+    if (calib->cameras.size() != unit->cameras.size() ||
+        calib->projectors.size() != unit->projectors.size()) {
+      std::fprintf(stderr,
+                   "procamd: --calib %s: has %zu camera(s) and %zu projector(s); expected the "
+                   "unit's (%s): %zu and %zu\n",
+                   o.calibration_file.c_str(), calib->cameras.size(), calib->projectors.size(),
+                   o.unit_file.c_str(), unit->cameras.size(), unit->projectors.size());
+      return cli::kExitBadInput;
+    }
+    given = std::move(*calib);
+  }
+  auto out = OutputDir::open(o.out_dir);
+  if (!out) {
+    std::fprintf(stderr, "procamd: --out: %s\n", out.error().c_str());
+    return cli::kExitBadInput;
+  }
+  JobContext c{.options = o,
+               .out = *out,
+               .unit_desc = *unit,
+               .installation = *inst,
+               .board = {},
+               .unit = nullptr,
+               .calibration = std::move(given),
+               .model = std::nullopt,
+               .report = JobReport("procamd on " + unit->name + " in " + inst->name),
+               .progress = JobProgress(o.progress),
+               .wall = {},
+               .started = {},
+               .wake = {},
+               .tasks = {},
+               .runs = 0};
+  c.started = c.wall.now();
+  // The chessboard's print lives in the output folder: the light transport reads it from there.
+  if (auto r = unit::addSimChessboard(c.installation, c.board, o.out_dir); !r) {
+    std::fprintf(stderr, "procamd: calibration board: %s\n", r.error().c_str());
+    return cli::kExitFailure;
+  }
+  unit::SimUnitOptions uopt;
+  uopt.seed = o.seed;
+  auto sim = unit::SimUnit::create(c.unit_desc, c.installation, uopt);
+  if (!sim) {
+    std::fprintf(stderr, "procamd: %s\n", sim.error().c_str());
+    return cli::kExitBadInput;
+  }
+  c.unit = std::move(*sim);
+  std::printf("procamd: unit %s, office %s, mode %s, output %s\n", unit->name.c_str(),
+              inst->name.c_str(), modeName(o.mode), o.out_dir.c_str());
+
+  auto done = runStages(c);
+  c.progress.done();
+  if (auto r = reportTiming(c); !r && done) done = std::unexpected(r.error());
+  if (!done) c.report.section("Stopped by an error", done.error() + "\n");
+  if (stopRequested()) c.report.section("Stopped", "A signal asked the unit to stop.\n");
+  char tail[128];
+  std::snprintf(tail, sizeof tail, "%.1f s wall in all.\n", c.wallSeconds());
+  c.report.section("Run", tail);
+  if (auto r = c.report.write(c.out); !r) {
+    std::fprintf(stderr, "procamd: %s\n", r.error().c_str());
+    return cli::kExitFailure;
+  }
+  if (!done) {
+    std::fprintf(stderr, "procamd: %s\n", done.error().c_str());
+    return cli::kExitFailure;
+  }
+  std::printf("procamd: done in %.1f s; report: %s\n", c.wallSeconds(),
+              (o.out_dir / "report.md").c_str());
+  return cli::kExitOk;
+}
+
+}  // namespace procam::host

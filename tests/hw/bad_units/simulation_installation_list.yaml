@@ -1,0 +1,10 @@
+# Bad unit file: the simulated office given as a list, as if a unit could stand in two rooms.
+# expect: 10 | key 'simulation.installation' | a path to an installation file (YAML)
+name: bad
+projectors:
+  - {name: lc4500, width: 912, height: 1140, controller: dlpc350}
+cameras:
+  - {name: cam0, width: 1280, height: 1024, backend: sim, max_fps: 150, exposure_us: 500}
+
+simulation:
+  installation: [../installations/office1998.yaml, ../installations/lab.yaml]
