@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <system_error>
+#include "vision/atomic_file.hpp"
 #include "vision/calib_format.hpp"
 
 #include <opencv2/core/persistence.hpp>
@@ -212,30 +213,20 @@ void writeDevice(cv::FileStorage& fs, const CameraModel& m, double rms) {
 }
 
 template <class Fn>
-std::expected<void, std::string> writeAtomically(const std::filesystem::path& path, Fn&& body) {
-  // Built by appending: GCC 12 at -O3 reports a false -Wrestrict on "." + std::string
-  // (GCC bug 105329), which -Werror would turn into a failed release build.
-  std::string name = ".";
-  name += path.filename().string();
-  name += ".partial";
-  const std::filesystem::path tmp = path.parent_path() / name;
-  try {
-    cv::FileStorage fs(tmp.string(), cv::FileStorage::WRITE | cv::FileStorage::FORMAT_YAML);
-    if (!fs.isOpened()) return Err(detail::format("{}: cannot open for writing", tmp.string()));
-    body(fs);
-    fs.release();
-  } catch (const cv::Exception& e) {
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
-    return Err(detail::format("{}: write failed: {}", path.string(), e.what()));
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    return Err(detail::format("{}: cannot rename the finished file into place", path.string()));
-  }
-  return {};
+std::expected<void, std::string> writeStorage(const std::filesystem::path& path, Fn&& body) {
+  return writeAtomically(
+      path, [&](const std::filesystem::path& tmp) -> std::expected<void, std::string> {
+        try {
+          cv::FileStorage fs(tmp.string(), cv::FileStorage::WRITE | cv::FileStorage::FORMAT_YAML);
+          if (!fs.isOpened())
+            return Err(detail::format("{}: cannot open for writing", tmp.string()));
+          body(fs);
+          fs.release();
+        } catch (const cv::Exception& e) {
+          return Err(detail::format("{}: write failed: {}", path.string(), e.what()));
+        }
+        return {};
+      });
 }
 
 }  // namespace
@@ -280,7 +271,7 @@ std::expected<ProCamRig, std::string> readRigCalibration(const std::filesystem::
 std::expected<void, std::string> writeRigCalibration(const std::filesystem::path& path,
                                                      const ProCamRig& rig) {
   if (auto r = rig.validate(); !r) return Err(path.string() + ": not written: " + r.error());
-  return writeAtomically(path, [&](cv::FileStorage& fs) {
+  return writeStorage(path, [&](cv::FileStorage& fs) {
     fs.writeComment("procam calibration: X_proj = R * X_cam + T (millimetres); RMS in pixels");
     fs << "camera"
        << "{";
@@ -300,7 +291,7 @@ std::expected<void, std::string> writeCameraCalibration(const std::filesystem::p
                                                         const CameraModel& camera, double rms_px) {
   if (auto r = camera.validate("camera"); !r)
     return Err(path.string() + ": not written: " + r.error());
-  return writeAtomically(path, [&](cv::FileStorage& fs) { writeDevice(fs, camera, rms_px); });
+  return writeStorage(path, [&](cv::FileStorage& fs) { writeDevice(fs, camera, rms_px); });
 }
 
 }  // namespace procam::vision

@@ -8,6 +8,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "vision/atomic_file.hpp"
+
 namespace procam::vision {
 
 namespace fs = std::filesystem;
@@ -174,7 +176,10 @@ std::expected<void, std::string> writeOutputs(
     for (const auto& t : temps) fs::remove(t, ignored);
   };
   for (std::size_t i = 0; i < images.size(); ++i) {
-    const fs::path temp = dir / ("." + images[i].name + ".partial");
+    // A set, not one file: every image is written under its temporary name first and only then
+    // are they all renamed, so a failure leaves none of them (atomic_file.hpp names the
+    // temporaries).
+    const fs::path temp = temporaryPathFor(dir / images[i].name);
     temps.push_back(temp);
     std::ofstream out(temp, std::ios::binary | std::ios::trunc);
     out.write(reinterpret_cast<const char*>(encoded[i].data()),

@@ -2,6 +2,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "vision/atomic_file.hpp"
 #include "vision/ply_io.hpp"
 
 namespace procam::vision {
@@ -31,7 +32,7 @@ std::expected<void, std::string> writeImageAtomically(const std::filesystem::pat
   } catch (const cv::Exception& e) {
     return std::unexpected(path.string() + ": " + e.what());
   }
-  return writeFileAtomically(path, std::string(bytes.begin(), bytes.end()));
+  return writeBytesAtomically(path, std::string(bytes.begin(), bytes.end()));
 }
 
 }  // namespace procam::vision

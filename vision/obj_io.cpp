@@ -2,6 +2,7 @@
 
 #include <cstdio>
 
+#include "vision/atomic_file.hpp"
 #include "vision/ply_io.hpp"
 
 namespace procam::vision {
@@ -21,7 +22,7 @@ std::expected<void, std::string> writeMeshObj(const std::filesystem::path& path,
     std::snprintf(line, sizeof line, "f %d %d %d\n", f[0] + 1, f[1] + 1, f[2] + 1);
     out += line;
   }
-  return writeFileAtomically(path, out);
+  return writeBytesAtomically(path, out);
 }
 
 }  // namespace procam::vision

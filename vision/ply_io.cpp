@@ -1,5 +1,7 @@
 #include "vision/ply_io.hpp"
 
+#include "vision/atomic_file.hpp"
+
 #include <unistd.h>
 #include <bit>
 #include <cmath>
@@ -235,30 +237,6 @@ std::expected<PlyContent, std::string> readPly(const std::filesystem::path& path
   return out;
 }
 
-std::expected<void, std::string> writeFileAtomically(const std::filesystem::path& path,
-                                                     const std::string& bytes) {
-  const std::filesystem::path tmp =
-      path.string() + ".tmp" + std::to_string(static_cast<long>(::getpid()));
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) return std::unexpected(path.string() + ": cannot create " + tmp.string());
-    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    out.flush();
-    if (!out) {
-      std::error_code ec;
-      std::filesystem::remove(tmp, ec);
-      return std::unexpected(path.string() + ": write failed (disk full?)");
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    return std::unexpected(path.string() + ": cannot rename the temporary file into place");
-  }
-  return {};
-}
-
 std::expected<void, std::string> writeCloudPly(const std::filesystem::path& path,
                                                const PointCloud& cloud) {
   const bool normals = cloud.hasNormals();
@@ -276,7 +254,7 @@ std::expected<void, std::string> writeCloudPly(const std::filesystem::path& path
       for (int k = 0; k < 3; ++k) put(out, cloud.normals[i][k]);
     if (refl) put(out, cloud.reflectance[i]);
   }
-  return writeFileAtomically(path, out);
+  return writeBytesAtomically(path, out);
 }
 
 std::expected<void, std::string> writeMeshPly(const std::filesystem::path& path,
@@ -296,7 +274,7 @@ std::expected<void, std::string> writeMeshPly(const std::filesystem::path& path,
     put(out, static_cast<std::uint8_t>(3));
     for (int k = 0; k < 3; ++k) put(out, static_cast<std::int32_t>(f[k]));
   }
-  return writeFileAtomically(path, out);
+  return writeBytesAtomically(path, out);
 }
 
 }  // namespace procam::vision

@@ -27,8 +27,4 @@ std::expected<void, std::string> writeCloudPly(const std::filesystem::path& path
 std::expected<void, std::string> writeMeshPly(const std::filesystem::path& path,
                                               const TriangleMesh& mesh);
 
-// Writes `bytes` to a temporary file beside `path` and renames it into place.
-std::expected<void, std::string> writeFileAtomically(const std::filesystem::path& path,
-                                                     const std::string& bytes);
-
 }  // namespace procam::vision

@@ -9,6 +9,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "vision/atomic_file.hpp"
 #include "vision/calib_format.hpp"
 
 namespace procam::vision {
@@ -17,38 +18,19 @@ namespace {
 
 using Err = std::unexpected<std::string>;
 
-std::filesystem::path partialName(const std::filesystem::path& path) {
-  // Keep the extension last: OpenCV picks the encoder from it.
-  return path.parent_path() / ("." + path.stem().string() + ".partial" + path.extension().string());
-}
-
-std::expected<void, std::string> finish(const std::filesystem::path& tmp,
-                                        const std::filesystem::path& path) {
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    return Err(path.string() + ": cannot rename the finished file into place");
-  }
-  return {};
-}
-
 std::expected<void, std::string> writeTiff(const std::filesystem::path& path, const cv::Mat& m) {
-  const auto tmp = partialName(path);
-  try {
-    // An explicit compression: without it OpenCV stores 3-channel float as lossy LogLuv.
-    const std::vector<int> params = {cv::IMWRITE_TIFF_COMPRESSION, 5 /* LZW, lossless */};
-    if (!cv::imwrite(tmp.string(), m, params)) {
-      std::error_code ec;
-      std::filesystem::remove(tmp, ec);
-      return Err(path.string() + ": TIFF encoder refused to write");
-    }
-  } catch (const cv::Exception& e) {
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
-    return Err(path.string() + ": cannot write TIFF: " + e.what());
-  }
-  return finish(tmp, path);
+  return writeAtomically(
+      path, [&](const std::filesystem::path& tmp) -> std::expected<void, std::string> {
+        try {
+          // An explicit compression: without it OpenCV stores 3-channel float as lossy LogLuv.
+          const std::vector<int> params = {cv::IMWRITE_TIFF_COMPRESSION, 5 /* LZW, lossless */};
+          if (!cv::imwrite(tmp.string(), m, params))
+            return Err(path.string() + ": TIFF encoder refused to write");
+        } catch (const cv::Exception& e) {
+          return Err(path.string() + ": cannot write TIFF: " + e.what());
+        }
+        return {};
+      });
 }
 
 }  // namespace
@@ -100,44 +82,42 @@ std::expected<std::size_t, std::string> writePly(const std::filesystem::path& pa
   if (extras.ray_gap) header += "property float ray_gap\n";
   header += "end_header\n";
 
-  const auto tmp = partialName(path);
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    if (!out) return Err(tmp.string() + ": cannot open for writing");
-    out.write(header.data(), static_cast<std::streamsize>(header.size()));
-    std::vector<char> rec;
-    for (int y = 0; y < points.rows; ++y)
-      for (int x = 0; x < points.cols; ++x) {
-        const cv::Vec3f p = points.at<cv::Vec3f>(y, x);
-        if (!(std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]))) continue;
-        rec.clear();
-        auto put = [&](const void* d, std::size_t n) {
-          rec.insert(rec.end(), static_cast<const char*>(d), static_cast<const char*>(d) + n);
-        };
-        put(&p, sizeof p);
-        if (extras.colour) {
-          unsigned char rgb[3];
-          if (extras.colour->type() == CV_8UC3) {
-            const cv::Vec3b c = extras.colour->at<cv::Vec3b>(y, x);
-            rgb[0] = c[2];
-            rgb[1] = c[1];
-            rgb[2] = c[0];
-          } else {
-            rgb[0] = rgb[1] = rgb[2] = extras.colour->at<unsigned char>(y, x);
+  auto written = writeAtomically(
+      path, [&](const std::filesystem::path& tmp) -> std::expected<void, std::string> {
+        std::ofstream out(tmp, std::ios::binary);
+        if (!out) return Err(tmp.string() + ": cannot open for writing");
+        out.write(header.data(), static_cast<std::streamsize>(header.size()));
+        std::vector<char> rec;
+        for (int y = 0; y < points.rows; ++y)
+          for (int x = 0; x < points.cols; ++x) {
+            const cv::Vec3f p = points.at<cv::Vec3f>(y, x);
+            if (!(std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]))) continue;
+            rec.clear();
+            auto put = [&](const void* d, std::size_t n) {
+              rec.insert(rec.end(), static_cast<const char*>(d), static_cast<const char*>(d) + n);
+            };
+            put(&p, sizeof p);
+            if (extras.colour) {
+              unsigned char rgb[3];
+              if (extras.colour->type() == CV_8UC3) {
+                const cv::Vec3b c = extras.colour->at<cv::Vec3b>(y, x);
+                rgb[0] = c[2];
+                rgb[1] = c[1];
+                rgb[2] = c[0];
+              } else {
+                rgb[0] = rgb[1] = rgb[2] = extras.colour->at<unsigned char>(y, x);
+              }
+              put(rgb, 3);
+            }
+            if (extras.reflectance) put(&extras.reflectance->at<float>(y, x), sizeof(float));
+            if (extras.ray_gap) put(&extras.ray_gap->at<float>(y, x), sizeof(float));
+            out.write(rec.data(), static_cast<std::streamsize>(rec.size()));
           }
-          put(rgb, 3);
-        }
-        if (extras.reflectance) put(&extras.reflectance->at<float>(y, x), sizeof(float));
-        if (extras.ray_gap) put(&extras.ray_gap->at<float>(y, x), sizeof(float));
-        out.write(rec.data(), static_cast<std::streamsize>(rec.size()));
-      }
-    if (!out) {
-      std::error_code ec;
-      std::filesystem::remove(tmp, ec);
-      return Err(path.string() + ": write failed (disk full?)");
-    }
-  }
-  if (auto r = finish(tmp, path); !r) return Err(r.error());
+        out.close();
+        if (!out) return Err(path.string() + ": write failed (disk full?)");
+        return {};
+      });
+  if (!written) return Err(written.error());
   return count;
 }
 

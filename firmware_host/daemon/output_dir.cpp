@@ -1,7 +1,5 @@
 #include "firmware_host/daemon/output_dir.hpp"
 
-#include <unistd.h>
-
 #include <fstream>
 #include <system_error>
 
@@ -16,24 +14,6 @@ std::expected<OutputDir, std::string> OutputDir::open(const std::filesystem::pat
     return std::unexpected(dir.string() + ": cannot create the output folder: " +
                            (ec ? ec.message() : std::string("not a folder")));
   return OutputDir(dir);
-}
-
-std::filesystem::path OutputDir::temporaryFor(std::string_view name) const {
-  // The extension stays last: OpenCV and the PLY writer choose the format from it.
-  const std::filesystem::path n(name);
-  return dir_ /
-         (".tmp-" + std::to_string(::getpid()) + "-" + n.stem().string() + n.extension().string());
-}
-
-std::expected<void, std::string> OutputDir::commit(const std::filesystem::path& tmp,
-                                                   std::string_view name) const {
-  std::error_code ec;
-  std::filesystem::rename(tmp, dir_ / name, ec);
-  if (ec) {
-    std::filesystem::remove(tmp);
-    return std::unexpected((dir_ / name).string() + ": cannot write: " + ec.message());
-  }
-  return {};
 }
 
 std::expected<void, std::string> OutputDir::writeText(std::string_view name,

@@ -8,6 +8,8 @@
 
 #include <opencv2/core.hpp>
 
+#include "vision/atomic_file.hpp"
+
 namespace procam::host {
 
 class OutputDir {
@@ -19,22 +21,14 @@ class OutputDir {
   // PNG (8 or 16 bit) through OpenCV.
   std::expected<void, std::string> writePng(std::string_view name, const cv::Mat& image) const;
   // For writers that take a path (PLY, YAML, TIFF): `write` writes the temporary file given.
-  template <typename Write>
-  std::expected<void, std::string> writeWith(std::string_view name, Write&& write) const {
-    const auto tmp = temporaryFor(name);
-    auto r = write(tmp);
-    if (!r) {
-      std::filesystem::remove(tmp);
-      return r;
-    }
-    return commit(tmp, name);
+  // Whole or not at all (vision/atomic_file.hpp).
+  std::expected<void, std::string> writeWith(std::string_view name,
+                                             const vision::FileWriter& write) const {
+    return vision::writeAtomically(dir_ / name, write);
   }
 
  private:
   explicit OutputDir(std::filesystem::path dir) : dir_(std::move(dir)) {}
-  std::filesystem::path temporaryFor(std::string_view name) const;
-  std::expected<void, std::string> commit(const std::filesystem::path& tmp,
-                                          std::string_view name) const;
   std::filesystem::path dir_;
 };
 

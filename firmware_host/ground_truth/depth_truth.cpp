@@ -8,6 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "vision/atomic_file.hpp"
 #include "vision/ply_io.hpp"
 
 namespace procam::unit {
@@ -158,7 +159,7 @@ std::expected<void, std::string> writeDepthErrorPng(const std::filesystem::path&
   } catch (const cv::Exception& e) {
     return std::unexpected(path.string() + ": " + e.what());
   }
-  return vision::writeFileAtomically(path, std::string(bytes.begin(), bytes.end()));
+  return vision::writeBytesAtomically(path, std::string(bytes.begin(), bytes.end()));
 }
 
 std::string depthErrorTable(const std::vector<DepthErrorReport>& reports) {

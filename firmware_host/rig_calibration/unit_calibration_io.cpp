@@ -5,6 +5,8 @@
 
 #include <opencv2/core/persistence.hpp>
 
+#include "vision/atomic_file.hpp"
+
 namespace procam::unit {
 namespace {
 
@@ -141,32 +143,26 @@ std::expected<void, std::string> writeUnitCalibration(const std::filesystem::pat
         if (auto r = d.world_to_device.validate(d.name); !r)
           return Err(path.string() + ": " + r.error());
       }
-  const std::filesystem::path tmp = path.string() + ".tmp.yaml";
-  try {
-    cv::FileStorage fs(tmp.string(), cv::FileStorage::WRITE | cv::FileStorage::FORMAT_YAML);
-    if (!fs.isOpened()) return Err(path.string() + ": cannot be written");
-    fs << "unit" << unit_name;
-    fs << "cameras"
-       << "[";
-    for (const auto& d : calibration.cameras) writeDevice(fs, d);
-    fs << "]";
-    fs << "projectors"
-       << "[";
-    for (const auto& d : calibration.projectors) writeDevice(fs, d);
-    fs << "]";
-    fs.release();
-  } catch (const cv::Exception& e) {
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
-    return Err(path.string() + ": writing failed: " + e.what());
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    return Err(path.string() + ": cannot be written: " + ec.message());
-  }
-  return {};
+  return vision::writeAtomically(
+      path, [&](const std::filesystem::path& tmp) -> std::expected<void, std::string> {
+        try {
+          cv::FileStorage fs(tmp.string(), cv::FileStorage::WRITE | cv::FileStorage::FORMAT_YAML);
+          if (!fs.isOpened()) return Err(path.string() + ": cannot be written");
+          fs << "unit" << unit_name;
+          fs << "cameras"
+             << "[";
+          for (const auto& d : calibration.cameras) writeDevice(fs, d);
+          fs << "]";
+          fs << "projectors"
+             << "[";
+          for (const auto& d : calibration.projectors) writeDevice(fs, d);
+          fs << "]";
+          fs.release();
+        } catch (const cv::Exception& e) {
+          return Err(path.string() + ": writing failed: " + e.what());
+        }
+        return {};
+      });
 }
 
 std::expected<UnitCalibration, std::string> readUnitCalibration(const std::filesystem::path& path) {

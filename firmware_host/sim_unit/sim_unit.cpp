@@ -16,7 +16,7 @@
 #include "firmware_host/unit/capture_match.hpp"
 #include "firmware_host/unit/controller_recovery.hpp"
 #include "firmware_host/unit/cpu_frame_composer.hpp"
-#include "firmware_host/unit/unit_task_table.hpp"
+#include "firmware_host/unit/unit_run_loop.hpp"
 #include "hw/sim/installation.hpp"
 #include "hw/sim/sim_dlpc350.hpp"
 #include "hw/sim/sim_frame_edges.hpp"
@@ -38,16 +38,6 @@ constexpr unsigned kChipLines = 64;
 constexpr unsigned kInputOffset = 32;
 // The vendor control the simulated sensors take for external-trigger mode (V4L2 has none).
 constexpr std::uint32_t kTriggerControl = V4L2_CID_CAMERA_CLASS_BASE + 0x100;
-// Capture runs with fired triggers but no frame before a camera counts as stalled.
-constexpr int kStallRuns = 3;
-
-std::uint64_t fnv(std::uint64_t h, std::uint64_t v) {
-  for (int i = 0; i < 8; ++i) {
-    h ^= (v >> (8 * i)) & 0xffu;
-    h *= 0x100000001b3ull;
-  }
-  return h;
-}
 
 // "gpiochip0:22" -> 22; "" -> nullopt.
 std::expected<std::optional<unsigned>, std::string> lineOffset(const std::string& spec,
@@ -67,7 +57,9 @@ std::expected<std::optional<unsigned>, std::string> lineOffset(const std::string
 
 }  // namespace
 
-struct SimUnit::Impl {
+// The simulated unit's devices for the unit's run loop (unit_run_loop.hpp): the office's light
+// instead of scanouts, its frame-start edges, its fault switches.
+struct SimUnit::Impl final : UnitRunDevices {
   struct CameraRig {
     int world = 0;  // index in the office
     unsigned out_line = 0, in_line = 0;
@@ -80,9 +72,6 @@ struct SimUnit::Impl {
     std::unique_ptr<drivers::FrameMatcher> matcher;
     std::uint64_t sensor_drops_before = 0;  // of sensors replaced after a hang
     bool hung = false;                      // the injected fault: the sensor delivers nothing
-    int dry_runs = 0;                       // capture runs with triggers and no frame
-    std::uint64_t fired_pending = 0;        // triggers since its last frame
-    bool stalled = false;                   // the daemon noticed and restarted it
   };
   struct ControllerRig {
     std::unique_ptr<hw::sim::SimDlpc350> sim;
@@ -105,14 +94,13 @@ struct SimUnit::Impl {
   drivers::SequenceTiming sequence_timing;
   std::unique_ptr<CpuFrameComposer> composer;
   PeriodicLateWake late_wake{0, Nanos(0)};
+  std::uint64_t late_before = 0;                  // late_wake's count when the run began
+  std::unique_ptr<hw::sim::SimFrameEdges> edges;  // this run's (the executive reads them)
+  std::unique_ptr<UnitRunLoop> loop;
 
-  UnitStats st;
-  std::int64_t next_frame = 0;
   std::vector<cv::Mat> last_shown;
   std::vector<bool> absent;
-  LockMarks lock_marks;                          // capture_match.hpp, shared with the hardware unit
-  std::optional<sched::FrameGrid> carried_grid;  // the last run's grid, when it ended locked
-  std::string failure;
+  std::string run_failure;  // the first failure of the simulation during a run
 
   std::expected<void, std::string> build();
   std::expected<void, std::string> buildCamera(int c);
@@ -120,22 +108,24 @@ struct SimUnit::Impl {
   std::expected<void, std::string> openTriggerSink();
   std::expected<void, std::string> openCameraDriver(int c);
   std::expected<void, std::string> reclaimDevices();
-  std::expected<void, std::string> execute(const sched::SlotPlan& p, std::int64_t frames,
-                                           const RunHooks& hooks);
-  void captureTask(std::int64_t base);
-  void presentTask(sched::Executive& exec, const sched::SlotPlan& p, std::int64_t f,
-                   std::int64_t base, const FrameSource& source, hw::sim::SimFrameEdges& edges);
-  void diagnosticsTask();
-  void applyWorldFaults(std::int64_t unit_frame, hw::sim::SimFrameEdges& edges);
-  void deliver(CameraRig& cam, int index, const drivers::CapturedFrame& frame, std::int64_t base);
+  // Gives the run loop the cameras' and triggers' drivers as they are now (after each open or
+  // lend).
+  void connectLoop();
+  void applyWorldFaults(std::int64_t unit_frame);
   void fill(int c, std::span<std::uint8_t> image, sched::TimePoint start);
   void fail(std::string message) {
-    if (failure.empty()) failure = std::move(message);
+    if (run_failure.empty()) run_failure = std::move(message);
   }
-  const RunHooks* hooks = nullptr;
-  sched::Executive* exec = nullptr;
-  std::atomic<bool> stop_asked{false};
-  bool stopped_early = false;  // the run ended on requestStop()
+
+  // UnitRunDevices
+  std::expected<sched::EdgeSource*, std::string> beginRun(std::int64_t base,
+                                                          const FrameSource& source) override;
+  void present(std::int64_t unit_frame, const sched::FramePlan& next, sched::TimePoint start,
+               const FrameSource& source, UnitStats& stats) override;
+  void endRun(UnitStats& stats) override;
+  void pollControllers(UnitStats& stats) override;
+  void addCounters(UnitStats& stats) const override;
+  const std::string& failure() const override { return run_failure; }
 };
 
 std::expected<std::unique_ptr<SimUnit>, std::string> SimUnit::create(
@@ -246,7 +236,30 @@ std::expected<void, std::string> SimUnit::Impl::build() {
   last_shown.resize(unit.projectors.size());
   absent.assign(unit.projectors.size(), false);
   late_wake = PeriodicLateWake(opt.faults.late_wake_every, opt.faults.late_wake);
+  loop = std::make_unique<UnitRunLoop>(
+      unit, clock, *this, *composer,
+      UnitRunOptions{opt.captures, opt.faults.late_wake_every > 0 ? &late_wake : nullptr});
+  connectLoop();
   return {};
+}
+
+void SimUnit::Impl::connectLoop() {
+  auto& run_cams = loop->cameras();
+  run_cams.resize(cams.size());
+  for (std::size_t c = 0; c < cams.size(); ++c) {
+    CameraRig* rig = &cams[c];
+    RunCamera& rc = run_cams[c];
+    rc.name = unit.cameras[c].name;
+    rc.driver = rig->driver.get();
+    rc.matcher = rig->matcher.get();
+    rc.exposure = rig->exposure;
+    // Through the rig, not its sensor: a stall fault replaces the sensor, and a hung one is
+    // silent.
+    rc.service = [rig] {
+      if (!rig->hung) rig->sim->service();
+    };
+  }
+  loop->setTriggerSink(sink.get());
 }
 
 std::expected<void, std::string> SimUnit::Impl::buildCamera(int c) {
@@ -335,6 +348,7 @@ std::expected<void, std::string> SimUnit::Impl::reclaimDevices() {
       return std::unexpected(o.error() + " (lent by lendDevices(): expected its holder gone)");
     }
   }
+  connectLoop();
   return {};
 }
 
@@ -364,168 +378,33 @@ std::expected<void, std::string> SimUnit::run(std::int64_t frames, const RunHook
   // The unit's cycle, rotated so that the executive's frame 0 is the unit's next frame.
   sched::SlotPlan p = impl_->plan;
   const auto n = static_cast<std::int64_t>(p.frames.size());
-  std::rotate(p.frames.begin(), p.frames.begin() + impl_->next_frame % n, p.frames.end());
-  return impl_->execute(p, frames, hooks);
+  std::rotate(p.frames.begin(), p.frames.begin() + impl_->loop->nextFrame() % n, p.frames.end());
+  return impl_->loop->execute(p, frames, hooks);
 }
 
 std::expected<void, std::string> SimUnit::runPlan(const sched::SlotPlan& plan, std::int64_t frames,
                                                   const RunHooks& hooks) {
   if (auto shape = checkPlanShape(plan, impl_->plan); !shape) return shape;
-  return impl_->execute(plan, frames, hooks);
+  return impl_->loop->execute(plan, frames, hooks);
 }
 
-std::expected<void, std::string> SimUnit::Impl::execute(const sched::SlotPlan& p,
-                                                        std::int64_t frames,
-                                                        const RunHooks& run_hooks) {
-  if (frames < 1)
-    return std::unexpected("run: " + std::to_string(frames) + " frames: expected at least 1");
-  failure.clear();
-  stopped_early = false;
-  if (auto r = reclaimDevices(); !r) return r;
-  const std::int64_t base = next_frame;
-  const Nanos period = sched::framePeriodForRate(unit.timing.frame_rate_hz);
-  sched::ExecutiveConfig ec;
-  ec.unit = unit.timing;
-  ec.plan = p;
-  ec.lock = unit.lock;
-  // The first run starts on the unit's nominal grid a frame from now: the daemon does not know
-  // the projectors' phase until the frame lock has their edges (when the lock then pulls the
-  // grid back, that frame's triggers fire late and are tagged so). Later runs go on on the last
-  // run's locked grid, as a daemon changing modes keeps its frame timing.
-  const std::int64_t now = sched::toNanos(clock.now());
-  ec.epoch = sched::atNanos((now / period.count() + 2) * period.count());
-  if (carried_grid) ec.epoch = carried_grid->frameStart(carried_grid->frameAt(clock.now()) + 2);
-  if (opt.faults.late_wake_every > 0) ec.injected_latency = &late_wake;
-  const std::uint64_t late_before = late_wake.injected();
-
+std::expected<sched::EdgeSource*, std::string> SimUnit::Impl::beginRun(std::int64_t base,
+                                                                       const FrameSource&) {
+  run_failure.clear();
+  if (auto r = reclaimDevices(); !r) return std::unexpected(r.error());
   const auto& inst = world->installation();
-  hw::sim::SimFrameEdges edges(world->clock(),
-                               Nanos(static_cast<std::int64_t>(inst.clock.jitter_us * 1000.0)),
-                               opt.seed + static_cast<std::uint64_t>(base) * 7919u, clock.now());
-  sched::Executive executive(clock, ec, sink.get(), &edges);
-  exec = &executive;
-  hooks = &run_hooks;
-  lock_marks.clear();
-
-  // The task table's bindings, as the hardware unit makes them (unit_task_table.hpp).
-  auto task_names = unitTaskNames(unit);
-  if (!task_names) return std::unexpected(task_names.error());
-  const std::string& present = task_names->present;
-  FrameSource source = run_hooks.frame_source;
-  if (!source)
-    source = [this](const FrameRequest& r) -> cv::Mat {
-      auto m = composer->compose(r.projector, *r.slots);
-      if (!m) {
-        fail(m.error());
-        return {};
-      }
-      return *m;
-    };
-  TaskBinder binder(executive);
-  binder.bind("capture", [this, base](const sched::TaskContext&) { captureTask(base); });
-  binder.bind(present, [&, base](const sched::TaskContext& ctx) {
-    presentTask(executive, p, ctx.frame, base, source, edges);
-  });
-  if (task_names->diagnostics)
-    binder.bind("diagnostics", [this](const sched::TaskContext&) { diagnosticsTask(); });
-  if (run_hooks.on_render && !task_names->render.empty())
-    binder.bind(task_names->render, RenderTask(run_hooks.on_render, p, base, period));
-  if (!binder.error().empty()) {
-    exec = nullptr;
-    hooks = nullptr;
-    return std::unexpected("run: " + binder.error());
-  }
-  executive.run(frames);
-  // What the last frame's triggers made arrives after the last capture run: let their windows
-  // pass and collect it, so nothing is left for the next run (whose frames count from 0 again).
-  clock.sleepUntil(clock.now() + Nanos(2'000'000));
-  captureTask(base);
-  for (auto& c : cams) c.matcher->expire(clock.now() + Nanos(1'000'000'000), Nanos(0));
-
-  const sched::ExecutiveStats es = executive.stats();
-  if (es.lock_state == sched::LockState::Locked) carried_grid = executive.grid();
-  exec = nullptr;
-  hooks = nullptr;
-  st.frames += es.frames + es.frames_skipped;
-  st.runs += 1;
-  st.triggers += es.triggers;
-  st.triggers_late += es.invalid_late;
-  st.triggers_skipped += es.invalid_skipped;
-  st.frames_skipped += es.frames_skipped;
-  st.injected_late_wakes += late_wake.injected() - late_before;
-  st.trace_hash = fnv(st.trace_hash, es.trace_hash);
-  st.last_run = es;
-  next_frame = base + (stopped_early ? es.frames + es.frames_skipped : frames);
-  if (!failure.empty()) return std::unexpected(failure);
-  return {};
+  edges = std::make_unique<hw::sim::SimFrameEdges>(
+      world->clock(), Nanos(static_cast<std::int64_t>(inst.clock.jitter_us * 1000.0)),
+      opt.seed + static_cast<std::uint64_t>(base) * 7919u, clock.now());
+  late_before = late_wake.injected();
+  return edges.get();
 }
 
-void SimUnit::Impl::captureTask(std::int64_t base) {
-  sched::TriggerEvent ev;
-  while (sink->nextFired(&ev)) {
-    if (ev.camera < 0 || static_cast<std::size_t>(ev.camera) >= cams.size()) continue;
-    CameraRig& cam = cams[static_cast<std::size_t>(ev.camera)];
-    cam.matcher->addTrigger(ev);
-    ++cam.fired_pending;
-  }
-  for (std::size_t c = 0; c < cams.size(); ++c) {
-    CameraRig& cam = cams[c];
-    if (!cam.hung) cam.sim->service();
-    bool got = false;
-    while (true) {
-      auto f = cam.driver->dequeue(Nanos(0));
-      if (!f) {
-        fail("camera " + unit.cameras[c].name + ": " + f.error().message);
-        break;
-      }
-      if (!f->has_value()) break;
-      got = true;
-      deliver(cam, static_cast<int>(c), **f, base);
-      if (auto r = cam.driver->release(**f); !r)
-        fail("camera " + unit.cameras[c].name + ": " + r.error().message);
-    }
-    cam.matcher->expire(clock.now(), Nanos(0));
-    // A camera that had triggers but gave nothing for several runs has stalled: restart its
-    // stream (what the daemon can do without a restart); it counts as back with its next frame.
-    if (got) {
-      cam.dry_runs = 0;
-      cam.fired_pending = 0;
-      if (cam.stalled) {
-        cam.stalled = false;
-        ++st.camera_recoveries;
-      }
-    } else if (cam.fired_pending > 0 && ++cam.dry_runs >= kStallRuns && !cam.stalled) {
-      cam.stalled = true;
-      ++st.camera_stalls;
-      if (auto r = cam.driver->stop(); !r) fail(r.error().message);
-      if (auto r = cam.driver->start(); !r) fail(r.error().message);
-      ++st.camera_restarts;
-    }
-  }
+void SimUnit::Impl::endRun(UnitStats& stats) {
+  stats.injected_late_wakes += late_wake.injected() - late_before;
 }
 
-void SimUnit::Impl::deliver(CameraRig& cam, int index, const drivers::CapturedFrame& frame,
-                            std::int64_t base) {
-  const drivers::MatchResult m = cam.matcher->match(frame);
-  // The same verdict as the hardware unit's (capture_match.hpp).
-  MatchedCapture mc = toMatchedCapture(index, m, frame, cam.exposure, base, lock_marks);
-  countCapture(mc, m, st);
-  std::uint64_t h =
-      fnv(st.trace_hash, static_cast<std::uint64_t>(mc.frame) * 16 +
-                             static_cast<std::uint64_t>(index) * 2 + (mc.valid ? 1 : 0));
-  h = fnv(h, static_cast<std::uint64_t>(sched::toNanos(frame.timestamp)));
-  if (opt.captures) {
-    const int type = frame.format == drivers::PixelFormat::Y16 ? CV_16UC1 : CV_8UC1;
-    const cv::Mat view(static_cast<int>(frame.height), static_cast<int>(frame.width), type,
-                       const_cast<std::uint8_t*>(frame.data.data()), frame.stride);
-    mc.image = view.clone();
-    h = fnv(h, static_cast<std::uint64_t>(cv::sum(mc.image)[0]));
-  }
-  st.trace_hash = h;
-  if (hooks != nullptr && hooks->on_capture) hooks->on_capture(mc);
-}
-
-void SimUnit::Impl::applyWorldFaults(std::int64_t u, hw::sim::SimFrameEdges& edges) {
+void SimUnit::Impl::applyWorldFaults(std::int64_t u) {
   const SimUnitFaults& f = opt.faults;
   if (f.usb_unplug.on()) {
     const auto j = static_cast<std::size_t>(f.usb_unplug.device);
@@ -553,21 +432,12 @@ void SimUnit::Impl::applyWorldFaults(std::int64_t u, hw::sim::SimFrameEdges& edg
     }
   }
   if (f.projector_gone.on() && f.projector_gone.device == edge_projector)
-    edges.setEnabled(!f.projector_gone.covers(u), clock.now());
+    edges->setEnabled(!f.projector_gone.covers(u), clock.now());
 }
 
-void SimUnit::Impl::presentTask(sched::Executive& executive, const sched::SlotPlan& p,
-                                std::int64_t f, std::int64_t base, const FrameSource& source,
-                                hw::sim::SimFrameEdges& edges) {
-  // The lock state this frame's triggers were placed with (the lock follows edges at the frame
-  // start, before the triggers; this task runs after them).
-  const bool locked = executive.lockState() == sched::LockState::Locked;
-  lock_marks.mark(f, locked);
-  const std::int64_t u = base + f;
-  applyWorldFaults(u, edges);
-
-  const sched::FramePlan& next = p.frame(f + 1);
-  const sched::TimePoint start = executive.grid().frameStart(f + 1);
+void SimUnit::Impl::present(std::int64_t u, const sched::FramePlan& next, sched::TimePoint start,
+                            const FrameSource& source, UnitStats& st) {
+  applyWorldFaults(u);
   const auto& pclock = world->clock();
   // The projector frame that starts nearest to the unit's next frame.
   const std::int64_t pframe = pclock.frameAt(start + pclock.nominalPeriod() / 4);
@@ -605,14 +475,9 @@ void SimUnit::Impl::presentTask(sched::Executive& executive, const sched::SlotPl
     }
     last_shown[j] = m;
   }
-  if (!failure.empty()) executive.requestStop();
-  if (stop_asked.exchange(false)) {
-    stopped_early = true;
-    executive.requestStop();
-  }
 }
 
-void SimUnit::Impl::diagnosticsTask() {
+void SimUnit::Impl::pollControllers(UnitStats& st) {
   const ControllerSequence sequence{plan, unit, sequence_timing};
   for (std::size_t j = 0; j < controllers.size(); ++j) {
     ControllerRig& r = controllers[j];
@@ -622,32 +487,16 @@ void SimUnit::Impl::diagnosticsTask() {
     r.sim->clearLog();
     pollController(*r.driver, r.lost, static_cast<int>(j), sequence, st);
   }
-  if (hooks != nullptr && hooks->on_diagnostics) {
-    const UnitStats snapshot = [&] {
-      UnitStats s = st;
-      for (const auto& c : cams) {
-        s.missed_triggers += c.matcher->counters().missed;
-        s.sequence_drops += c.matcher->counters().sequence_drops;
-        s.sensor_drops += c.sensor_drops_before + c.sim->dropped();
-      }
-      for (const auto& r : controllers)
-        if (r.driver) s.controller_reconnects += r.driver->counters().reconnects;
-      return s;
-    }();
-    hooks->on_diagnostics(snapshot);
-  }
+}
+
+void SimUnit::Impl::addCounters(UnitStats& s) const {
+  for (const auto& c : cams) s.sensor_drops += c.sensor_drops_before + c.sim->dropped();
+  for (const auto& r : controllers)
+    if (r.driver) s.controller_reconnects += r.driver->counters().reconnects;
 }
 
 UnitStats SimUnit::stats() const {
-  UnitStats s = impl_->st;
-  for (const auto& c : impl_->cams) {
-    s.missed_triggers += c.matcher->counters().missed;
-    s.sequence_drops += c.matcher->counters().sequence_drops;
-    s.sensor_drops += c.sensor_drops_before + c.sim->dropped();
-  }
-  for (const auto& r : impl_->controllers)
-    if (r.driver) s.controller_reconnects += r.driver->counters().reconnects;
-  return s;
+  return impl_->loop->stats();
 }
 
 const hw::UnitDescription& SimUnit::unit() const {
@@ -669,7 +518,7 @@ hw::sim::LightTransport& SimUnit::light() {
   return *impl_->light;
 }
 std::int64_t SimUnit::nextFrame() const {
-  return impl_->next_frame;
+  return impl_->loop->nextFrame();
 }
 int SimUnit::edgeProjector() const {
   return impl_->edge_projector;
@@ -687,17 +536,17 @@ CpuFrameComposer& SimUnit::composer() {
   return *impl_->composer;
 }
 void SimUnit::requestStop() {
-  impl_->stop_asked = true;
+  impl_->loop->requestStop();
 }
 std::optional<sched::ExecutiveStats> SimUnit::runStats() const {
-  if (impl_->exec == nullptr) return std::nullopt;
-  return impl_->exec->stats();
+  return impl_->loop->runStats();
 }
 
 SimUnitDevices SimUnit::lendDevices() {
   Impl& m = *impl_;
   m.sink.reset();                           // the trigger lines' request
   for (auto& c : m.cams) c.driver.reset();  // STREAMOFF, unmapped, REQBUFS 0
+  m.connectLoop();
   SimUnitDevices d;
   d.chip = m.chip.get();
   d.trigger_control = kTriggerControl;

@@ -8,9 +8,12 @@
 //   drivers::GpioTriggerSink (the executive's triggers), drivers::FrameMatcher per camera,
 //   SimFrameEdges (the projectors' frame-start edges, so the frame lock follows the office's rate
 //   error), a simulated DLPC350 + drivers::Dlpc350 per USB-controlled projector,
-// and builds a sched::Executive from the unit's plan for every run() (the executive counts frames
-// from 0 in each run; SimUnit keeps the unit's own frame count across runs and rotates the plan
-// cycle so runs continue where the last one stopped). docs/sim_unit.md has the wiring diagram.
+// and runs them through the unit's one run loop (firmware_host/unit/unit_run_loop.hpp, the same
+// as HardwareUnit's), which makes a sched::Executive from the plan for every run() (counting
+// frames from 0 in each run; the loop keeps the unit's own frame count across runs and the plan
+// cycle is rotated so runs continue where the last one stopped). What is the simulated unit's
+// own: the office's light for presented frames, the office's frame-start edges and the fault
+// switches. docs/sim_unit.md has the wiring diagram.
 //
 // Threads: run() makes the calling thread the executive's real-time thread; the hooks run on the
 // executive's threads ("capture", "render" and "diagnostics" on the worker, the frame source on

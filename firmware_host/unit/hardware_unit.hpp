@@ -1,7 +1,7 @@
 #pragma once
 // The hardware unit: one projector-camera unit on its real devices, opened from the unit
-// description through HardwareDevices (hardware_devices.hpp) and run by the same executive and
-// task table as the simulated unit (unit_task_table.hpp):
+// description through HardwareDevices (hardware_devices.hpp) and run by the same run loop,
+// executive and task table as the simulated unit (unit_run_loop.hpp, unit_task_table.hpp):
 //   frame lock   GpioEdgeSource on the first projector's frame_start_line (TRIG_OUT_2),
 //   triggers     GpioTriggerSink on the cameras' trigger_line outputs (one bulk request),
 //   capture      V4l2Camera (or LibcameraCamera) frames through the FrameMatcher, as MatchedCapture

@@ -16,20 +16,20 @@
 #include "firmware_host/unit/capture_match.hpp"
 #include "firmware_host/unit/cpu_frame_composer.hpp"
 #include "firmware_host/unit/hardware_unit.hpp"
+#include "firmware_host/unit/unit_run_loop.hpp"
 #include "firmware_host/unit/unit_task_table.hpp"
 #include "sched/executive.hpp"
 #include "sched/frame_grid.hpp"
 
 namespace procam::unit {
 
-struct HardwareUnit::Impl {
+// The real devices for the unit's run loop (unit_run_loop.hpp): scanout threads for the frames,
+// the GPIO frame-start input for the lock.
+struct HardwareUnit::Impl final : UnitRunDevices {
   struct CameraRig {
     std::unique_ptr<drivers::Camera> driver;
     std::unique_ptr<drivers::FrameMatcher> matcher;
     sched::Nanos exposure{0};
-    int dry_runs = 0;
-    std::uint64_t fired_pending = 0;
-    bool stalled = false;
   };
   struct ControllerRig {
     std::unique_ptr<drivers::Dlpc350> driver;
@@ -52,14 +52,10 @@ struct HardwareUnit::Impl {
   std::unique_ptr<CpuFrameComposer> composer;
   std::vector<std::string> device_lines;
 
-  UnitStats st;
   HardwareCounters hc;
-  LockMarks marks;
-  std::int64_t next_frame = 0;
-  std::optional<sched::FrameGrid> carried_grid;
-  std::atomic<bool> stop{false};
-  std::string realtime_warning;
-  const RunHooks* hooks = nullptr;
+  std::uint64_t edges_before = 0;  // frame-start edges read when the run began
+  std::unique_ptr<UnitRunLoop> loop;
+  std::string no_failure;  // hardware's device errors are counted, never a run's end
 
   // Every problem of opening, one line each.
   std::vector<std::string> problems;
@@ -73,14 +69,18 @@ struct HardwareUnit::Impl {
                           const std::string& value, const HardwareDevices& dev);
   void openCameras(const HardwareDevices& dev);
   void openProjectors(const HardwareDevices& dev);
-  std::expected<void, std::string> execute(const sched::SlotPlan& p, std::int64_t frames,
-                                           const RunHooks& hooks);
-  void captureTask(std::int64_t base);
-  void deliver(CameraRig& cam, int index, const drivers::CapturedFrame& frame, std::int64_t base);
-  void presentTask(sched::Executive& exec, const sched::SlotPlan& p, std::int64_t f,
-                   std::int64_t base);
-  void diagnosticsTask();
-  UnitStats snapshot() const;
+  // Makes the run loop over the opened devices.
+  void connectLoop();
+
+  // UnitRunDevices
+  std::expected<sched::EdgeSource*, std::string> beginRun(std::int64_t base,
+                                                          const FrameSource& source) override;
+  void present(std::int64_t unit_frame, const sched::FramePlan& next, sched::TimePoint start,
+               const FrameSource& source, UnitStats& stats) override;
+  void endRun(UnitStats& stats) override;
+  void pollControllers(UnitStats& stats) override;
+  void addCounters(UnitStats& stats) const override;
+  const std::string& failure() const override { return no_failure; }
 };
 
 }  // namespace procam::unit

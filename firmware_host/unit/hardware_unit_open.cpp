@@ -237,6 +237,7 @@ std::expected<std::unique_ptr<HardwareUnit>, std::string> HardwareUnit::open(
     for (const auto& p : impl->problems) text += "\n  " + p;
     return std::unexpected(text);
   }
+  impl->connectLoop();
   return std::unique_ptr<HardwareUnit>(new HardwareUnit(std::move(impl)));
 }
 

@@ -34,7 +34,7 @@ std::expected<void, std::string> HardwareUnit::runPlan(const sched::SlotPlan& pl
   if (auto shape = checkPlanShape(plan, impl_->plan); !shape) return shape;
   if (auto r = programControllers(*impl_, plan); !r)
     return std::unexpected("runPlan: " + r.error());
-  auto ran = impl_->execute(plan, frames, hooks);
+  auto ran = impl_->loop->execute(plan, frames, hooks);
   // The unit's own sequence again, whatever the run gave: the next run() shows the unit's plan.
   if (auto r = programControllers(*impl_, impl_->plan); !r && ran)
     return std::unexpected("runPlan: restoring the unit's sequence: " + r.error());

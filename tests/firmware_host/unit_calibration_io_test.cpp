@@ -101,7 +101,10 @@ TEST_F(UnitCalibrationIo, RoundTripKeepsEveryField) {
   const UnitCalibration u = sample();
   const auto path = dir_ / "unit.yaml";
   ASSERT_TRUE(writeUnitCalibration(path, u, "default"));
-  EXPECT_FALSE(std::filesystem::exists(path.string() + ".tmp.yaml"));
+  // Whole or not at all: the file and nothing else (no temporary left beside it).
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir_),
+                          std::filesystem::directory_iterator()),
+            1);
   auto back = readUnitCalibration(path);
   ASSERT_TRUE(back) << back.error();
   ASSERT_EQ(back->cameras.size(), 2u);

@@ -9,6 +9,7 @@
 #include "sched/monotonic_clock.hpp"
 #include "sched/realtime.hpp"
 #include "sched/wake_loop.hpp"
+#include "vision/atomic_file.hpp"
 
 namespace procam {
 namespace {
@@ -70,13 +71,9 @@ int runTiming(int argc, char** argv) {
       100.0 * static_cast<double>(r.missed_slots) / static_cast<double>(r.wakes + r.missed_slots),
       static_cast<long long>(r.wakes + r.missed_slots));
   if (auto path = args.get("--histogram")) {
-    const std::string tmp = *path + ".tmp";
-    std::ofstream out(tmp);
-    out << hist.cyclictestText();
-    out.close();
-    if (!out || std::rename(tmp.c_str(), path->c_str()) != 0) {
-      std::remove(tmp.c_str());
-      std::fprintf(stderr, "%s: --histogram '%s': cannot write the file\n", argv[0], path->c_str());
+    if (auto w = vision::writeBytesAtomically(*path, hist.cyclictestText()); !w) {
+      std::fprintf(stderr, "%s: --histogram '%s': cannot write the file: %s\n", argv[0],
+                   path->c_str(), w.error().c_str());
       return cli::kExitFailure;
     }
   }
