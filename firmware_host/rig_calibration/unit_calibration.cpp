@@ -8,8 +8,8 @@
 #include <type_traits>
 #include <utility>
 
-#include "firmware_host/rig_calibration/unit_calibration_corners.hpp"
 #include "vision/calib_camera.hpp"
+#include "vision/calib_corner_lines.hpp"
 #include "vision/calib_projector.hpp"
 #include "vision/decoder.hpp"
 #include "vision/device_pose.hpp"
@@ -126,7 +126,7 @@ void refineWhole(const vision::BoardSpec& board, const std::vector<View>& views,
                  const std::vector<std::optional<vision::Pose>>& world_to_cam,
                  const UnitCalibrationOptions& opt, Say& say, UnitCalibrationResult& out) {
   const std::size_t ncam = cams.size();
-  BundleProblem pb;
+  vision::BundleProblem pb;
   pb.board = board;
   for (std::size_t c = 0; c < ncam; ++c) {
     const auto& d = out.calibration.cameras[c];
@@ -136,7 +136,7 @@ void refineWhole(const vision::BoardSpec& board, const std::vector<View>& views,
     pb.projectors.push_back({d.name, d.model, d.world_to_device, d.calibrated, false});
   const std::size_t all = views.size() + lens_views.size();
   for (std::size_t g = 0; g < all; ++g) {
-    BundleView bv;
+    vision::BundleView bv;
     const bool coded = g < views.size();
     bv.name = coded ? views[g].name : lens_views[g - views.size()].name;
     bv.projector = coded ? views[g].projector : -1;
@@ -152,7 +152,7 @@ void refineWhole(const vision::BoardSpec& board, const std::vector<View>& views,
     }
     if (placed) pb.views.push_back(std::move(bv));
   }
-  auto r = refineUnitBundle(pb, opt.refinement);
+  auto r = vision::refineUnitBundle(pb, opt.refinement);
   out.refinement_problem = std::move(pb);
   if (!r) {
     out.refinement_error = r.error();
@@ -169,13 +169,13 @@ void refineWhole(const vision::BoardSpec& board, const std::vector<View>& views,
 
 }  // namespace
 
-void applyRefinement(BundleResult r, UnitCalibrationResult& out) {
+void applyRefinement(vision::BundleResult r, UnitCalibrationResult& out) {
   out.calibration = out.unrefined;
   out.refined = true;
   // Cameras and projectors alike: a device the refinement had data for (corners for a camera,
   // code samples for a projector) takes its refined lens and pose.
   auto take = [](auto& devices, auto& results, const auto& refined, const auto& reports,
-                 std::size_t BundleDeviceReport::*samples) {
+                 std::size_t vision::BundleDeviceReport::*samples) {
     for (std::size_t i = 0; i < devices.size() && i < refined.size(); ++i) {
       auto& d = devices[i];
       if (!d.calibrated || reports[i].*samples == 0) continue;
@@ -187,9 +187,9 @@ void applyRefinement(BundleResult r, UnitCalibrationResult& out) {
     }
   };
   take(out.calibration.cameras, out.cameras, r.cameras, r.camera_reports,
-       &BundleDeviceReport::corners);
+       &vision::BundleDeviceReport::corners);
   take(out.calibration.projectors, out.projectors, r.projectors, r.projector_reports,
-       &BundleDeviceReport::codes);
+       &vision::BundleDeviceReport::codes);
   out.refinement = std::move(r);
 }
 
@@ -345,8 +345,8 @@ std::expected<UnitCalibrationResult, std::string> calibrateUnit(PlaneCapture& ca
       std::vector<vision::BoardDetection> refined = found;
       for (std::size_t g = 0; g < refined.size(); ++g)
         if (refined[g].found())
-          refined[g].corners =
-              refineCornersAlongLines(session.board, *whites[g], cal->model, found[g].corners);
+          refined[g].corners = vision::refineCornersAlongLines(session.board, *whites[g],
+                                                               cal->model, found[g].corners);
       auto again = vision::calibrateCamera(session.board, refined, size, copt);
       if (!again) break;
       cal = std::move(again);

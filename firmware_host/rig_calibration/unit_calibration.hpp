@@ -11,10 +11,10 @@
 
 #include <opencv2/calib3d.hpp>
 
-#include "firmware_host/rig_calibration/unit_calibration_refine.hpp"
 #include "firmware_host/unit/plane_capture.hpp"
 #include "hw/unit_description.hpp"
 #include "vision/calib_board.hpp"
+#include "vision/calib_rig_bundle.hpp"
 #include "vision/camera_model.hpp"
 
 namespace procam::unit {
@@ -98,7 +98,7 @@ struct UnitCalibrationOptions {
   int sample_stride = 4;         // dense correspondences: every Nth camera pixel
   // Step 4 (docs/unit_calibration.md); off leaves the pairwise result.
   bool joint_refinement = true;
-  BundleOptions refinement;
+  vision::BundleOptions refinement;
   std::function<void(const std::string&)> progress;  // one line per view and per stage
 };
 
@@ -111,20 +111,20 @@ struct DeviceReport {
 
 struct UnitCalibrationResult {
   UnitCalibration calibration;
-  UnitCalibration unrefined;     // before step 4 (the same as `calibration` without it)
-  bool refined = false;          // step 4 ran and its result is in `calibration`
-  BundleResult refinement;       // its figures (when refined)
-  std::string refinement_error;  // why step 4 did not run or failed (the pairwise result stands)
+  UnitCalibration unrefined;        // before step 4 (the same as `calibration` without it)
+  bool refined = false;             // step 4 ran and its result is in `calibration`
+  vision::BundleResult refinement;  // its figures (when refined)
+  std::string refinement_error;     // why step 4 did not run or failed (the pairwise result stands)
   // Step 4's problem (the captures' corners and codes, started from the pairwise result), so
   // that it can be solved again with other options on the same captures.
-  BundleProblem refinement_problem;
+  vision::BundleProblem refinement_problem;
   std::vector<DeviceReport> cameras, projectors;
   int captures = 0;  // planes shown (each captured by every camera)
 };
 
 // Puts a refinement of result.refinement_problem into `result`: the refined lenses and poses
 // over `result.unrefined`, the figures into `result.refinement`.
-void applyRefinement(BundleResult refinement, UnitCalibrationResult& result);
+void applyRefinement(vision::BundleResult refinement, UnitCalibrationResult& result);
 
 std::expected<UnitCalibrationResult, std::string> calibrateUnit(
     PlaneCapture& capture, const hw::UnitDescription& unit, const BoardSession& session,

@@ -30,7 +30,7 @@ std::string refinementLines(const unit::UnitCalibrationResult& r,
                 "|---|---|---|---|---|---|---|---|\n",
                 b.corners, b.codes, b.outliers, b.iterations, b.corner_rms_px, b.code_rms_px);
   std::string s = line;
-  auto row = [&](const unit::BundleDeviceReport& d) {
+  auto row = [&](const vision::BundleDeviceReport& d) {
     std::snprintf(line, sizeof line,
                   "| %s | %d | %zu | %zu | %.3f | %.2f (%.2f) | %.4f | %.2f / %.4f |\n",
                   d.name.c_str(), d.views, d.corners, d.codes, d.rms_px, d.sigma_position_mm,

@@ -41,7 +41,7 @@ const char* modeName(JobMode m) {
 // People in the office stand still while the board is calibrated, as a technician would ask:
 // calibration trusts each board pose's code sets whole. During the scan and run stages they
 // walk; motion inside a code set is found and its pixels kept out of the model there
-// (firmware_host/surface_model/motion_mask.hpp). Returns the objects held (those with a path).
+// (vision/motion_mask.hpp). Returns the objects held (those with a path).
 std::vector<std::string> holdPeopleStill(unit::SimUnit& unit) {
   std::vector<std::string> held;
   for (const auto& o : unit.world().installation().objects)

@@ -17,7 +17,7 @@ std::vector<PlaneEdges> planeEdges(const UnitCodeSet& set) {
     if (it == set.frames.end()) continue;
     PlaneEdges& e = edges[static_cast<std::size_t>(it - set.frames.begin())];
     e.axis = tag->axis;
-    e.distance = stripeEdgeDistance(set.patterns[static_cast<std::size_t>(p)], tag->axis);
+    e.distance = vision::stripeEdgeDistance(set.patterns[static_cast<std::size_t>(p)], tag->axis);
   }
   return edges;
 }
@@ -27,7 +27,7 @@ std::vector<PlaneEdges> planeEdges(const UnitCodeSet& set) {
 std::expected<HiddenScanStream, std::string> HiddenScanStream::create(
     const std::vector<cv::Size>& camera_sizes, const std::vector<cv::Size>& projector_sizes,
     int code_patterns, bool references, std::int64_t cycle_frames, int depth,
-    const vision::DecodeOptions& options, OnSet on_set, const MotionOptions& motion) {
+    const vision::DecodeOptions& options, OnSet on_set, const vision::MotionOptions& motion) {
   if (cycle_frames < 1)
     return std::unexpected("hidden scan: cycle of " + std::to_string(cycle_frames) +
                            " frames: expected at least 1");
@@ -55,7 +55,7 @@ std::expected<HiddenScanStream, std::string> HiddenScanStream::create(
 
 std::expected<HiddenScanStream, std::string> HiddenScanStream::forUnit(
     const PlanRunner& unit, const vision::DecodeOptions& options, OnSet on_set,
-    const MotionOptions& motion) {
+    const vision::MotionOptions& motion) {
   std::vector<cv::Size> cams, projs;
   int depth = CV_8U;
   for (const auto& c : unit.unit().cameras) {
@@ -101,11 +101,12 @@ void HiddenScanStream::checkMotion(Pair& p, std::size_t index, const cv::Mat& im
     checkCode(p, index, image);
   if (m.ready || m.white.empty() || m.black.empty() || m.first.empty()) return;
   m.ready = true;
-  m.noise = estimateNoiseFromCode(m.first, m.white, m.black);
+  m.noise = vision::estimateNoiseFromCode(m.first, m.white, m.black);
   m.mask = cv::Mat::zeros(m.white.size(), CV_8UC1);
   m.changed = cv::Mat::zeros(m.white.size(), CV_8UC1);
   if (!m.prev_white.empty())
-    markReferenceChange(m.prev_white, m.prev_black, m.white, m.black, m.noise, motion_, m.changed);
+    vision::markReferenceChange(m.prev_white, m.prev_black, m.white, m.black, m.noise, motion_,
+                                m.changed);
   checkCode(p, 2, m.first);
   for (const Motion::Waiting& w : m.waiting) checkCode(p, w.index, w.image);
   m.waiting.clear();
@@ -113,7 +114,7 @@ void HiddenScanStream::checkMotion(Pair& p, std::size_t index, const cv::Mat& im
 
 void HiddenScanStream::checkCode(Pair& p, std::size_t index, const cv::Mat& image) {
   Motion& m = p.motion;
-  markOutsideReferences(image, m.white, m.black, m.noise, motion_, m.mask);
+  vision::markOutsideReferences(image, m.white, m.black, m.noise, motion_, m.mask);
   // The changed pixels' test needs the set's decoded codes: keep the capture until they are in.
   if (cv::countNonZero(m.changed) > 0) m.kept.push_back({index, image.clone()});
 }
@@ -124,20 +125,21 @@ bool HiddenScanStream::finishMotion(Pair& p, int projector) {
   const auto decoded = static_cast<std::size_t>(cv::countNonZero(result_.mask));
   if (!m.kept.empty()) {
     const double cap = motion_.max_footprint_projector_pixels;
-    const cv::Mat foot_col = codeFootprint(result_.col, cap);
-    const cv::Mat foot_row = result_.row.empty() ? cv::Mat() : codeFootprint(result_.row, cap);
+    const cv::Mat foot_col = vision::codeFootprint(result_.col, cap);
+    const cv::Mat foot_row =
+        result_.row.empty() ? cv::Mat() : vision::codeFootprint(result_.row, cap);
     const auto& edges = edges_[static_cast<std::size_t>(projector)];
     for (const Motion::Waiting& k : m.kept) {
       const PlaneEdges& e = edges[k.index];
       const bool cols = e.axis == vision::Axis::kCols;
       if (e.distance.empty() || (!cols && result_.row.empty())) continue;
-      markBetweenAwayFromEdges(k.image, m.white, m.black, m.changed,
-                               cols ? result_.col : result_.row, cols ? foot_col : foot_row,
-                               e.distance, m.noise, motion_, m.mask);
+      vision::markBetweenAwayFromEdges(k.image, m.white, m.black, m.changed,
+                                       cols ? result_.col : result_.row, cols ? foot_col : foot_row,
+                                       e.distance, m.noise, motion_, m.mask);
     }
     m.kept.clear();
   }
-  const std::size_t dropped = applyMotionMask(m.mask, result_);
+  const std::size_t dropped = vision::applyMotionMask(m.mask, result_);
   const bool first = m.prev_white.empty();
   m.prev_white = m.white;
   m.prev_black = m.black;

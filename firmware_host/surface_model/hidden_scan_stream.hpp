@@ -35,11 +35,11 @@
 
 #include <opencv2/core.hpp>
 
-#include "firmware_host/surface_model/motion_mask.hpp"
 #include "firmware_host/unit/plan_runner.hpp"
 #include "firmware_host/unit/unit_codes.hpp"
 #include "firmware_host/unit/unit_types.hpp"
 #include "vision/decoder.hpp"
+#include "vision/motion_mask.hpp"
 
 namespace procam::unit {
 
@@ -74,12 +74,11 @@ class HiddenScanStream {
   static std::expected<HiddenScanStream, std::string> create(
       const std::vector<cv::Size>& camera_sizes, const std::vector<cv::Size>& projector_sizes,
       int code_patterns, bool references, std::int64_t cycle_frames, int depth,
-      const vision::DecodeOptions& options, OnSet on_set, const MotionOptions& motion = {});
+      const vision::DecodeOptions& options, OnSet on_set, const vision::MotionOptions& motion = {});
   // For a unit's plan and cameras (SimUnit or HardwareUnit; 8- or 16-bit as they read out).
-  static std::expected<HiddenScanStream, std::string> forUnit(const PlanRunner& unit,
-                                                              const vision::DecodeOptions& options,
-                                                              OnSet on_set,
-                                                              const MotionOptions& motion = {});
+  static std::expected<HiddenScanStream, std::string> forUnit(
+      const PlanRunner& unit, const vision::DecodeOptions& options, OnSet on_set,
+      const vision::MotionOptions& motion = {});
 
   void consume(const MatchedCapture& capture);
   const HiddenScanCounters& counters() const { return counters_; }
@@ -91,7 +90,7 @@ class HiddenScanStream {
   struct Motion {
     cv::Mat prev_white, prev_black;  // the pair's last completed set's references
     cv::Mat white, black, first;     // this set's references and first code plane, as they come
-    NoiseModel noise;                // measured from them
+    vision::NoiseModel noise;        // measured from them
     bool ready = false;              // all three are in: the checks run
     cv::Mat mask;                    // this set's pixels that changed
     cv::Mat changed;                 // references differ from the previous set's (CV_8U)
@@ -128,7 +127,7 @@ class HiddenScanStream {
   int projectors_ = 0;
   std::int64_t cycle_ = 1;
   bool references_ = false;  // frames 0 and 1 of every set are white and black
-  MotionOptions motion_;
+  vision::MotionOptions motion_;
   std::vector<UnitCodeSet> codes_;              // per projector
   std::vector<std::vector<PlaneEdges>> edges_;  // per projector, per decoder frame
   std::vector<Pair> pairs_;                     // [camera * projectors + projector]

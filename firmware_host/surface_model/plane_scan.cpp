@@ -67,7 +67,7 @@ std::expected<ProjectorScan, std::string> scanProjector(PlaneCapture& capture, i
       const cv::Mat& black = per_camera[*ib];
       const cv::Mat& white_after = (*shots)[n][cam];
       const cv::Mat& black_after = (*shots)[n + 1][cam];
-      MotionCheck m;
+      vision::MotionCheck m;
       m.checked = true;
       m.decoded = decodedPixels(*maps);
       // The noise from the first code plane against the references two frames before it: the
@@ -77,16 +77,17 @@ std::expected<ProjectorScan, std::string> scanProjector(PlaneCapture& capture, i
         return t.role == vision::FrameRole::kPattern || t.role == vision::FrameRole::kComplement;
       });
       m.noise = code != frames.end()
-                    ? estimateNoiseFromCode(
+                    ? vision::estimateNoiseFromCode(
                           per_camera[static_cast<std::size_t>(code - frames.begin())], white, black)
-                    : estimateNoise(white, white_after, black, black_after);
+                    : vision::estimateNoise(white, white_after, black, black_after);
       cv::Mat mask;
-      markReferenceChange(white, black, white_after, black_after, m.noise, options.motion, mask);
+      vision::markReferenceChange(white, black, white_after, black_after, m.noise, options.motion,
+                                  mask);
       for (std::size_t i = 0; i < n; ++i)
         if (i != *iw && i != *ib)
-          markOutsideReferences(per_camera[i], white, black, m.noise, options.motion, mask);
+          vision::markOutsideReferences(per_camera[i], white, black, m.noise, options.motion, mask);
       m.flagged = mask.empty() ? 0 : static_cast<std::size_t>(cv::countNonZero(mask));
-      m.dropped = applyMotionMask(mask, *maps);
+      m.dropped = vision::applyMotionMask(mask, *maps);
       scan.motion.push_back(m);
       scan.white_after.push_back(white_after);
       scan.black_after.push_back(black_after);
@@ -112,9 +113,9 @@ std::expected<void, std::string> confirmScans(PlaneCapture& capture, std::span<P
                              " camera images");
     for (std::size_t c = 0; c < cameras; ++c) {
       cv::Mat mask;
-      markReferenceChange(s.white_after[c], s.black_after[c], (*shots)[0][c], (*shots)[1][c],
-                          s.motion[c].noise, options.motion, mask);
-      const std::size_t dropped = applyMotionMask(mask, s.cameras[c]);
+      vision::markReferenceChange(s.white_after[c], s.black_after[c], (*shots)[0][c],
+                                  (*shots)[1][c], s.motion[c].noise, options.motion, mask);
+      const std::size_t dropped = vision::applyMotionMask(mask, s.cameras[c]);
       s.motion[c].dropped_later += dropped;
       // The state the maps now stand for (a later confirmation compares with it).
       s.white_after[c] = (*shots)[0][c];

@@ -14,9 +14,9 @@
 #include <string>
 #include <vector>
 
-#include "firmware_host/surface_model/motion_mask.hpp"
 #include "firmware_host/unit/plane_capture.hpp"
 #include "vision/decoder.hpp"
+#include "vision/motion_mask.hpp"
 
 namespace procam::unit {
 
@@ -27,7 +27,7 @@ struct ScanOptions {
   // to +-0.5 projector px, which is 1-2 mm of depth at the office's baselines.
   vision::DecodeOptions decode{.shadow_threshold = 10.0, .subpixel = true};
   // Two planes more a scan (the references again); off: the scan as it was, motion undetected.
-  MotionOptions motion{};
+  vision::MotionOptions motion{};
 };
 
 // One projector's scan: decoded maps for every camera of the capture, in camera order.
@@ -36,7 +36,7 @@ struct ProjectorScan {
   std::vector<vision::DecodeResult> cameras;
   // Per camera: what the motion check dropped, and the references taken after the codes (the
   // state confirmScans compares the end of the scan with). Empty when the check was off.
-  std::vector<MotionCheck> motion;
+  std::vector<vision::MotionCheck> motion;
   std::vector<cv::Mat> white_after, black_after;
   cv::Size projector_size;
 };

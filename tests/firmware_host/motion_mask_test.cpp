@@ -1,4 +1,4 @@
-// Motion inside a code set (firmware_host/surface_model/motion_mask.hpp, hidden_scan_stream.hpp) on
+// Motion inside a code set (vision/motion_mask.hpp, hidden_scan_stream.hpp) on
 // synthetic captures whose truth is known exactly: the camera noise the thresholds come from,
 // the two tests (references that differ, codes outside their references), and the hidden
 // stream's masking and rejection of sets with a square that walks in, and with the room's light
@@ -14,8 +14,8 @@
 #include <vector>
 
 #include "firmware_host/surface_model/hidden_scan_stream.hpp"
-#include "firmware_host/surface_model/motion_mask.hpp"
 #include "firmware_host/unit/unit_codes.hpp"
+#include "vision/motion_mask.hpp"
 
 namespace procam::unit {
 namespace {
@@ -47,7 +47,7 @@ TEST(MotionNoise, TheNoiseLineIsRecoveredFromTwoCaptures) {
   const cv::Mat level = ramp({320, 240});
   const double read = 2.0, gain = 0.08;  // sigma 1.4 levels dark, 4.7 at 250
   const cv::Mat a = noisy(level, read, gain, rng), b = noisy(level, read, gain, rng);
-  const NoiseModel m = estimateNoise(a, b);
+  const vision::NoiseModel m = vision::estimateNoise(a, b);
   EXPECT_NEAR(m.sigma(10), std::sqrt(read + gain * 10), 0.1 * std::sqrt(read + gain * 10));
   EXPECT_NEAR(m.sigma(200), std::sqrt(read + gain * 200), 0.1 * std::sqrt(read + gain * 200));
   EXPECT_GT(m.samples, 70000u);
@@ -55,7 +55,7 @@ TEST(MotionNoise, TheNoiseLineIsRecoveredFromTwoCaptures) {
   // 5 % of the pixels changed between the captures (a person): the estimate barely moves.
   cv::Mat c = b.clone();
   c(cv::Rect(100, 0, 16, 240)) = cv::Scalar(255);
-  const NoiseModel robust = estimateNoise(a, c);
+  const vision::NoiseModel robust = vision::estimateNoise(a, c);
   EXPECT_NEAR(robust.sigma(200), m.sigma(200), 0.2 * m.sigma(200));
 }
 
@@ -66,10 +66,10 @@ TEST(MotionNoise, AStillSceneFlagsAlmostNothingAndAChangeIsFlaggedWhole) {
   const double read = 1.0, gain = 0.05;
   const cv::Mat w0 = noisy(level, read, gain, rng), w1 = noisy(level, read, gain, rng);
   const cv::Mat b0 = noisy(black_level, read, gain, rng), b1 = noisy(black_level, read, gain, rng);
-  const MotionOptions opt;
-  const NoiseModel noise = estimateNoise(w0, w1, b0, b1);
+  const vision::MotionOptions opt;
+  const vision::NoiseModel noise = vision::estimateNoise(w0, w1, b0, b1);
   cv::Mat mask;
-  markReferenceChange(w0, b0, w1, b1, noise, opt, mask);
+  vision::markReferenceChange(w0, b0, w1, b1, noise, opt, mask);
   EXPECT_LE(cv::countNonZero(mask), 5) << "false motion in a still scene";
 
   // Something 12 sigma brighter in a 40x40 square: every pixel of it, nothing else.
@@ -83,7 +83,7 @@ TEST(MotionNoise, AStillSceneFlagsAlmostNothingAndAChangeIsFlaggedWhole) {
     }
   const cv::Mat w2 = noisy(moved, read, gain, rng);
   cv::Mat mask2;
-  markReferenceChange(w0, b0, w2, b1, noise, opt, mask2);
+  vision::markReferenceChange(w0, b0, w2, b1, noise, opt, mask2);
   EXPECT_EQ(cv::countNonZero(mask2(square)), square.area());
   EXPECT_LE(cv::countNonZero(mask2) - square.area(), 5);
 }
@@ -102,10 +102,10 @@ TEST(MotionNoise, CodesOutsideTheirReferencesAreFlagged) {
   code_level(cv::Rect(0, 0, 100, 100)) = cv::Scalar(150);
   code_level(cv::Rect(80, 0, 20, 100)) = cv::Scalar(240);
   const cv::Mat code = noisy(code_level, read, gain, rng);
-  const NoiseModel noise = estimateNoiseFromCode(code, white, black);
+  const vision::NoiseModel noise = vision::estimateNoiseFromCode(code, white, black);
   EXPECT_NEAR(noise.sigma(150), std::sqrt(read + gain * 150), 0.25 * std::sqrt(read + gain * 150));
   cv::Mat mask;
-  const std::size_t marked = markOutsideReferences(code, white, black, noise, {}, mask);
+  const std::size_t marked = vision::markOutsideReferences(code, white, black, noise, {}, mask);
   EXPECT_EQ(cv::countNonZero(mask(cv::Rect(80, 0, 20, 100))), 2000);
   EXPECT_EQ(marked, 2000u);
 }
@@ -121,7 +121,7 @@ TEST(MotionNoise, AppliedMaskInvalidatesDecodedPixels) {
   cv::Mat mask = cv::Mat::zeros(4, 4, CV_8U);
   mask.at<std::uint8_t>(0, 0) = 255;  // already invalid: not counted
   mask.at<std::uint8_t>(1, 2) = 255;
-  EXPECT_EQ(applyMotionMask(mask, r), 1u);
+  EXPECT_EQ(vision::applyMotionMask(mask, r), 1u);
   EXPECT_TRUE(std::isnan(r.col.at<float>(1, 2)));
   EXPECT_TRUE(std::isnan(r.row.at<float>(1, 2)));
   EXPECT_EQ(r.mask.at<std::uint8_t>(1, 2), 0);
@@ -187,7 +187,7 @@ class HiddenMotion : public ::testing::Test {
   }
 
   HiddenScanStream stream(bool motion, double edge_margin_camera_pixels = 2.0) {
-    MotionOptions m;
+    vision::MotionOptions m;
     m.enabled = motion;
     m.edge_margin_camera_pixels = edge_margin_camera_pixels;
     auto s = HiddenScanStream::create(
@@ -381,28 +381,28 @@ TEST_F(HiddenMotion, AnObliqueSurfaceArrivedBetweenSetsIsKeptWhole) {
 TEST(MotionEdges, StripeDistancesAndFootprintsComeFromThePlaneAndTheCodes) {
   cv::Mat plane(4, 64, CV_8UC1, cv::Scalar(0));
   plane(cv::Rect(32, 0, 32, 4)) = cv::Scalar(255);  // an edge between columns 31 and 32
-  const auto d = stripeEdgeDistance(plane, vision::Axis::kCols);
+  const auto d = vision::stripeEdgeDistance(plane, vision::Axis::kCols);
   ASSERT_EQ(d.size(), 64u);
   EXPECT_FLOAT_EQ(d[0], 0.5f);  // the image's end is an edge: the light ends there
   EXPECT_FLOAT_EQ(d[10], 10.5f);
   EXPECT_FLOAT_EQ(d[31], 0.5f);
   EXPECT_FLOAT_EQ(d[32], 0.5f);
   EXPECT_FLOAT_EQ(d[40], 8.5f);
-  EXPECT_EQ(stripeEdgeDistance(plane, vision::Axis::kRows).size(), 4u);
+  EXPECT_EQ(vision::stripeEdgeDistance(plane, vision::Axis::kRows).size(), 4u);
 
   // Codes 3.5 projector px a camera pixel across, 1.5 down: linear, taken as they are even
   // above the cap; one wild code (a pixel of mixed codes) caps its neighbours' footprint.
   cv::Mat coord(8, 8, CV_32F);
   for (int y = 0; y < 8; ++y)
     for (int x = 0; x < 8; ++x) coord.at<float>(y, x) = 3.5f * x + 1.5f * y + 10.f;
-  cv::Mat f = codeFootprint(coord, 2.0);
+  cv::Mat f = vision::codeFootprint(coord, 2.0);
   EXPECT_NEAR(f.at<float>(4, 4), std::hypot(3.5, 1.5), 1e-4);
   EXPECT_FLOAT_EQ(f.at<float>(0, 0), 2.0f);  // one-sided at the border: not known linear, capped
   coord.at<float>(4, 4) = 500.f;
-  f = codeFootprint(coord, 2.0);
+  f = vision::codeFootprint(coord, 2.0);
   EXPECT_FLOAT_EQ(f.at<float>(4, 5), 2.0f);
   coord.at<float>(2, 2) = std::numeric_limits<float>::quiet_NaN();
-  EXPECT_NEAR(codeFootprint(coord, 2.0).at<float>(6, 6), std::hypot(3.5, 1.5), 1e-4);
+  EXPECT_NEAR(vision::codeFootprint(coord, 2.0).at<float>(6, 6), std::hypot(3.5, 1.5), 1e-4);
 }
 
 TEST_F(HiddenMotion, ASetWhoseLightChangedDuringItIsRejectedWhole) {

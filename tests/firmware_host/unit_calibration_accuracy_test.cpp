@@ -14,7 +14,6 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
-#include "firmware_host/rig_calibration/unit_calibration_corners.hpp"
 #include "firmware_host/sim_unit/calibration_board_poses.hpp"
 #include "firmware_host/sim_unit/sim_calibration.hpp"
 #include "firmware_host/sim_unit/sim_calibration_board.hpp"
@@ -22,6 +21,7 @@
 #include "hw/sim/light_transport.hpp"
 #include "hw/unit_description.hpp"
 #include "vision/calib_camera.hpp"
+#include "vision/calib_corner_lines.hpp"
 #include "vision/decoder.hpp"
 
 namespace procam::unit {
@@ -132,7 +132,7 @@ TEST_F(CalibrationAccuracy, DetectedCornersMatchTheTrueProjection) {
       const auto truth = trueCorners(c, lens[i].board_to_world);
       alignOrder(truth, det.corners);
       const auto ref =
-          refineCornersAlongLines(board_.board, grey, world_->camera(c).model, det.corners);
+          vision::refineCornersAlongLines(board_.board, grey, world_->camera(c).model, det.corners);
       for (std::size_t k = 0; k < truth.size(); ++k) {
         detected.add(det.corners[k].x - truth[k].x, det.corners[k].y - truth[k].y);
         refined.add(ref[k].x - truth[k].x, ref[k].y - truth[k].y);
@@ -303,7 +303,7 @@ TEST_F(CalibrationAccuracy, JointRefinementHalvesThePoseErrors) {
   // The choices, measured on the same captures (printed, for docs/unit_calibration.md).
   struct Variant {
     const char* name;
-    BundleOptions o;
+    vision::BundleOptions o;
   };
   std::vector<Variant> variants;
   auto add = [&](const char* name, auto set) {
@@ -311,16 +311,16 @@ TEST_F(CalibrationAccuracy, JointRefinementHalvesThePoseErrors) {
     set(v.o);
     variants.push_back(v);
   };
-  add("default", [](BundleOptions&) {});
-  add("code stride 8", [](BundleOptions& o) { o.code_stride = 8; });
-  add("code stride 16", [](BundleOptions& o) { o.code_stride = 16; });
-  add("projector all 5 terms", [](BundleOptions& o) { o.projector_distortion = 5; });
-  add("projector k1 only", [](BundleOptions& o) { o.projector_distortion = 1; });
-  add("camera lenses held", [](BundleOptions& o) { o.refine_camera_intrinsics = false; });
-  add("noise not re-estimated", [](BundleOptions& o) { o.estimate_noise = false; });
+  add("default", [](vision::BundleOptions&) {});
+  add("code stride 8", [](vision::BundleOptions& o) { o.code_stride = 8; });
+  add("code stride 16", [](vision::BundleOptions& o) { o.code_stride = 16; });
+  add("projector all 5 terms", [](vision::BundleOptions& o) { o.projector_distortion = 5; });
+  add("projector k1 only", [](vision::BundleOptions& o) { o.projector_distortion = 1; });
+  add("camera lenses held", [](vision::BundleOptions& o) { o.refine_camera_intrinsics = false; });
+  add("noise not re-estimated", [](vision::BundleOptions& o) { o.estimate_noise = false; });
   for (const auto& v : variants) {
     const double t0 = cpuSeconds();
-    auto r = refineUnitBundle(result->refinement_problem, v.o);
+    auto r = vision::refineUnitBundle(result->refinement_problem, v.o);
     const double t = cpuSeconds() - t0;
     ASSERT_TRUE(r) << v.name << ": " << r.error();
     UnitCalibrationResult alt = *result;

@@ -1,4 +1,4 @@
-#include "firmware_host/surface_model/motion_mask.hpp"
+#include "vision/motion_mask.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include <limits>
 #include <vector>
 
-namespace procam::unit {
+namespace procam::vision {
 namespace {
 
 // E[z^2 | |z| < 1.2816] of a standard normal: the mean square of the smallest 80 % of normal
@@ -291,9 +291,9 @@ std::size_t markBetweenReferences(const cv::Mat& capture, const cv::Mat& white,
   return 0;
 }
 
-std::vector<float> stripeEdgeDistance(const cv::Mat& plane, vision::Axis axis) {
+std::vector<float> stripeEdgeDistance(const cv::Mat& plane, Axis axis) {
   if (plane.empty() || plane.type() != CV_8UC1) return {};
-  const bool cols = axis == vision::Axis::kCols;
+  const bool cols = axis == Axis::kCols;
   const int n = cols ? plane.cols : plane.rows;
   auto value = [&](int i) {
     return cols ? plane.at<std::uint8_t>(plane.rows / 2, i)
@@ -371,7 +371,7 @@ std::size_t markBetweenAwayFromEdges(const cv::Mat& capture, const cv::Mat& whit
   return 0;
 }
 
-std::size_t applyMotionMask(const cv::Mat& mask, vision::DecodeResult& maps) {
+std::size_t applyMotionMask(const cv::Mat& mask, DecodeResult& maps) {
   if (mask.empty()) return 0;
   constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
   std::size_t dropped = 0;
@@ -406,4 +406,4 @@ std::string MotionCheck::summary() const {
          " more changed later" + noise_text;
 }
 
-}  // namespace procam::unit
+}  // namespace procam::vision

@@ -1,4 +1,4 @@
-#include "firmware_host/rig_calibration/unit_calibration_refine.hpp"
+#include "vision/calib_rig_bundle.hpp"
 
 #include <algorithm>
 #include <array>
@@ -8,7 +8,7 @@
 
 #include <opencv2/calib3d.hpp>
 
-namespace procam::unit {
+namespace procam::vision {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -19,20 +19,20 @@ constexpr int kNoBlock = -1;
 using PoseVec = std::array<double, kPose>;
 using IntrVec = std::array<double, kIntr>;
 
-PoseVec packPose(const vision::Pose& p) {
+PoseVec packPose(const Pose& p) {
   const cv::Vec3d r = p.rodrigues();
   return {r[0], r[1], r[2], p.T[0], p.T[1], p.T[2]};
 }
-vision::Pose unpackPose(const PoseVec& v) {
-  return vision::Pose::fromRodrigues({v[0], v[1], v[2]}, {v[3], v[4], v[5]});
+Pose unpackPose(const PoseVec& v) {
+  return Pose::fromRodrigues({v[0], v[1], v[2]}, {v[3], v[4], v[5]});
 }
-IntrVec packIntr(const vision::CameraModel& m) {
+IntrVec packIntr(const CameraModel& m) {
   return {m.fx(), m.fy(), m.cx(), m.cy(), m.dist[0], m.dist[1], m.dist[2], m.dist[3], m.dist[4]};
 }
 // The model with its focal lengths, principal point and first five coefficients replaced (any
 // further coefficients of a rational model are held).
-vision::CameraModel unpackIntr(const vision::CameraModel& base, const IntrVec& v) {
-  vision::CameraModel m = base;
+CameraModel unpackIntr(const CameraModel& base, const IntrVec& v) {
+  CameraModel m = base;
   m.K = cv::Matx33d(v[0], 0, v[2], 0, v[1], v[3], 0, 0, 1);
   for (int i = 0; i < 5; ++i) m.dist[i] = v[4 + i];
   m.dist_count = std::max(m.dist_count, 5);
@@ -163,7 +163,7 @@ std::expected<void, std::string> Bundle::build() {
     start_.proj_intr.push_back(packIntr(d.model));
   }
   const auto model = pb_.board.objectPoints();
-  vision::ProjectorCalibrationOptions dopt;
+  ProjectorCalibrationOptions dopt;
   dopt.sample_stride = opt_.code_stride;
   dopt.board_margin_squares = opt_.board_margin_squares;
   // Noise classes: corners per camera, then codes per camera-projector pair.
@@ -198,9 +198,8 @@ std::expected<void, std::string> Bundle::build() {
       }
       const int p = view.projector;
       if (p < 0 || p >= nproj || !pb_.projectors[p].present || view.codes[c].col.empty()) continue;
-      const vision::Pose b2c = view.board_to_world.then(pb_.cameras[c].world_to_device);
-      auto d =
-          vision::denseCorrespondences(pb_.cameras[c].model, b2c, pb_.board, view.codes[c], dopt);
+      const Pose b2c = view.board_to_world.then(pb_.cameras[c].world_to_device);
+      auto d = denseCorrespondences(pb_.cameras[c].model, b2c, pb_.board, view.codes[c], dopt);
       if (d.camera_px.size() < 50) continue;  // a sliver of the board: not worth a group
       Group g;
       g.view = v;
@@ -254,7 +253,7 @@ std::expected<void, std::string> Bundle::build() {
 }
 
 void Bundle::rays(const Group& g, const State& s, std::vector<cv::Vec3d>& out) const {
-  const vision::CameraModel cam = unpackIntr(pb_.cameras[g.camera].model, s.cam_intr[g.camera]);
+  const CameraModel cam = unpackIntr(pb_.cameras[g.camera].model, s.cam_intr[g.camera]);
   out.resize(g.cam_px.size());
   for (std::size_t i = 0; i < g.cam_px.size(); ++i) out[i] = cam.ray(g.cam_px[i]);
 }
@@ -264,9 +263,9 @@ void Bundle::rays(const Group& g, const State& s, std::vector<cv::Vec3d>& out) c
 void Bundle::residuals(const Group& g, const State& s, std::vector<double>& out,
                        const std::vector<cv::Vec3d>* rays) const {
   out.resize(2 * g.size());
-  const vision::CameraModel cam = unpackIntr(pb_.cameras[g.camera].model, s.cam_intr[g.camera]);
-  const vision::Pose w2c = unpackPose(s.cam_pose[g.camera]);
-  const vision::Pose b2c = unpackPose(s.board[g.view]).then(w2c);
+  const CameraModel cam = unpackIntr(pb_.cameras[g.camera].model, s.cam_intr[g.camera]);
+  const Pose w2c = unpackPose(s.cam_pose[g.camera]);
+  const Pose b2c = unpackPose(s.board[g.view]).then(w2c);
   if (!g.codes()) {
     for (std::size_t i = 0; i < g.size(); ++i) {
       const cv::Point3f& o = g.model[i];
@@ -276,9 +275,8 @@ void Bundle::residuals(const Group& g, const State& s, std::vector<double>& out,
     }
     return;
   }
-  const vision::CameraModel proj =
-      unpackIntr(pb_.projectors[g.projector].model, s.proj_intr[g.projector]);
-  const vision::Pose c2p = w2c.inverse().then(unpackPose(s.proj_pose[g.projector]));
+  const CameraModel proj = unpackIntr(pb_.projectors[g.projector].model, s.proj_intr[g.projector]);
+  const Pose c2p = w2c.inverse().then(unpackPose(s.proj_pose[g.projector]));
   // The board plane in the camera frame: normal n (the board's z axis), n . X = nd.
   const cv::Vec3d n(b2c.R(0, 2), b2c.R(1, 2), b2c.R(2, 2));
   const double nd = n.dot(b2c.T);
@@ -551,13 +549,13 @@ std::expected<BundleResult, std::string> Bundle::solve() {
 
 // Centre and orientation uncertainty of one pose block from its 6x6 covariance.
 void poseSigma(const PoseVec& pv, const cv::Mat& cov, double& pos, double& depth, double& rot) {
-  const vision::Pose p0 = unpackPose(pv);
+  const Pose p0 = unpackPose(pv);
   cv::Mat Jc(3, kPose, CV_64F), Jr(3, kPose, CV_64F);
   for (int j = 0; j < kPose; ++j) {
     PoseVec q = pv;
     const double h = 1e-7 * (1.0 + std::abs(q[j]));
     q[j] += h;
-    const vision::Pose p1 = unpackPose(q);
+    const Pose p1 = unpackPose(q);
     const cv::Vec3d dc = (p1.centreOfTarget() - p0.centreOfTarget()) / h;
     // The small rotation between the two (cv::Rodrigues returns zero below 1e-5 rad).
     const cv::Matx33d d = p1.R * p0.R.t();
@@ -701,4 +699,4 @@ std::expected<BundleResult, std::string> refineUnitBundle(const BundleProblem& p
   }
 }
 
-}  // namespace procam::unit
+}  // namespace procam::vision

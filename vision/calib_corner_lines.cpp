@@ -1,11 +1,11 @@
-#include "firmware_host/rig_calibration/unit_calibration_corners.hpp"
+#include "vision/calib_corner_lines.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <optional>
 
-namespace procam::unit {
+namespace procam::vision {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -22,7 +22,7 @@ double bilinear(const cv::Mat& img, cv::Point2d p) {
 // Undistorted pixels (the camera's K applied to undistorted normalised coordinates) <-> the
 // image's distorted pixels: in the undistorted ones the board's edges are straight.
 struct Undistort {
-  const vision::CameraModel& cam;
+  const CameraModel& cam;
   cv::Point2d toUndistorted(cv::Point2d px) const {
     const cv::Point2d n = cam.pixelToNormalized(px);
     return {cam.fx() * n.x + cam.cx(), cam.fy() * n.y + cam.cy()};
@@ -169,9 +169,8 @@ std::optional<Line> refineLine(const cv::Mat& img, const Undistort& und,
 
 }  // namespace
 
-std::vector<cv::Point2f> refineCornersAlongLines(const vision::BoardSpec& board,
-                                                 const cv::Mat& grey,
-                                                 const vision::CameraModel& camera,
+std::vector<cv::Point2f> refineCornersAlongLines(const BoardSpec& board, const cv::Mat& grey,
+                                                 const CameraModel& camera,
                                                  const std::vector<cv::Point2f>& corners) {
   const int w = board.inner.width, h = board.inner.height;
   if (w < 2 || h < 2 || corners.size() != static_cast<std::size_t>(w * h) || grey.empty())
@@ -209,4 +208,4 @@ std::vector<cv::Point2f> refineCornersAlongLines(const vision::BoardSpec& board,
   return out;
 }
 
-}  // namespace procam::unit
+}  // namespace procam::vision

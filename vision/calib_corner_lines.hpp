@@ -18,14 +18,13 @@
 #include "vision/calib_board.hpp"
 #include "vision/camera_model.hpp"
 
-namespace procam::unit {
+namespace procam::vision {
 
 // `corners`: the detection in `grey` (OpenCV's order, board.inner.width per row), in distorted
 // pixels. Returns the refined corners in the same order; a line without enough edge crossings
 // (shadow, blur) keeps its corners where they were.
-std::vector<cv::Point2f> refineCornersAlongLines(const vision::BoardSpec& board,
-                                                 const cv::Mat& grey,
-                                                 const vision::CameraModel& camera,
+std::vector<cv::Point2f> refineCornersAlongLines(const BoardSpec& board, const cv::Mat& grey,
+                                                 const CameraModel& camera,
                                                  const std::vector<cv::Point2f>& corners);
 
-}  // namespace procam::unit
+}  // namespace procam::vision

@@ -25,7 +25,7 @@
 #include "vision/code_pattern.hpp"
 #include "vision/decoder.hpp"
 
-namespace procam::unit {
+namespace procam::vision {
 
 struct MotionOptions {
   bool enabled = true;
@@ -107,7 +107,7 @@ std::size_t markBetweenReferences(const cv::Mat& capture, const cv::Mat& white,
 // column, those of a row plane along a row), the distance in projector pixels from the pixel's
 // centre to the nearest change of the plane's value or to the end of the image (where the light
 // ends). `plane` CV_8UC1, projector size.
-std::vector<float> stripeEdgeDistance(const cv::Mat& plane, vision::Axis axis);
+std::vector<float> stripeEdgeDistance(const cv::Mat& plane, Axis axis);
 
 // The projector pixels one camera pixel spans at each pixel of a decoded coordinate map (CV_32F,
 // NaN invalid): the gradient's magnitude from central differences (one-sided beside an invalid
@@ -130,7 +130,7 @@ std::size_t markBetweenAwayFromEdges(const cv::Mat& capture, const cv::Mat& whit
 
 // Invalidates the masked pixels of decoded maps (codes NaN, mask and confidence 0). Returns how
 // many of them had been decoded.
-std::size_t applyMotionMask(const cv::Mat& mask, vision::DecodeResult& maps);
+std::size_t applyMotionMask(const cv::Mat& mask, DecodeResult& maps);
 
 // What a motion check found in one camera's view of one set.
 struct MotionCheck {
@@ -143,4 +143,4 @@ struct MotionCheck {
   std::string summary() const;    // "dropped 812 of 101,234 decoded pixels (read 0.21 ...)"
 };
 
-}  // namespace procam::unit
+}  // namespace procam::vision

@@ -33,28 +33,28 @@
 #include "vision/calib_projector.hpp"
 #include "vision/camera_model.hpp"
 
-namespace procam::unit {
+namespace procam::vision {
 
 struct BundleDevice {
   std::string name;
-  vision::CameraModel model;
-  vision::Pose world_to_device;  // X_device = R X_world + T
-  bool present = false;          // takes part (calibrated before)
-  bool fix_pose = false;         // camera 0: the surveyed frame
+  CameraModel model;
+  Pose world_to_device;   // X_device = R X_world + T
+  bool present = false;   // takes part (calibrated before)
+  bool fix_pose = false;  // camera 0: the surveyed frame
 };
 
 struct BundleView {
   std::string name;
-  int projector = -1;           // whose codes were shown (unit order); -1: white only
-  vision::Pose board_to_world;  // the start
+  int projector = -1;   // whose codes were shown (unit order); -1: white only
+  Pose board_to_world;  // the start
   // Per camera (unit order): the board's corners as detected (empty: not found), and the decoded
   // projector coordinates (empty maps: none).
   std::vector<std::vector<cv::Point2f>> corners;
-  std::vector<vision::DecodedView> codes;
+  std::vector<DecodedView> codes;
 };
 
 struct BundleProblem {
-  vision::BoardSpec board;
+  BoardSpec board;
   std::vector<BundleDevice> cameras, projectors;
   std::vector<BundleView> views;
 };
@@ -105,7 +105,7 @@ struct BundleDeviceReport {
 
 struct BundleResult {
   std::vector<BundleDevice> cameras, projectors;  // refined
-  std::vector<vision::Pose> board_to_world;       // per view
+  std::vector<Pose> board_to_world;               // per view
   std::vector<BundleDeviceReport> camera_reports, projector_reports;
   int iterations = 0;                       // LM iterations over all rounds
   double initial_cost = 0, final_cost = 0;  // sum of squared normalised residuals, last round
@@ -116,4 +116,4 @@ struct BundleResult {
 std::expected<BundleResult, std::string> refineUnitBundle(const BundleProblem& problem,
                                                           const BundleOptions& options = {});
 
-}  // namespace procam::unit
+}  // namespace procam::vision
