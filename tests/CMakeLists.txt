@@ -1,4 +1,4 @@
-add_library(procam_test_support STATIC support/test_main.cpp support/test_paths.cpp
+add_library(procam_test_support STATIC support/test_main.cpp support/test_paths.cpp support/temp_dir.cpp
             support/run_command.cpp)
 target_link_libraries(procam_test_support PUBLIC GTest::gtest)
 procam_use_pch(procam_test_support test)

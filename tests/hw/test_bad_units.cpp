@@ -9,12 +9,14 @@
 #include <sstream>
 
 #include "hw/unit_description.hpp"
+#include "tests/support/temp_dir.hpp"
 #include "tests/support/test_paths.hpp"
 
 namespace procam::hw {
 namespace {
 
 namespace fs = std::filesystem;
+using test::TempDir;
 
 struct Expectation {
   int line = 0;
@@ -95,25 +97,6 @@ TEST(BadUnits, EachFileGivesExactlyItsErrorsWithFileLineKeyAndExpected) {
           << result.error();
   }
 }
-
-class TempDir {
- public:
-  TempDir() {
-    path_ =
-        fs::temp_directory_path() /
-        ("procam_unit_test_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
-         "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
 
 TEST(BadUnits, ZeroByteFileIsEmpty) {
   TempDir dir;

@@ -9,39 +9,19 @@
 #include <string>
 
 #include "hw/unit_description.hpp"
+#include "tests/support/temp_dir.hpp"
 #include "tests/support/test_paths.hpp"
 
 namespace procam::hw {
 namespace {
 
 namespace fs = std::filesystem;
+using test::TempDir;
 
 constexpr const char* kUnit = R"(name: bench
 projectors:
   - {name: p0, width: 912, height: 1140, controller: dlpc350}
 )";
-
-// A fresh folder under the temporary directory, canonical so that expectations compare with the
-// canonical paths the reader keeps.
-class TempDir {
- public:
-  TempDir() {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    path_ = fs::temp_directory_path() / ("procam_unit_simulation_" + std::string(info->name()) +
-                                         "_" + std::to_string(::getpid()));
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-    path_ = fs::canonical(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
 
 // Runs a test body in another working directory and always comes back, so that the tests after it
 // are not affected.
