@@ -1,10 +1,11 @@
-# procam_add_test(NAME <name> LABEL <unit|sim|data|hw|bench> SOURCES <...> [LIBS <...>])
+# procam_add_test(NAME <name> LABEL <unit|sim|data|hw|bench> SOURCES <...> [LIBS <...>]
+#                 [PCH console])
 #
 # One GoogleTest executable registered as one CTest test carrying its label. Exit code 77 means
 # "skipped" (a hardware test without its device, a data test without ../shared). Benchmarks use
 # Google Benchmark's main instead of GoogleTest's and are excluded from the test command by label.
 function(procam_add_test)
-  cmake_parse_arguments(T "" "NAME;LABEL;TIMEOUT" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "" "NAME;LABEL;TIMEOUT;PCH" "SOURCES;LIBS" ${ARGN})
   if(NOT T_NAME OR NOT T_LABEL OR NOT T_SOURCES)
     message(FATAL_ERROR "procam_add_test needs NAME, LABEL and SOURCES")
   endif()
@@ -13,10 +14,13 @@ function(procam_add_test)
   endif()
   add_executable(${T_NAME} ${T_SOURCES})
   if(T_LABEL STREQUAL "bench")
-    procam_use_pch(${T_NAME} cv)  # Google Benchmark, not GoogleTest
+    procam_use_pch(${T_NAME} cv)  # Google Benchmark, not GoogleTest (nor the console set)
     target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} benchmark::benchmark_main)
   else()
-    procam_use_pch(${T_NAME} test)
+    if(NOT T_PCH)
+      set(T_PCH test)
+    endif()
+    procam_use_pch(${T_NAME} ${T_PCH})
     target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} procam_test_support GTest::gtest GTest::gmock)
   endif()
   add_test(NAME ${T_NAME} COMMAND ${T_NAME})
@@ -30,13 +34,16 @@ function(procam_add_test)
     ENVIRONMENT "PROCAM_SHARED=${PROCAM_SHARED_DIR};PROCAM_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
 endfunction()
 
-# procam_add_test_support(<target> <source>... [LIBS <...>])
+# procam_add_test_support(<target> <source>... [LIBS <...>] [PCH console])
 # Code several test programs share (fixtures, reference models), compiled once into a library
 # they link instead of into each of them.
 function(procam_add_test_support target)
-  cmake_parse_arguments(S "" "" "LIBS" ${ARGN})
+  cmake_parse_arguments(S "" "PCH" "LIBS" ${ARGN})
+  if(NOT S_PCH)
+    set(S_PCH test)
+  endif()
   add_library(${target} STATIC ${S_UNPARSED_ARGUMENTS})
-  procam_use_pch(${target} test)
+  procam_use_pch(${target} ${S_PCH})
   target_link_libraries(${target} PUBLIC ${S_LIBS} procam_test_support GTest::gtest GTest::gmock)
 endfunction()
 

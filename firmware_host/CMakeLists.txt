@@ -43,8 +43,6 @@ target_link_libraries(procam_cli PUBLIC procam_vision procam_sched)
 # The diagnostics console: HTTP from Debian's cpp-httplib, JSON from nlohmann, its page embedded
 # at build time.
 procam_add_library(procam_console ${CMAKE_CURRENT_SOURCE_DIR}/console)
-pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
-find_package(nlohmann_json 3 REQUIRED)
 target_link_libraries(procam_console PUBLIC procam_surface_model procam_display procam_unit
                                             procam_hw PkgConfig::HTTPLIB
                                             nlohmann_json::nlohmann_json)

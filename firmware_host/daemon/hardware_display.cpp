@@ -150,10 +150,15 @@ std::expected<HardwareDisplayResult, std::string> displayOnUnit(
   auto* udp = dynamic_cast<unit::UdpTracker*>(&tracker);
   std::string gaze_error;
   auto gazeAt = [&](sched::TimePoint t) -> std::optional<unit::Gaze> {
-    if (udp) (void)udp->poll(clock.now());
+    // A socket that fails leaves the tracker its last samples to predict from: said only when
+    // no eye position comes of them.
+    std::string poll_error;
+    if (udp)
+      if (auto polled = udp->poll(clock.now()); !polled) poll_error = polled.error();
     auto eyes = tracker.eyeAt(t);
     if (!eyes) {
       gaze_error = eyes.error();
+      if (!poll_error.empty()) gaze_error += " (tracker input: " + poll_error + ")";
       return std::nullopt;
     }
     if (cv::norm(eyes->centre() - target) < 100) {

@@ -50,6 +50,7 @@ std::vector<std::string> holdPeopleStill(unit::SimUnit& unit) {
 }
 
 void letPeopleWalk(unit::SimUnit& unit, const std::vector<std::string>& held) {
+  // Only the people holdPeopleStill stopped, by the names it found: walking again cannot fail.
   for (const auto& name : held) (void)unit.world().setWalking(name, true);
 }
 

@@ -2,7 +2,7 @@
 # (cmake/ProcamTest.cmake), so separate pieces of work never edit the same file.
 # Support code several test programs share, compiled once.
 procam_add_test_support(console_test_support ${CMAKE_CURRENT_SOURCE_DIR}/console_test_support.cpp
-                        LIBS procam_host)
+                        LIBS procam_host PCH console)
 procam_add_test_support(display_test_support ${CMAKE_CURRENT_SOURCE_DIR}/display_test_support.cpp
                         LIBS procam_display procam_hw_sim)
 

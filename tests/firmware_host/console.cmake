@@ -1,19 +1,19 @@
 # The diagnostics console (firmware_host/console/, docs/console.md).
 procam_add_test(NAME console_unit_test LABEL unit
-  SOURCES ${CMAKE_CURRENT_LIST_DIR}/console_unit_test.cpp LIBS procam_host)
+  SOURCES ${CMAKE_CURRENT_LIST_DIR}/console_unit_test.cpp LIBS procam_host PCH console)
 
 procam_add_test(NAME console_api_test LABEL sim
-  SOURCES ${CMAKE_CURRENT_LIST_DIR}/console_api_test.cpp LIBS console_test_support)
+  SOURCES ${CMAKE_CURRENT_LIST_DIR}/console_api_test.cpp LIBS console_test_support PCH console)
 target_compile_definitions(console_api_test PRIVATE PROCAM_BIN="$<TARGET_FILE:procam>")
 add_dependencies(console_api_test procam)
 
 # Scan (decode, model, pictures), calibrate and the USB error count: a unit of their own, so the
 # endpoint tests above stay short and the two run in parallel.
 procam_add_test(NAME console_actions_test LABEL sim TIMEOUT 600
-  SOURCES ${CMAKE_CURRENT_LIST_DIR}/console_actions_test.cpp LIBS console_test_support)
+  SOURCES ${CMAKE_CURRENT_LIST_DIR}/console_actions_test.cpp LIBS console_test_support PCH console)
 
 procam_add_test(NAME console_browser_test LABEL sim TIMEOUT 400
-  SOURCES ${CMAKE_CURRENT_LIST_DIR}/console_browser_test.cpp LIBS procam_host)
+  SOURCES ${CMAKE_CURRENT_LIST_DIR}/console_browser_test.cpp LIBS procam_host PCH console)
 target_compile_definitions(console_browser_test PRIVATE
   CONSOLE_ARTEFACT_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 
