@@ -64,6 +64,8 @@ std::expected<void, std::string> UnitRunLoop::execute(const sched::SlotPlan& p, 
       }
       return *m;
     };
+  auto task_names = unitTaskNames(unit_);
+  if (!task_names) return std::unexpected(task_names.error());
   auto edges = devices_.beginRun(base, source);
   if (!edges) return std::unexpected(edges.error());
 
@@ -81,8 +83,6 @@ std::expected<void, std::string> UnitRunLoop::execute(const sched::SlotPlan& p, 
   ec.epoch = sched::atNanos((now / period.count() + 2) * period.count());
   if (carried_grid_) ec.epoch = carried_grid_->frameStart(carried_grid_->frameAt(clock_.now()) + 2);
 
-  auto task_names = unitTaskNames(unit_);
-  if (!task_names) return std::unexpected(task_names.error());
   sched::Executive executive(clock_, ec, sink_, *edges);
   TaskBinder binder(executive);
   binder.bind(task_names->capture, [this, base](const sched::TaskContext&) { captureTask(base); });
