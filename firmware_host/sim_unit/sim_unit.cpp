@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <array>
-#include <atomic>
 #include <cctype>
 #include <cstring>
 #include <optional>
@@ -13,7 +12,6 @@
 #include "drivers/frame_matcher.hpp"
 #include "drivers/gpio_trigger_sink.hpp"
 #include "drivers/v4l2_camera.hpp"
-#include "firmware_host/unit/capture_match.hpp"
 #include "firmware_host/unit/controller_recovery.hpp"
 #include "firmware_host/unit/cpu_frame_composer.hpp"
 #include "firmware_host/unit/unit_run_loop.hpp"
@@ -23,8 +21,6 @@
 #include "hw/sim/sim_gpio.hpp"
 #include "hw/sim/sim_triggered_camera.hpp"
 #include "hw/sim/sim_v4l2_device.hpp"
-#include "sched/executive.hpp"
-#include "sched/frame_grid.hpp"
 #include "sched/plan_builder.hpp"
 
 namespace procam::unit {

@@ -2,10 +2,8 @@
 // HardwareUnit's state, shared by its two halves: hardware_unit_open.cpp (opening the unit's
 // devices and reporting the missing ones) and hardware_unit.cpp (running the task table).
 // Internal to firmware_host/unit.
-#include <atomic>
 #include <map>
 #include <memory>
-#include <optional>
 #include <string>
 #include <vector>
 
@@ -13,13 +11,10 @@
 #include "drivers/frame_matcher.hpp"
 #include "drivers/gpio_edge_source.hpp"
 #include "drivers/gpio_trigger_sink.hpp"
-#include "firmware_host/unit/capture_match.hpp"
 #include "firmware_host/unit/cpu_frame_composer.hpp"
 #include "firmware_host/unit/hardware_unit.hpp"
 #include "firmware_host/unit/unit_run_loop.hpp"
 #include "firmware_host/unit/unit_task_table.hpp"
-#include "sched/executive.hpp"
-#include "sched/frame_grid.hpp"
 
 namespace procam::unit {
 
