@@ -19,9 +19,14 @@ if(PROCAM_WERROR)
   # release build for benchmarks is not stopped by the compiler's false positive. With the
   # standard headers precompiled (ProcamPch.cmake) GCC 12 inlines std::string's move into
   # std::unexpected differently and reports the same kind of impossible -Warray-bounds in
-  # char_traits.h (GCC bug 105762): likewise visible, not fatal.
+  # char_traits.h (GCC bug 105762): likewise visible, not fatal. At -O3 (the release preset) the
+  # same inlining gives impossible sizes to -Wstringop-overflow, -Wstringop-overread and
+  # -Waggressive-loop-optimizations inside std::string, std::vector and std::equal, and
+  # -Wmaybe-uninitialized to a std::string member with a default initializer: not fatal there
+  # only, so the CI build (-O2) still fails on them.
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
     add_compile_options(-Wno-error=restrict -Wno-error=array-bounds)
+    add_compile_options("$<$<CONFIG:Release>:-Wno-error=stringop-overflow;-Wno-error=stringop-overread;-Wno-error=aggressive-loop-optimizations;-Wno-error=maybe-uninitialized>")
   endif()
 endif()
 if(PROCAM_SANITIZE)
