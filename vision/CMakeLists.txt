@@ -1,9 +1,11 @@
 # procam_vision: pure algorithms on images (OpenCV); includes nothing of ours.
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d features2d)
 find_package(nanoflann REQUIRED)
+# Ceres Solver: the calibration refinements (calib_joint, calib_rig_bundle).
+find_package(Ceres REQUIRED)
 procam_add_library(procam_vision ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(procam_vision ${PROCAM_LIB_SCOPE} ${OpenCV_LIBS})
-target_link_libraries(procam_vision PRIVATE nanoflann::nanoflann)
+target_link_libraries(procam_vision PRIVATE nanoflann::nanoflann Ceres::ceres)
 target_include_directories(procam_vision SYSTEM ${PROCAM_LIB_SCOPE} ${OpenCV_INCLUDE_DIRS})
 
 # The triangulation table's AVX2+FMA ray-ray kernel (vision/triangulation_avx2.cpp): only that file

@@ -1,149 +1,63 @@
 #include "vision/calib_joint.hpp"
 
-#include <cmath>
+#include <ceres/ceres.h>
 
-#include "vision/calib_format.hpp"
+#include <cmath>
+#include <memory>
+
+#include "vision/camera_model_autodiff.hpp"
 
 namespace procam::vision {
 
 namespace {
 
-constexpr int kIntr = 9;  // fx fy cx cy k1 k2 p1 p2 k3
-constexpr int kCam = 0, kProj = 9, kExtr = 18, kViews = 24;
+namespace ad = autodiff;
 
-void packDevice(const CameraModel& m, double* p) {
-  p[0] = m.fx();
-  p[1] = m.fy();
-  p[2] = m.cx();
-  p[3] = m.cy();
-  for (int i = 0; i < 5; ++i) p[4 + i] = m.dist[i];
-}
-
-CameraModel unpackDevice(const double* p, cv::Size size) {
-  CameraModel m;
-  m.K = cv::Matx33d(p[0], 0, p[2], 0, p[1], p[3], 0, 0, 1);
-  m.dist = {};
-  for (int i = 0; i < 5; ++i) m.dist[i] = p[4 + i];
-  m.dist_count = 5;
-  m.size = size;
-  return m;
-}
-
-void packPose(const Pose& pose, double* p) {
-  const cv::Vec3d r = pose.rodrigues();
-  for (int i = 0; i < 3; ++i) {
-    p[i] = r[i];
-    p[3 + i] = pose.T[i];
+// A chessboard corner seen by the camera: (camera intrinsics, board -> camera).
+struct CornerResidual {
+  cv::Point3f model;
+  cv::Point2f seen;
+  double weight;
+  template <typename T>
+  bool operator()(const T* cam, const T* board_to_camera, T* r) const {
+    const double X[3] = {model.x, model.y, model.z};
+    T Xc[3], q[2];
+    ad::transform(board_to_camera, X, Xc);
+    if (!ad::project(cam, nullptr, Xc, q)) return false;
+    r[0] = weight * (q[0] - double(seen.x));
+    r[1] = weight * (q[1] - double(seen.y));
+    return true;
   }
-}
-
-Pose unpackPose(const double* p) {
-  return Pose::fromRodrigues({p[0], p[1], p[2]}, {p[3], p[4], p[5]});
-}
-
-class Problem {
- public:
-  explicit Problem(const JointProblem& jp) : jp_(jp) {
-    const std::size_t V = jp.corners.size();
-    n_ = kViews + 6 * static_cast<int>(V);
-    std::size_t off = 0;
-    for (std::size_t v = 0; v < V; ++v) {
-      cam_off_.push_back(off);
-      off += 2 * jp.corners[v].size();
-      dense_off_.push_back(off);
-      off += 2 * jp.dense[v].camera_px.size();
-    }
-    m_ = off;
-  }
-  int n() const { return n_; }
-  std::size_t m() const { return m_; }
-
-  std::vector<double> pack(const JointProblem& jp) const {
-    std::vector<double> p(static_cast<std::size_t>(n_));
-    packDevice(jp.camera, &p[kCam]);
-    packDevice(jp.projector, &p[kProj]);
-    packPose(jp.cam_to_proj, &p[kExtr]);
-    for (std::size_t v = 0; v < jp.board_to_camera.size(); ++v)
-      packPose(jp.board_to_camera[v], &p[kViews + 6 * v]);
-    return p;
-  }
-  JointProblem unpack(const std::vector<double>& p) const {
-    JointProblem out = jp_;
-    out.camera = unpackDevice(&p[kCam], jp_.camera.size);
-    out.projector = unpackDevice(&p[kProj], jp_.projector.size);
-    out.cam_to_proj = unpackPose(&p[kExtr]);
-    for (std::size_t v = 0; v < out.board_to_camera.size(); ++v)
-      out.board_to_camera[v] = unpackPose(&p[kViews + 6 * v]);
-    return out;
-  }
-
-  // Camera rays of every dense point (they depend on the camera parameters only).
-  std::vector<std::vector<cv::Vec3d>> rays(const CameraModel& cam) const {
-    std::vector<std::vector<cv::Vec3d>> r(jp_.dense.size());
-    for (std::size_t v = 0; v < jp_.dense.size(); ++v) {
-      r[v].reserve(jp_.dense[v].camera_px.size());
-      for (const auto& px : jp_.dense[v].camera_px) r[v].push_back(cam.ray(px));
-    }
-    return r;
-  }
-
-  // Residuals of view v into res (at the fixed offsets). Returns false on a non-finite residual.
-  bool evalView(const std::vector<double>& p, const std::vector<std::vector<cv::Vec3d>>& rays,
-                std::size_t v, std::vector<double>& res) const {
-    const CameraModel cam = unpackDevice(&p[kCam], jp_.camera.size);
-    const CameraModel proj = unpackDevice(&p[kProj], jp_.projector.size);
-    const Pose c2p = unpackPose(&p[kExtr]);
-    const Pose b2c = unpackPose(&p[kViews + 6 * v]);
-    bool ok = true;
-    double* out = res.data() + cam_off_[v];
-    const double wc = jp_.camera_weight, wp = jp_.projector_weight;
-    for (std::size_t i = 0; i < jp_.corners[v].size(); ++i) {
-      const cv::Point3f& o = jp_.corner_model[i];
-      const cv::Point2d q = cam.project(b2c.apply({o.x, o.y, o.z}));
-      out[2 * i] = wc * (q.x - jp_.corners[v][i].x);
-      out[2 * i + 1] = wc * (q.y - jp_.corners[v][i].y);
-    }
-    const cv::Vec3d n(b2c.R(0, 2), b2c.R(1, 2), b2c.R(2, 2));
-    const double nd = n.dot(b2c.T);
-    out = res.data() + dense_off_[v];
-    const auto& d = jp_.dense[v];
-    for (std::size_t i = 0; i < d.camera_px.size(); ++i) {
-      const cv::Vec3d& r = rays[v][i];
-      const double t = nd / n.dot(r);
-      const cv::Point2d q = proj.project(c2p.apply(t * r));
-      out[2 * i] = wp * (q.x - d.projector_px[i].x);
-      out[2 * i + 1] = wp * (q.y - d.projector_px[i].y);
-    }
-    for (std::size_t i = cam_off_[v]; i < dense_off_[v] + 2 * d.camera_px.size(); ++i)
-      if (!std::isfinite(res[i])) ok = false;
-    return ok;
-  }
-
-  bool evalAll(const std::vector<double>& p, const std::vector<std::vector<cv::Vec3d>>& rays,
-               std::vector<double>& res) const {
-    res.resize(m_);
-    bool ok = true;
-    for (std::size_t v = 0; v < jp_.corners.size(); ++v) ok = evalView(p, rays, v, res) && ok;
-    return ok;
-  }
-
-  std::size_t viewBegin(std::size_t v) const { return cam_off_[v]; }
-  std::size_t viewEnd(std::size_t v) const {
-    return dense_off_[v] + 2 * jp_.dense[v].camera_px.size();
-  }
-  std::size_t denseBegin(std::size_t v) const { return dense_off_[v]; }
-
- private:
-  const JointProblem& jp_;
-  int n_ = 0;
-  std::size_t m_ = 0;
-  std::vector<std::size_t> cam_off_, dense_off_;
 };
 
-double sumSq(const std::vector<double>& r) {
-  double s = 0;
-  for (double x : r) s += x * x;
-  return s;
+// A dense point: the camera pixel's ray meets the board plane and the point is projected into
+// the projector: (camera intrinsics, projector intrinsics, camera -> projector, board -> camera).
+struct DenseResidual {
+  cv::Point2d camera_px;
+  cv::Point2f projector_px;
+  double weight;
+  const CameraModel* camera;  // the rest of the lens model (rational terms: none here)
+  template <typename T>
+  bool operator()(const T* cam, const T* proj, const T* cam_to_proj, const T* board_to_camera,
+                  T* r) const {
+    T dir[3], X[3], Xp[3], q[2];
+    if (!ad::ray(cam, nullptr, *camera, camera_px, dir)) return false;
+    const T origin[3] = {T(0), T(0), T(0)};
+    if (!ad::hitBoard(board_to_camera, origin, dir, X)) return false;
+    ad::transform(cam_to_proj, X, Xp);
+    if (!ad::project(proj, nullptr, Xp, q)) return false;
+    r[0] = weight * (q[0] - double(projector_px.x));
+    r[1] = weight * (q[1] - double(projector_px.y));
+    return true;
+  }
+};
+
+// Five distortion coefficients, no rational terms: the joint model is OpenCV's default one.
+CameraModel fiveTermModel(const CameraModel& m) {
+  CameraModel out = m;
+  for (int i = 5; i < kMaxDistortion; ++i) out.dist[i] = 0;
+  out.dist_count = 5;
+  return out;
 }
 
 }  // namespace
@@ -153,93 +67,71 @@ std::expected<JointSolution, std::string> refineJointly(const JointProblem& jp,
   const std::size_t V = jp.corners.size();
   if (V == 0 || jp.dense.size() != V || jp.board_to_camera.size() != V)
     return std::unexpected("joint refinement: views, poses and dense points do not line up");
-  Problem prob(jp);
-  const int n = prob.n();
-  const std::size_t m = prob.m();
-  std::vector<double> p = prob.pack(jp);
-  auto rays = prob.rays(prob.unpack(p).camera);
-  std::vector<double> res;
-  if (!prob.evalAll(p, rays, res))
-    return std::unexpected("joint refinement: the initial estimate reprojects to NaN");
-  double cost = sumSq(res);
-  double lambda = 1e-3;
-  int it = 0;
-  bool converged = false;
-  cv::Mat J(static_cast<int>(m), n, CV_64F);
-  std::vector<double> r2(m);
-  for (; it < max_iterations && !converged; ++it) {
-    // Jacobian, column by column.
-    J.setTo(0);
-    for (int j = 0; j < n; ++j) {
-      std::vector<double> q = p;
-      const double h = 1e-7 * (1.0 + std::abs(p[j]));
-      q[j] += h;
-      std::size_t b = 0, e = m;
-      bool ok;
-      if (j < kProj) {  // camera intrinsics: rays move, every residual moves
-        auto rq = prob.rays(prob.unpack(q).camera);
-        ok = prob.evalAll(q, rq, r2);
-      } else if (j < kViews) {  // projector or extrinsic: dense residuals only
-        ok = prob.evalAll(q, rays, r2);
-      } else {  // one board pose: its view only
-        const std::size_t v = static_cast<std::size_t>(j - kViews) / 6;
-        r2 = res;
-        ok = prob.evalView(q, rays, v, r2);
-        b = prob.viewBegin(v);
-        e = prob.viewEnd(v);
-      }
-      if (!ok) continue;  // a non-finite step leaves the column at zero (parameter held)
-      for (std::size_t i = b; i < e; ++i)
-        J.at<double>(static_cast<int>(i), j) = (r2[i] - res[i]) / h;
+  const CameraModel cam_base = fiveTermModel(jp.camera), proj_base = fiveTermModel(jp.projector);
+  ad::Intrinsics cam = ad::packIntrinsics(cam_base), proj = ad::packIntrinsics(proj_base);
+  ad::PoseParams c2p = ad::packPose(jp.cam_to_proj);
+  std::vector<ad::PoseParams> b2c;
+  for (const auto& p : jp.board_to_camera) b2c.push_back(ad::packPose(p));
+
+  ceres::Problem problem;
+  for (std::size_t v = 0; v < V; ++v) {
+    for (std::size_t i = 0; i < jp.corners[v].size(); ++i) {
+      auto* f =
+          new ceres::AutoDiffCostFunction<CornerResidual, 2, ad::kIntrinsics, ad::kPoseParams>(
+              new CornerResidual{jp.corner_model[i], jp.corners[v][i], jp.camera_weight});
+      problem.AddResidualBlock(f, nullptr, cam.data(), b2c[v].data());
     }
-    cv::Mat A, g;
-    cv::mulTransposed(J, A, true);  // J^T J
-    const cv::Mat rv(static_cast<int>(m), 1, CV_64F, res.data());
-    cv::gemm(J, rv, 1, cv::noArray(), 0, g, cv::GEMM_1_T);  // J^T r without a transposed copy
-    bool improved = false;
-    for (int tries = 0; tries < 10 && !improved; ++tries) {
-      cv::Mat Al = A.clone();
-      for (int k = 0; k < n; ++k)
-        Al.at<double>(k, k) += lambda * std::max(A.at<double>(k, k), 1e-12);
-      cv::Mat delta;
-      if (!cv::solve(Al, -g, delta, cv::DECOMP_CHOLESKY)) cv::solve(Al, -g, delta, cv::DECOMP_SVD);
-      std::vector<double> q = p;
-      for (int k = 0; k < n; ++k) q[static_cast<std::size_t>(k)] += delta.at<double>(k);
-      auto rq = prob.rays(prob.unpack(q).camera);
-      if (prob.evalAll(q, rq, r2)) {
-        const double c2 = sumSq(r2);
-        if (c2 < cost) {
-          const double gain = (cost - c2) / cost;
-          p = q;
-          rays = std::move(rq);
-          res = r2;
-          cost = c2;
-          lambda = std::max(lambda / 10, 1e-12);
-          improved = true;
-          converged = gain < 1e-7;  // the cost no longer moves
-          break;
-        }
-      }
-      lambda *= 10;
+    const auto& d = jp.dense[v];
+    for (std::size_t i = 0; i < d.camera_px.size(); ++i) {
+      auto* f = new ceres::AutoDiffCostFunction<DenseResidual, 2, ad::kIntrinsics, ad::kIntrinsics,
+                                                ad::kPoseParams, ad::kPoseParams>(
+          new DenseResidual{d.camera_px[i], d.projector_px[i], jp.projector_weight, &cam_base});
+      problem.AddResidualBlock(f, nullptr, cam.data(), proj.data(), c2p.data(), b2c[v].data());
     }
-    if (!improved) break;  // no step lowers the cost: at a minimum
   }
+
+  ceres::Solver::Options options;
+  // The board poses are eliminated first (Ceres finds them: no two share a residual), in the
+  // order they were added, so the result is the same to the last bit every run.
+  options.linear_solver_type = ceres::DENSE_SCHUR;
+  options.max_num_iterations = max_iterations;
+  options.function_tolerance = 1e-7;  // the cost no longer moves
+  // The separate fits are a close start: begin near Gauss-Newton (see calib_rig_bundle.cpp).
+  options.initial_trust_region_radius = 1e6;
+  options.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(options, &problem, &summary);
+  if (summary.termination_type == ceres::FAILURE || !summary.IsSolutionUsable())
+    return std::unexpected("joint refinement: " + summary.message);
+
   JointSolution out;
-  out.refined = prob.unpack(p);
-  out.iterations = it;
+  out.refined = jp;
+  out.refined.camera = ad::unpackIntrinsics(cam_base, cam.data());
+  out.refined.projector = ad::unpackIntrinsics(proj_base, proj.data());
+  out.refined.cam_to_proj = ad::unpackPose(c2p.data());
+  for (std::size_t v = 0; v < V; ++v)
+    out.refined.board_to_camera[v] = ad::unpackPose(b2c[v].data());
+  out.iterations = summary.num_successful_steps + summary.num_unsuccessful_steps;
   if (auto r = out.refined.camera.validate("jointly refined camera"); !r)
     return std::unexpected(r.error());
   if (auto r = out.refined.projector.validate("jointly refined projector"); !r)
     return std::unexpected(r.error());
+
+  // Unweighted RMS per view and overall, at the solution.
   double sc = 0, sp = 0;
   std::size_t nc = 0, np = 0;
   for (std::size_t v = 0; v < V; ++v) {
-    double a = 0, b = 0;
-    for (std::size_t i = prob.viewBegin(v); i < prob.denseBegin(v); ++i) a += res[i] * res[i];
-    for (std::size_t i = prob.denseBegin(v); i < prob.viewEnd(v); ++i) b += res[i] * res[i];
-    a /= jp.camera_weight * jp.camera_weight;
-    b /= jp.projector_weight * jp.projector_weight;
-    const std::size_t ncv = jp.corners[v].size(), npv = jp.dense[v].camera_px.size();
+    double a = 0, b = 0, r[2];
+    for (std::size_t i = 0; i < jp.corners[v].size(); ++i) {
+      const CornerResidual f{jp.corner_model[i], jp.corners[v][i], 1.0};
+      if (f(cam.data(), b2c[v].data(), r)) a += r[0] * r[0] + r[1] * r[1];
+    }
+    const auto& d = jp.dense[v];
+    for (std::size_t i = 0; i < d.camera_px.size(); ++i) {
+      const DenseResidual f{d.camera_px[i], d.projector_px[i], 1.0, &cam_base};
+      if (f(cam.data(), proj.data(), c2p.data(), b2c[v].data(), r)) b += r[0] * r[0] + r[1] * r[1];
+    }
+    const std::size_t ncv = jp.corners[v].size(), npv = d.camera_px.size();
     out.camera_rms_px.push_back(ncv ? std::sqrt(a / double(ncv)) : 0);
     out.projector_rms_px.push_back(npv ? std::sqrt(b / double(npv)) : 0);
     sc += a;

@@ -3,8 +3,9 @@
 // calib_projector.hpp). Parameters: camera and projector intrinsics with five distortion
 // coefficients each, the camera-to-projector pose, one board-to-camera pose per view. Residuals:
 // the camera's chessboard corners, and the projector's dense points, each re-intersected with its
-// board plane from its camera pixel under the current parameters. Jacobians by forward
-// differences, exploiting that a board pose only moves its own view's residuals.
+// board plane from its camera pixel under the current parameters. Solved with Ceres Solver
+// (Levenberg-Marquardt, exact Jacobians by automatic differentiation, the board poses
+// eliminated by the Schur complement: each moves only its own view's residuals).
 #include <expected>
 #include <string>
 #include <vector>

@@ -16,13 +16,11 @@
 // from its residuals between rounds (variance components), with outliers beyond a multiple of
 // it dropped.
 //
-// Solver: Levenberg-Marquardt on the normal equations with the board poses eliminated by the
-// Schur complement (each board pose touches only its own view's residuals: a 6x6 block), the
-// reduced system over the devices (under 120 parameters for a unit) solved densely with
-// cv::solve (Cholesky). cv::LMSolver was not used: it takes a dense Jacobian over all
-// parameters (hundreds of board parameters times 10^5 residuals), which is exactly what the
-// elimination avoids. Jacobians by forward differences, per residual group (one view in one
-// camera), over that group's parameters only.
+// Solver: Ceres Solver's Levenberg-Marquardt with exact Jacobians (automatic differentiation of
+// camera_model_autodiff.hpp's lens) and the board poses eliminated by the Schur complement
+// (DENSE_SCHUR: each board pose touches only its own view's residuals, a 6x6 block; the reduced
+// system over the devices is under 120 parameters for a unit). The poses' uncertainty comes from
+// ceres::Covariance at the solution.
 #include <expected>
 #include <string>
 #include <vector>

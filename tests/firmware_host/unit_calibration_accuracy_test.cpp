@@ -5,6 +5,7 @@
 // planned poses with perfect corners (what the pose plan alone allows).
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -320,14 +321,18 @@ TEST_F(CalibrationAccuracy, JointRefinementHalvesThePoseErrors) {
   add("noise not re-estimated", [](vision::BundleOptions& o) { o.estimate_noise = false; });
   for (const auto& v : variants) {
     const double t0 = cpuSeconds();
+    const auto w0 = std::chrono::steady_clock::now();
     auto r = vision::refineUnitBundle(result->refinement_problem, v.o);
     const double t = cpuSeconds() - t0;
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
     ASSERT_TRUE(r) << v.name << ": " << r.error();
     UnitCalibrationResult alt = *result;
     applyRefinement(std::move(*r), alt);
     auto e = compareWithTruth(alt, *world_);
     ASSERT_TRUE(e) << e.error();
-    std::printf("variant %-24s %5.1f s CPU, %3d it:", v.name, t, alt.refinement.iterations);
+    std::printf("variant %-24s %5.1f s CPU %5.2f s wall, %3d it:", v.name, t, wall,
+                alt.refinement.iterations);
     for (const auto& d : e->devices)
       if (d.calibrated && d.name != "cam_left")
         std::printf(" %s %.2f px %.2f mm %.3f deg;", d.name.c_str(), d.principal_px, d.position_mm,

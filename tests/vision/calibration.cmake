@@ -25,3 +25,7 @@ procam_add_test(NAME calib_device_pose_test LABEL unit
                 LIBS calib_test_synthetic procam_vision)
 procam_add_test(NAME triangul_io_test LABEL unit
                 SOURCES ${CMAKE_CURRENT_LIST_DIR}/triangul_io_test.cpp LIBS procam_vision)
+find_package(Ceres REQUIRED)
+procam_add_test(NAME camera_model_autodiff_test LABEL unit
+                SOURCES ${CMAKE_CURRENT_LIST_DIR}/camera_model_autodiff_test.cpp
+                LIBS procam_vision Ceres::ceres)
