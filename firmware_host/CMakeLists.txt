@@ -36,9 +36,11 @@ procam_add_library(procam_ground_truth ${CMAKE_CURRENT_SOURCE_DIR}/ground_truth)
 target_link_libraries(procam_ground_truth PUBLIC procam_surface_model procam_display
                                                  procam_rig_calibration procam_hw_sim procam_render)
 
-# Command-line parsing shared by the programs.
+# Command-line parsing shared by the programs, over Debian's CLI11 (header-only; only the
+# parser's own sources include it).
+find_package(CLI11 CONFIG REQUIRED)
 procam_add_library(procam_cli ${CMAKE_CURRENT_SOURCE_DIR}/cli)
-target_link_libraries(procam_cli PUBLIC procam_vision procam_sched)
+target_link_libraries(procam_cli PUBLIC procam_vision procam_sched PRIVATE CLI11::CLI11)
 
 # The diagnostics console: HTTP from Debian's cpp-httplib, JSON from nlohmann, its page embedded
 # at build time.

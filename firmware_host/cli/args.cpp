@@ -1,135 +1,171 @@
 #include "firmware_host/cli/args.hpp"
 
 #include <cstdio>
-#include <sstream>
+#include <deque>
+#include <stdexcept>
+
+#include <CLI/CLI.hpp>
+
+#include "firmware_host/cli/usage_formatter.hpp"
 
 namespace procam::cli {
 
+// CLI11 finds the options and their values, keeps --help, required options and stray arguments;
+// each option's own parser reads its text as soon as CLI11 has it (trigger_on_parse), so the
+// first bad argument on the line is the one reported, and CLI11's own messages never reach the
+// user: every refusal is worded here.
+struct ArgParser::Impl {
+  struct Spec {
+    std::string name, metavar;
+    bool required = false;
+    bool is_flag = false;
+    Store store;
+    int seen = 0;
+  };
+
+  explicit Impl(std::string program, std::string summary)
+      : app(std::move(summary), std::move(program)) {
+    app.formatter(std::make_shared<UsageFormatter>());
+    app.set_help_flag();  // ours below: it stops the parse where it stands
+    app.add_flag_callback(
+           "--help", [] { throw CLI::CallForHelp(); }, "show this help and exit")
+        ->trigger_on_parse();
+  }
+
+  // The check CLI11 runs on each value as it is parsed: the message, or "" when it was read.
+  std::string read(Spec& s, const std::string& text) {
+    if (++s.seen > 1)
+      failure = "option " + s.name + " given twice";
+    else if (s.is_flag && text != "true")
+      failure = "option " + s.name + " takes no value";
+    else if (auto msg = s.store(s.name, text))
+      failure = std::move(*msg);
+    else
+      return {};
+    return *failure;
+  }
+
+  CLI::Option* add(Spec spec, std::string help) {
+    specs.push_back(std::move(spec));
+    Spec& s = specs.back();
+    CLI::Option* o = s.is_flag ? app.add_flag(s.name) : app.add_option(s.name);
+    o->description(std::move(help))->trigger_on_parse();
+    o->check(CLI::Validator([this, &s](std::string& text) { return read(s, text); }, ""));
+    return o;
+  }
+
+  const Spec* find(const std::string& name) const {
+    for (const auto& s : specs)
+      if (s.name == name) return &s;
+    return nullptr;
+  }
+
+  // The message for a refusal CLI11 noticed itself; our parsers' messages come first.
+  std::string describe(const CLI::ParseError& e, int argc, char** argv) const {
+    if (failure) return *failure;
+    // A stray word is more likely the cause of a missing option than the other way round (a
+    // misspelt --unti leaves --unit missing), so it is reported first.
+    if (const auto extras = app.remaining(); !extras.empty()) {
+      const std::string& word = extras.front();
+      if (word.size() > 1 && word[0] == '-')
+        return "unknown option '" + word.substr(0, word.find('=')) + "'";
+      return "unexpected argument '" + word + "'";
+    }
+    if (dynamic_cast<const CLI::RequiredError*>(&e)) {
+      for (const auto& s : specs)
+        if (s.required && s.seen == 0) return "missing required option " + s.name + " " + s.metavar;
+    }
+    // CLI11 throws this one only when the line ends where an option's value should be.
+    if (dynamic_cast<const CLI::ArgumentMismatch*>(&e) && argc > 1) {
+      const std::string last = argv[argc - 1];
+      if (const Spec* s = find(last.substr(0, last.find('='))); s && !s->is_flag)
+        return "option " + s->name + " needs a value (" + s->metavar + ")";
+    }
+    return e.what();
+  }
+
+  CLI::App app;
+  std::deque<Spec> specs;  // a deque: the checks keep references to their specs
+  std::vector<std::string> positional_values;
+  std::optional<std::string> failure;
+};
+
 ArgParser::ArgParser(std::string program, std::string summary)
-    : program_(std::move(program)), summary_(std::move(summary)) {
-  flag("--help", "show this help and exit");
+    : impl_(std::make_unique<Impl>(std::move(program), std::move(summary))) {}
+
+ArgParser::~ArgParser() = default;
+
+void ArgParser::addOption(std::string name, std::string metavar, std::string help, Need need,
+                          Store store) {
+  if (need.default_text) {
+    // A default its own parser refuses is a mistake in the program, not in the user's input.
+    if (auto msg = store(name, *need.default_text))
+      throw std::logic_error(impl_->app.get_name() + ": default of " + name + ": " + *msg);
+  }
+  CLI::Option* o = impl_->add({name, metavar, need.required, false, std::move(store)}, help);
+  o->type_name(metavar);
+  if (need.required) o->required();
+  if (need.default_text) o->default_str(*need.default_text);
 }
 
-ArgParser& ArgParser::option(std::string name, std::string metavar, std::string help, bool required,
-                             std::optional<std::string> default_value) {
-  Spec s;
-  s.name = std::move(name);
-  s.metavar = std::move(metavar);
-  s.help = std::move(help);
-  s.takes_value = true;
-  s.required = required;
-  s.default_value = std::move(default_value);
-  specs_.push_back(std::move(s));
-  return *this;
-}
-
-ArgParser& ArgParser::flag(std::string name, std::string help) {
-  Spec s;
-  s.name = std::move(name);
-  s.help = std::move(help);
-  specs_.push_back(std::move(s));
+ArgParser& ArgParser::flag(std::string name, std::string help, bool& target) {
+  impl_->add({std::move(name), "", false, true,
+              [&target](const std::string&, const std::string&) -> std::optional<std::string> {
+                target = true;
+                return std::nullopt;
+              }},
+             std::move(help));
   return *this;
 }
 
 ArgParser& ArgParser::positional(std::string metavar, std::string help) {
-  positional_metavar_ = std::move(metavar);
-  positional_help_ = std::move(help);
+  impl_->app.add_option(std::move(metavar), impl_->positional_values)->description(std::move(help));
   return *this;
 }
 
-ArgParser::Spec* ArgParser::find(const std::string& name) {
-  for (auto& s : specs_)
-    if (s.name == name) return &s;
-  return nullptr;
-}
-
-const ArgParser::Spec* ArgParser::find(const std::string& name) const {
-  for (const auto& s : specs_)
-    if (s.name == name) return &s;
-  return nullptr;
-}
-
-std::string ArgParser::usage() const {
-  std::ostringstream out;
-  out << "usage: " << program_;
-  for (const auto& s : specs_) {
-    if (s.name == "--help") continue;
-    const std::string part = s.name + (s.takes_value ? " " + s.metavar : "");
-    out << (s.required ? " " + part : " [" + part + "]");
-  }
-  if (!positional_metavar_.empty()) out << " " << positional_metavar_ << "...";
-  out << "\n\n" << summary_ << "\n\noptions:\n";
-  for (const auto& s : specs_) {
-    std::string left = "  " + s.name + (s.takes_value ? " " + s.metavar : "");
-    if (left.size() < 26) left.resize(26, ' ');
-    out << left << " " << s.help;
-    if (s.default_value) out << " (default " << *s.default_value << ")";
-    if (s.required) out << " (required)";
-    out << "\n";
-  }
-  if (!positional_metavar_.empty())
-    out << "  " << positional_metavar_ << "  " << positional_help_ << "\n";
-  return out.str();
-}
-
 std::optional<int> ArgParser::parse(int argc, char** argv) {
-  auto fail = [&](const std::string& msg) {
-    std::fprintf(stderr, "%s: %s\n(see %s --help)\n", program_.c_str(), msg.c_str(),
-                 program_.c_str());
-    return std::optional<int>(kExitBadInput);
-  };
-  for (int i = 1; i < argc; ++i) {
-    std::string arg = argv[i];
-    if (arg.rfind("--", 0) != 0 || arg == "--") {
-      if (positional_metavar_.empty()) return fail("unexpected argument '" + arg + "'");
-      positional_values_.push_back(arg);
-      continue;
-    }
-    std::optional<std::string> inline_value;
-    if (auto eq = arg.find('='); eq != std::string::npos) {
-      inline_value = arg.substr(eq + 1);
-      arg = arg.substr(0, eq);
-    }
-    Spec* s = find(arg);
-    if (!s) return fail("unknown option '" + arg + "'");
-    if (s->name == "--help") {
-      std::fputs(usage().c_str(), stdout);
-      return kExitOk;
-    }
-    if (s->seen) return fail("option " + arg + " given twice");
-    s->seen = true;
-    if (!s->takes_value) {
-      if (inline_value) return fail("option " + arg + " takes no value");
-      continue;
-    }
-    if (inline_value) {
-      s->value = *inline_value;
-    } else if (i + 1 < argc) {
-      s->value = argv[++i];
-    } else {
-      return fail("option " + arg + " needs a value (" + s->metavar + ")");
-    }
+  try {
+    impl_->app.parse(argc, argv);
+  } catch (const CLI::CallForHelp&) {
+    std::fputs(usage().c_str(), stdout);
+    return kExitOk;
+  } catch (const CLI::ParseError& e) {
+    const std::string& prog = program();
+    std::fprintf(stderr, "%s: %s\n(see %s --help)\n", prog.c_str(),
+                 impl_->describe(e, argc, argv).c_str(), prog.c_str());
+    return kExitBadInput;
   }
-  for (const auto& s : specs_)
-    if (s.required && !s.seen) return fail("missing required option " + s.name + " " + s.metavar);
   return std::nullopt;
 }
 
 bool ArgParser::has(const std::string& name) const {
-  const Spec* s = find(name);
-  return s && s->seen;
+  const Impl::Spec* s = impl_->find(name);
+  return s && s->seen > 0;
 }
 
-std::optional<std::string> ArgParser::get(const std::string& name) const {
-  const Spec* s = find(name);
-  if (!s) return std::nullopt;
-  if (s->value) return s->value;
-  return s->default_value;
+int ArgParser::refuse(const std::string& name, const std::string& expected) const {
+  const CLI::Option* o = impl_->app.get_option_no_throw(name);
+  std::string text;
+  if (o && !o->results().empty())
+    text = o->results().front();
+  else if (o)
+    text = o->get_default_str();
+  const std::string& prog = program();
+  std::fprintf(stderr, "%s: %s '%s': expected %s\n(see %s --help)\n", prog.c_str(), name.c_str(),
+               text.c_str(), expected.c_str(), prog.c_str());
+  return kExitBadInput;
 }
 
-std::string ArgParser::getOr(const std::string& name, const std::string& fallback) const {
-  auto v = get(name);
-  return v ? *v : fallback;
+const std::vector<std::string>& ArgParser::positionals() const {
+  return impl_->positional_values;
+}
+
+std::string ArgParser::usage() const {
+  return impl_->app.help();
+}
+
+const std::string& ArgParser::program() const {
+  return impl_->app.get_name();
 }
 
 }  // namespace procam::cli

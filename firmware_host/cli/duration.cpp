@@ -1,7 +1,9 @@
 #include "firmware_host/cli/duration.hpp"
 
+#include <charconv>
 #include <cmath>
-#include <cstdlib>
+
+#include "firmware_host/cli/numbers.hpp"
 
 namespace procam::cli {
 
@@ -9,13 +11,13 @@ std::expected<sched::Nanos, std::string> parseDuration(const std::string& option
                                                        const std::string& text) {
   const auto bad = [&] {
     return std::unexpected(
-        option + " '" + text +
-        "': expected a positive duration with a unit (ns, us, ms or s), e.g. 694us");
+        badValue(option, text, "a positive duration with a unit (ns, us, ms or s), e.g. 694us"));
   };
-  char* end = nullptr;
-  const double value = std::strtod(text.c_str(), &end);
-  if (end == text.c_str() || !std::isfinite(value) || value <= 0) return bad();
-  const std::string unit(end);
+  // The number as the other numeric options read it (no sign, no spaces), then the unit.
+  double value = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (ec != std::errc() || !std::isfinite(value) || value <= 0) return bad();
+  const std::string unit(end, text.data() + text.size());
   double scale = 0;
   if (unit == "ns")
     scale = 1;

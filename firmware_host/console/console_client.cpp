@@ -6,22 +6,6 @@
 
 namespace procam::console {
 
-std::expected<Endpoint, std::string> parseEndpoint(const std::string& text) {
-  const auto bad = [&] {
-    return std::unexpected("--connect '" + text + "': expected HOST:PORT (127.0.0.1:8080)");
-  };
-  const auto colon = text.rfind(':');
-  if (colon == std::string::npos || colon == 0 || colon + 1 >= text.size()) return bad();
-  Endpoint e;
-  e.host = text.substr(0, colon);
-  if (e.host.front() == '[' && e.host.back() == ']') e.host = e.host.substr(1, e.host.size() - 2);
-  const std::string port = text.substr(colon + 1);
-  if (port.size() > 5 || port.find_first_not_of("0123456789") != std::string::npos) return bad();
-  e.port = std::stoi(port);
-  if (e.port < 1 || e.port > 65535 || e.host.empty()) return bad();
-  return e;
-}
-
 std::expected<nlohmann::json, std::string> fetchJson(const Endpoint& at, const std::string& path,
                                                      const std::string& token) {
   httplib::Client client(at.host, at.port);

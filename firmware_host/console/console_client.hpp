@@ -8,12 +8,11 @@
 
 namespace procam::console {
 
+// Where a console listens; the programs read it from HOST:PORT with cli::parseHostPort.
 struct Endpoint {
-  std::string host;
+  std::string host;  // a name, an IPv4 address, or an IPv6 address without brackets
   int port = 0;
 };
-// "HOST:PORT" (IPv4 or a name; [v6]:PORT) -> endpoint; the error names the value and the form.
-std::expected<Endpoint, std::string> parseEndpoint(const std::string& text);
 
 // GET path, parsed as JSON; errors name the address, the path and the HTTP status or failure.
 std::expected<nlohmann::json, std::string> fetchJson(const Endpoint& at, const std::string& path,

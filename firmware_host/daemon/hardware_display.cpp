@@ -101,27 +101,15 @@ std::string projectorName(const unit::UnitCalibration& calib, int j) {
 }  // namespace
 
 std::expected<std::unique_ptr<unit::TrackerSource>, std::string> unitViewerTracker(
-    const hw::UnitDescription& unit, const std::string& udp_listen) {
+    const hw::UnitDescription& unit, const cli::HostPort& udp_listen) {
   if (!unit.viewer.tracked) {
     auto f = unit::FixedTracker::fromUnit(unit);
     if (!f) return std::unexpected(unit.source_file + ": viewer: " + f.error());
     return std::make_unique<unit::FixedTracker>(std::move(*f));
   }
-  const auto colon = udp_listen.rfind(':');
   unit::UdpTrackerConfig cfg;
-  int port = -1;
-  if (colon != std::string::npos && colon > 0) {
-    const std::string p = udp_listen.substr(colon + 1);
-    if (!p.empty() && p.size() <= 5 &&
-        std::all_of(p.begin(), p.end(), [](unsigned char ch) { return std::isdigit(ch) != 0; }))
-      port = std::stoi(p);
-  }
-  if (port < 1 || port > 65535)
-    return std::unexpected("--tracker '" + udp_listen +
-                           "': expected ADDRESS:PORT for the UDP tracker input, e.g. "
-                           "0.0.0.0:7800");
-  cfg.address = udp_listen.substr(0, colon);
-  cfg.port = port;
+  cfg.address = udp_listen.host;
+  cfg.port = udp_listen.port;
   auto t = unit::UdpTracker::open(cfg);
   if (!t) return std::unexpected("tracker: " + t.error());
   return std::unique_ptr<unit::TrackerSource>(std::move(*t));

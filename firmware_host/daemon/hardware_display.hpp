@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "firmware_host/cli/endpoint.hpp"
 #include "firmware_host/daemon/hardware_stages.hpp"
 #include "firmware_host/display/display_pipeline.hpp"
 #include "firmware_host/surface_model/autocalibration.hpp"
@@ -90,9 +91,9 @@ struct HardwareDisplayResult {
 };
 
 // The viewer of the unit file: FixedTracker at viewer.position_m when untracked, a UdpTracker
-// on `udp_listen` ("0.0.0.0:7800") when tracked.
+// on `udp_listen` (0.0.0.0:7800) when tracked.
 std::expected<std::unique_ptr<unit::TrackerSource>, std::string> unitViewerTracker(
-    const hw::UnitDescription& unit, const std::string& udp_listen);
+    const hw::UnitDescription& unit, const cli::HostPort& udp_listen);
 
 std::expected<HardwareDisplayResult, std::string> displayOnUnit(
     unit::HardwareUnit& unit, sched::Clock& clock, const unit::UnitCalibration& calibration,

@@ -29,6 +29,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "firmware_host/cli/endpoint.hpp"
 #include "firmware_host/display/display_pipeline.hpp"
 #include "firmware_host/rig_calibration/unit_calibration.hpp"
 
@@ -56,9 +57,9 @@ struct HardwareRunOptions {
   // scan, run
   std::string calibration_file;  // "" : decoded maps (scan) or the test card (run)
   // run with a calibration
-  std::filesystem::path content;                // "" the test card
-  std::optional<cv::Vec3d> look_at_mm;          // nullopt: the model's centre
-  std::string tracker_listen = "0.0.0.0:7800";  // a tracked viewer's UDP input
+  std::filesystem::path content;                  // "" the test card
+  std::optional<cv::Vec3d> look_at_mm;            // nullopt: the model's centre
+  cli::HostPort tracker_listen{"0.0.0.0", 7800};  // a tracked viewer's UDP input
   std::int64_t render_every = 60;
   std::function<void(std::int64_t, unit::DisplayPipeline&, const unit::Gaze&)> on_display_frame;
 };

@@ -6,15 +6,18 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <cmath>
+#include <array>
+#include <cstdint>
 #include <cstdio>
-#include <cstdlib>
-#include <memory>
+#include <limits>
 #include <optional>
 #include <string>
 
 #include "firmware_host/cli/args.hpp"
+#include "firmware_host/cli/choices.hpp"
 #include "firmware_host/cli/duration.hpp"
+#include "firmware_host/cli/endpoint.hpp"
+#include "firmware_host/cli/numbers.hpp"
 #include "firmware_host/daemon/daemon_run.hpp"
 #include "firmware_host/daemon/hardware_run.hpp"
 #include "firmware_host/daemon/signals.hpp"
@@ -24,22 +27,11 @@
 
 namespace {
 
-bool parseCount(const std::string& option, const std::string& text, std::uint64_t& out) {
-  char* end = nullptr;
-  out = std::strtoull(text.c_str(), &end, 10);
-  if (text.empty() || *end != '\0' || text[0] == '-') {
-    std::fprintf(stderr, "procamd: %s '%s': expected a whole number\n", option.c_str(),
-                 text.c_str());
-    return false;
-  }
-  return true;
-}
-
 // --installation as the user typed it (relative to the working directory), else the office the
 // unit file names, which the unit reader has already resolved against the unit file's folder.
-std::optional<std::string> installationFile(const procam::cli::ArgParser& args) {
-  if (args.has("--installation")) return *args.get("--installation");
-  const std::string unit_file = *args.get("--unit");
+std::optional<std::string> installationFile(const std::optional<std::string>& given,
+                                            const std::string& unit_file) {
+  if (given) return *given;
   auto unit = procam::hw::loadUnitFile(unit_file);
   if (!unit) {
     std::fprintf(stderr, "procamd: %s\n", unit.error().c_str());
@@ -78,143 +70,121 @@ int main(int argc, char** argv) {
       "on the model while scanning hidden in the display (without --calib: a test card);\n"
       "--mode timing runs the devices for --duration.\n"
       "SIGINT/SIGTERM stop cleanly (the report is still written); SIGHUP reloads the unit file.");
-  args.option("--unit", "FILE", "unit description (YAML, see docs/unit_description.md)", true)
-      .flag("--simulate", "run in the simulated office on the simulated clock (no hardware)")
+  constexpr auto kMax = std::numeric_limits<std::uint64_t>::max();
+  std::string unit_file, mode, calib, out, histogram, console_token, board, content;
+  std::optional<std::string> installation;
+  std::optional<std::array<double, 3>> look_at;
+  bool simulate = false;
+  std::uint64_t frames = 0, seed = 0;
+  std::int64_t render_every = 0;
+  int views = 0;
+  sched::Nanos duration{};
+  cli::HostPort console, tracker;
+  std::uint32_t trigger_control = 0;
+  args.option("--unit", "FILE", "unit description (YAML, see docs/unit_description.md)", unit_file,
+              cli::required())
+      .flag("--simulate", "run in the simulated office on the simulated clock (no hardware)",
+            simulate)
       .option("--installation", "FILE",
               "simulation: the office (YAML, docs/simulated_office.md); default the unit file's "
-              "simulation.installation")
+              "simulation.installation",
+              installation)
       .option("--mode", "MODE",
               "all | calibrate | scan | run | timing | console (hardware: calibrate, scan, run, "
               "timing)",
-              false, "all")
+              mode, cli::oneOf({"all", "calibrate", "scan", "run", "timing", "console"}),
+              cli::byDefault("all"))
       .option("--calib", "FILE",
-              "scan, run and console modes: the calibration (from --mode calibrate)")
-      .option("--out", "DIR", "output folder (report.md, calibration.yml, model.ply, PNGs)", false,
-              "out")
-      .option("--frames", "N", "run stage: frames displayed to the walking viewer", false, "600")
+              "scan, run and console modes: the calibration (from --mode calibrate)", calib)
+      .option("--out", "DIR", "output folder (report.md, calibration.yml, model.ply, PNGs)", out,
+              cli::byDefault("out"))
+      .option("--frames", "N", "run stage: frames displayed to the walking viewer", frames,
+              cli::whole<std::uint64_t>(0, kMax, "a whole number"), cli::byDefault("600"))
       .option("--render-every", "N",
               "run stage: full GPU render at least every N frames (and when the viewer moved "
               "100 mm or the display changed), CPU packing of every frame between",
-              false, "60")
-      .option("--duration", "DURATION", "--mode timing: how long to run (simulated time)", false,
-              "10s")
+              render_every, cli::whole<std::int64_t>(1, 600, "1 to 600"), cli::byDefault("60"))
+      .option("--duration", "DURATION", "--mode timing: how long to run (simulated time)", duration,
+              cli::parseDuration, cli::byDefault("10s"))
       .option("--latency-histogram", "FILE",
-              "--mode timing: inject wake latency drawn from a cyclictest histogram file")
-      .option("--seed", "N", "simulation: seed for injected randomness", false, "1")
+              "--mode timing: inject wake latency drawn from a cyclictest histogram file",
+              histogram)
+      .option("--seed", "N", "simulation: seed for injected randomness", seed,
+              cli::whole<std::uint64_t>(0, kMax, "a whole number"), cli::byDefault("1"))
       .option("--console", "HOST:PORT",
               "where to serve the diagnostics console: always in --mode console; in --mode run "
               "and all while the job runs, when given",
-              false, "127.0.0.1:8080")
+              console, cli::hostPort(cli::PortZero::kAnyFree, "127.0.0.1:8080"),
+              cli::byDefault("127.0.0.1:8080"))
       .option("--console-token", "TOKEN",
-              "--mode console, run, all: token for actions (and for any access off loopback)")
+              "--mode console, run, all: token for actions (and for any access off loopback)",
+              console_token)
       .option("--board", "SPEC",
               "hardware --mode calibrate: the printed chessboard, chess:COLSxROWS:MM (inner "
-              "corners, square size), e.g. chess:9x6:70")
+              "corners, square size), e.g. chess:9x6:70",
+              board)
       .option("--views", "N", "hardware --mode calibrate: board views per projector (3 to 9)",
-              false, "5")
+              views, cli::whole(3, 9, "3 to 9 board views per projector"), cli::byDefault("5"))
       .option("--content", "FILE",
               "hardware --mode run with --calib: an image (.png, .jpg) on a desktop 2 m before "
-              "the viewer, or a scene (.obj, .ply, .gltf, .glb, world mm); default the test card")
+              "the viewer, or a scene (.obj, .ply, .gltf, .glb, world mm); default the test card",
+              content)
       .option("--look-at", "X,Y,Z",
               "hardware --mode run with --calib: where the viewer looks (world mm); default the "
-              "model's centre")
+              "model's centre",
+              look_at, cli::numbers<3>("X,Y,Z (three numbers in mm)"))
       .option("--tracker", "ADDRESS:PORT",
-              "hardware --mode run, tracked viewer (viewer.tracked): the UDP tracker input", false,
-              "0.0.0.0:7800")
+              "hardware --mode run, tracked viewer (viewer.tracked): the UDP tracker input",
+              tracker, cli::hostPort(cli::PortZero::kRefused, "0.0.0.0:7800"),
+              cli::byDefault("0.0.0.0:7800"))
       .option("--trigger-control", "ID",
-              "hardware: the cameras' V4L2 vendor control id for external trigger (0x...)", false,
-              "0");
+              "hardware: the cameras' V4L2 vendor control id for external trigger (0x...)",
+              trigger_control,
+              cli::whole<std::uint32_t>(0, 0xffffffffu, "a V4L2 control id (0x...)",
+                                        cli::Radix::kDecimalOrHex),
+              cli::byDefault("0"));
   if (auto rc = args.parse(argc, argv)) return *rc;
 
-  std::uint64_t seed = 0;
-  if (!parseCount("--seed", *args.get("--seed"), seed)) return cli::kExitBadInput;
-  const std::string mode = *args.get("--mode");
   host::installDaemonSignalHandlers();
   const bool progress = isatty(STDERR_FILENO) != 0;
 
-  if (mode == "console" && args.has("--simulate")) {
+  if (mode == "console" && simulate) {
     host::ConsoleRunOptions copt;
-    copt.unit_file = *args.get("--unit");
-    const auto installation = installationFile(args);
-    if (!installation) return cli::kExitBadInput;
-    copt.installation_file = *installation;
-    copt.listen = *args.get("--console");
-    copt.token = args.getOr("--console-token", "");
-    copt.calibration_file = args.getOr("--calib", "");
-    copt.out_dir = *args.get("--out");
+    copt.unit_file = unit_file;
+    const auto office = installationFile(installation, unit_file);
+    if (!office) return cli::kExitBadInput;
+    copt.installation_file = *office;
+    copt.listen = console;
+    copt.token = console_token;
+    copt.calibration_file = calib;
+    copt.out_dir = out;
     copt.seed = seed;
     return host::runConsoleUnit(copt);
   }
   // Without --simulate: the unit's real devices (docs/procamd.md, "Hardware mode").
-  if (!args.has("--simulate")) {
+  if (!simulate) {
     host::HardwareRunOptions hopt;
-    hopt.unit_file = *args.get("--unit");
+    hopt.unit_file = unit_file;
     hopt.mode = mode;
-    auto duration = cli::parseDuration("--duration", *args.get("--duration"));
-    if (!duration) {
-      std::fprintf(stderr, "procamd: %s\n", duration.error().c_str());
-      return cli::kExitBadInput;
-    }
-    hopt.duration = *duration;
-    hopt.out_dir = *args.get("--out");
-    std::uint64_t frames = 0;
-    if (!parseCount("--frames", *args.get("--frames"), frames)) return cli::kExitBadInput;
+    hopt.duration = duration;
+    hopt.out_dir = out;
     hopt.frames = static_cast<std::int64_t>(std::max<std::uint64_t>(frames, 1));
-    const std::string control = *args.get("--trigger-control");
-    char* end = nullptr;
-    const unsigned long id = std::strtoul(control.c_str(), &end, 0);
-    if (control.empty() || *end != '\0' || control[0] == '-' || id > 0xffffffffUL) {
-      std::fprintf(stderr, "procamd: --trigger-control '%s': expected a V4L2 control id (0x...)\n",
-                   control.c_str());
-      return cli::kExitBadInput;
-    }
-    hopt.trigger_control = static_cast<std::uint32_t>(id);
+    hopt.trigger_control = trigger_control;
     hopt.progress = progress;
-    hopt.board = args.getOr("--board", "");
-    std::uint64_t views = 0;
-    if (!parseCount("--views", *args.get("--views"), views)) return cli::kExitBadInput;
-    if (views < 3 || views > 9) {
-      std::fprintf(stderr, "procamd: --views %llu: expected 3 to 9 board views per projector\n",
-                   static_cast<unsigned long long>(views));
-      return cli::kExitBadInput;
-    }
-    hopt.views = static_cast<int>(views);
-    hopt.calibration_file = args.getOr("--calib", "");
-    hopt.content = args.getOr("--content", "");
-    if (args.has("--look-at")) {
-      const std::string text = *args.get("--look-at");
-      double v[3] = {0, 0, 0};
-      char tail = 0;
-      if (std::sscanf(text.c_str(), "%lf,%lf,%lf%c", &v[0], &v[1], &v[2], &tail) != 3 ||
-          !std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2])) {
-        std::fprintf(stderr, "procamd: --look-at '%s': expected X,Y,Z (three numbers in mm)\n",
-                     text.c_str());
-        return cli::kExitBadInput;
-      }
-      hopt.look_at_mm = cv::Vec3d(v[0], v[1], v[2]);
-    }
-    hopt.tracker_listen = *args.get("--tracker");
-    std::uint64_t every = 0;
-    if (!parseCount("--render-every", *args.get("--render-every"), every))
-      return cli::kExitBadInput;
-    if (every < 1 || every > 600) {
-      std::fprintf(stderr, "procamd: --render-every %llu: expected 1 to 600\n",
-                   static_cast<unsigned long long>(every));
-      return cli::kExitBadInput;
-    }
-    hopt.render_every = static_cast<std::int64_t>(every);
+    hopt.board = board;
+    hopt.views = views;
+    hopt.calibration_file = calib;
+    hopt.content = content;
+    if (look_at) hopt.look_at_mm = cv::Vec3d((*look_at)[0], (*look_at)[1], (*look_at)[2]);
+    hopt.tracker_listen = tracker;
+    hopt.render_every = render_every;
     return host::runHardware(hopt);
   }
   if (mode == "timing") {
     host::DaemonOptions opts;
-    opts.unit_file = *args.get("--unit");
-    auto duration = cli::parseDuration("--duration", *args.get("--duration"));
-    if (!duration) {
-      std::fprintf(stderr, "procamd: %s\n", duration.error().c_str());
-      return cli::kExitBadInput;
-    }
-    opts.duration = *duration;
-    opts.latency_histogram = args.getOr("--latency-histogram", "");
+    opts.unit_file = unit_file;
+    opts.duration = duration;
+    opts.latency_histogram = histogram;
     opts.seed = seed;
     opts.progress = progress;
     return host::runDaemon(opts);
@@ -227,37 +197,18 @@ int main(int argc, char** argv) {
     job.mode = host::JobMode::Calibrate;
   else if (mode == "scan")
     job.mode = host::JobMode::Scan;
-  else if (mode == "run")
+  else
     job.mode = host::JobMode::Run;
-  else {
-    std::fprintf(stderr,
-                 "procamd: --mode '%s': expected all, calibrate, scan, run, timing or console\n",
-                 mode.c_str());
-    return cli::kExitBadInput;
-  }
-  std::uint64_t frames = 0;
-  if (!parseCount("--frames", *args.get("--frames"), frames)) return cli::kExitBadInput;
-  if (frames < 60 || frames > 100000) {
-    std::fprintf(stderr, "procamd: --frames %llu: expected 60 to 100000\n",
-                 static_cast<unsigned long long>(frames));
-    return cli::kExitBadInput;
-  }
-  job.unit_file = *args.get("--unit");
-  const auto installation = installationFile(args);
-  if (!installation) return cli::kExitBadInput;
-  job.installation_file = *installation;
-  job.calibration_file = args.getOr("--calib", "");
-  job.out_dir = *args.get("--out");
+  // The simulated job's run stage needs a second of frames; hardware takes any count.
+  if (frames < 60 || frames > 100000) return args.refuse("--frames", "60 to 100000");
+  job.unit_file = unit_file;
+  const auto office = installationFile(installation, unit_file);
+  if (!office) return cli::kExitBadInput;
+  job.installation_file = *office;
+  job.calibration_file = calib;
+  job.out_dir = out;
   job.run_frames = static_cast<std::int64_t>(frames);
-  std::uint64_t render_every = 0;
-  if (!parseCount("--render-every", *args.get("--render-every"), render_every))
-    return cli::kExitBadInput;
-  if (render_every < 1 || render_every > 600) {
-    std::fprintf(stderr, "procamd: --render-every %llu: expected 1 to 600\n",
-                 static_cast<unsigned long long>(render_every));
-    return cli::kExitBadInput;
-  }
-  job.render_every = static_cast<std::int64_t>(render_every);
+  job.render_every = render_every;
   job.seed = seed;
   job.progress = progress;
   if (args.has("--console") || args.has("--console-token")) {
@@ -268,8 +219,8 @@ int main(int argc, char** argv) {
                    mode.c_str());
       return cli::kExitBadInput;
     }
-    job.console = *args.get("--console");
-    job.console_token = args.getOr("--console-token", "");
+    job.console = console;
+    job.console_token = console_token;
     return host::runJobWithConsole(job);
   }
   return host::runUnitJob(job);

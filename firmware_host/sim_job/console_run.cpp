@@ -4,8 +4,6 @@
 
 #include <chrono>
 #include <cstdio>
-#include <cstdlib>
-#include <optional>
 
 #include "firmware_host/cli/args.hpp"
 #include "firmware_host/console/console_server.hpp"
@@ -19,21 +17,10 @@
 namespace procam::host {
 namespace {
 
-// --console HOST:PORT as the server's options; nullopt (message on stderr) when malformed.
-std::optional<console::ServerOptions> listenOptions(const std::string& listen,
-                                                    const std::string& token) {
-  const auto colon = listen.rfind(':');
-  char* end = nullptr;
-  const long port =
-      colon == std::string::npos ? -1 : std::strtol(listen.c_str() + colon + 1, &end, 10);
-  if (colon == std::string::npos || colon == 0 || *end != '\0' || port < 0 || port > 65535) {
-    std::fprintf(stderr, "procamd: --console '%s': expected HOST:PORT, e.g. 127.0.0.1:8080\n",
-                 listen.c_str());
-    return std::nullopt;
-  }
+console::ServerOptions listenOptions(const cli::HostPort& listen, const std::string& token) {
   console::ServerOptions sopt;
-  sopt.host = listen.substr(0, colon);
-  sopt.port = static_cast<int>(port);
+  sopt.host = listen.host;
+  sopt.port = listen.port;
   sopt.token = token;
   return sopt;
 }
@@ -48,8 +35,7 @@ void printServing(const console::ConsoleServer& server, const std::string& token
 }  // namespace
 
 int runJobWithConsole(const UnitJobOptions& job) {
-  auto sopt = listenOptions(job.console, job.console_token);
-  if (!sopt) return cli::kExitBadInput;
+  const auto sopt = listenOptions(job.console, job.console_token);
   // The job loads the unit again and reports a bad file the same way; the console needs its
   // names and plan before the job's first stage.
   auto desc = hw::loadUnitFile(job.unit_file);
@@ -62,7 +48,7 @@ int runJobWithConsole(const UnitJobOptions& job) {
     std::fprintf(stderr, "procamd: %s\n", backend.error().c_str());
     return cli::kExitBadInput;
   }
-  auto server = console::ConsoleServer::start(**backend, *sopt);
+  auto server = console::ConsoleServer::start(**backend, sopt);
   if (!server) {
     std::fprintf(stderr, "procamd: --console: %s\n", server.error().c_str());
     return cli::kExitBadInput;
@@ -80,8 +66,7 @@ int runJobWithConsole(const UnitJobOptions& job) {
 }
 
 int runConsoleUnit(const ConsoleRunOptions& o) {
-  auto sopt = listenOptions(o.listen, o.token);
-  if (!sopt) return cli::kExitBadInput;
+  const auto sopt = listenOptions(o.listen, o.token);
   auto desc = hw::loadUnitFile(o.unit_file);
   if (!desc) {
     std::fprintf(stderr, "procamd: %s\n", desc.error().c_str());
@@ -126,7 +111,7 @@ int runConsoleUnit(const ConsoleRunOptions& o) {
     std::fprintf(stderr, "procamd: %s\n", unit.error().c_str());
     return cli::kExitBadInput;
   }
-  auto server = console::ConsoleServer::start(**unit, *sopt);
+  auto server = console::ConsoleServer::start(**unit, sopt);
   if (!server) {
     std::fprintf(stderr, "procamd: --console: %s\n", server.error().c_str());
     return cli::kExitBadInput;

@@ -6,16 +6,17 @@
 #include <filesystem>
 #include <string>
 
+#include "firmware_host/cli/endpoint.hpp"
 #include "firmware_host/sim_job/unit_job.hpp"
 
 namespace procam::host {
 
 struct ConsoleRunOptions {
   std::string unit_file, installation_file;
-  std::string listen = "127.0.0.1:8080";  // HOST:PORT
-  std::string token;                      // required off loopback; actions always need it
-  std::string calibration_file;           // optional: lets scan run before any calibrate
-  std::filesystem::path out_dir = "out";  // the calibration board's print
+  cli::HostPort listen{"127.0.0.1", 8080};  // port 0: any free port
+  std::string token;                        // required off loopback; actions always need it
+  std::string calibration_file;             // optional: lets scan run before any calibrate
+  std::filesystem::path out_dir = "out";    // the calibration board's print
   std::uint64_t seed = 1;
 };
 
@@ -24,7 +25,8 @@ int runConsoleUnit(const ConsoleRunOptions& options);
 // procamd --simulate --mode run|all --console HOST:PORT: the job (unit_job.hpp) with the
 // diagnostics console served while it runs (console::JobConsole over the job's display stage),
 // stopped when the job ends or stops (SIGINT, SIGTERM). job.console is the address,
-// job.console_token the token. Returns the job's exit code (2 for a bad address or unit file).
+// job.console_token the token. Returns the job's exit code (2 for a bad unit file or an address
+// the console cannot listen on).
 int runJobWithConsole(const UnitJobOptions& job);
 
 }  // namespace procam::host

@@ -11,6 +11,8 @@
 #include <filesystem>
 #include <string>
 
+#include "firmware_host/cli/endpoint.hpp"
+
 namespace procam::console {
 class JobConsole;
 }
@@ -31,7 +33,7 @@ struct UnitJobOptions {
   bool knock_projector = true;     // after the board: autocalibration
   std::uint64_t seed = 1;
   bool progress = false;  // a progress line on stderr
-  std::string console;    // "HOST:PORT" to serve the diagnostics console ("" none)
+  cli::HostPort console;  // where runJobWithConsole (console_run.hpp) serves the console
   std::string console_token;
   // The diagnostics console's backend for the job (console_run.hpp serves it): the display
   // stage hands it its run's hooks (console::JobConsole::wrap). nullptr: no console.

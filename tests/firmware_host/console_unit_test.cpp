@@ -175,19 +175,6 @@ TEST(ConsoleClient, StatusTextShowsWhatATechnicianChecks) {
       << text;
 }
 
-TEST(ConsoleClient, EndpointParsing) {
-  auto e = parseEndpoint("127.0.0.1:8080");
-  ASSERT_TRUE(e);
-  EXPECT_EQ(e->host, "127.0.0.1");
-  EXPECT_EQ(e->port, 8080);
-  auto v6 = parseEndpoint("[::1]:99");
-  ASSERT_TRUE(v6);
-  EXPECT_EQ(v6->host, "::1");
-  for (const char* bad : {"host", ":80", "host:", "host:99999", "host:8o", "host:0"})
-    EXPECT_FALSE(parseEndpoint(bad)) << bad;
-  EXPECT_EQ(parseEndpoint("x").error(), "--connect 'x': expected HOST:PORT (127.0.0.1:8080)");
-}
-
 TEST(ConsoleServerRules, LoopbackHosts) {
   EXPECT_TRUE(isLoopbackHost("127.0.0.1"));
   EXPECT_TRUE(isLoopbackHost("127.1.2.3"));

@@ -61,7 +61,7 @@ TEST(ProcamdHardware, CalibrateOnHardwareNeedsABoardBeforeOpeningDevices) {
   const auto views = test::runCommand(std::string(PROCAMD_BIN) + " --unit " + unit +
                                       " --mode calibrate --board chess:9x6:70 --views 2");
   EXPECT_EQ(views.exit_code, 2) << views.out;
-  EXPECT_NE(views.out.find("--views 2: expected 3 to 9"), std::string::npos) << views.out;
+  EXPECT_NE(views.out.find("--views '2': expected 3 to 9"), std::string::npos) << views.out;
 }
 
 }  // namespace

@@ -74,7 +74,7 @@ TEST_F(ProcamdJob, BadInputIsRefusedWithOneMessageAndNothingWritten) {
   EXPECT_NE(bad_mode.out.find("--mode 'dance'"), std::string::npos) << bad_mode.out;
   auto bad_frames = runCommand(base() + " --simulate --frames 7");
   EXPECT_EQ(bad_frames.exit_code, 2);
-  EXPECT_NE(bad_frames.out.find("--frames 7"), std::string::npos) << bad_frames.out;
+  EXPECT_NE(bad_frames.out.find("--frames '7'"), std::string::npos) << bad_frames.out;
   auto bad_console = runCommand(base() + " --simulate --mode console --console nowhere");
   EXPECT_EQ(bad_console.exit_code, 2);
   EXPECT_NE(bad_console.out.find("expected HOST:PORT"), std::string::npos) << bad_console.out;

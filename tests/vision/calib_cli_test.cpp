@@ -84,6 +84,15 @@ class CalibCliTest : public testing::Test {
                                                     << r.out;
     EXPECT_TRUE(filesIn(root_ / "out").empty()) << "a failed run wrote something";
   }
+  // A value the option's parser refuses: its one line, then the parser's "(see PROG --help)".
+  void expectBadValue(const test::CommandResult& r, const std::string& names) const {
+    EXPECT_EQ(r.exit_code, 2) << r.out;
+    EXPECT_EQ(lineCount(r.out), 2) << "expected one message and the hint, got:\n" << r.out;
+    EXPECT_NE(r.out.find(names), std::string::npos) << "message should name " << names << ":\n"
+                                                    << r.out;
+    EXPECT_NE(r.out.find("\n(see procam "), std::string::npos) << r.out;
+    EXPECT_TRUE(filesIn(root_ / "out").empty()) << "a failed run wrote something";
+  }
 
   static inline fs::path sample_, root_;
   static inline test::CommandResult calibrate_;
@@ -258,7 +267,7 @@ TEST_F(CalibCliTest, CalibrateRefusesBadOptions) {
   expectBadInput(procam("calibrate --captures " + dirs + " --layout opencv --step 2 " +
                         "--board chess:9x7:75 --out " + out("calib.yml")),
                  "--proj");
-  expectBadInput(procam("calibrate --captures " + dirs + " " + kCode +
+  expectBadValue(procam("calibrate --captures " + dirs + " " + kCode +
                         " --board chess:9x7:75 --sample 0 --out " + out("calib.yml")),
                  "--sample '0'");
   expectBadInput(procam("calibrate --captures " + dirs + " " + kCode + " --board chess:9x7:75" +
@@ -304,7 +313,7 @@ TEST_F(CalibCliTest, ScanRefusesABrokenCalibrationAndBadOptions) {
   expectBadInput(r, bad.string());
   EXPECT_NE(r.out.find("camera_matrix"), std::string::npos) << r.out;
   const std::string calib = " --calib " + (sample_ / "calibration_result.xml").string();
-  expectBadInput(procam("scan" + calib + images + " --triangulate depth --out " + out("c.ply")),
+  expectBadValue(procam("scan" + calib + images + " --triangulate depth --out " + out("c.ply")),
                  "--triangulate 'depth'");
   expectBadInput(procam("scan" + calib + " --images " + capture(0) +
                         " --layout opencv --step 2 --out " + out("c.ply")),

@@ -16,6 +16,7 @@
 #include "firmware_host/cli/args.hpp"
 #include "firmware_host/cli/code_options.hpp"
 #include "firmware_host/cli/command_registry.hpp"
+#include "firmware_host/cli/numbers.hpp"
 #include "sched/monotonic_clock.hpp"
 #include "vision/calib_board.hpp"
 #include "vision/calib_camera.hpp"
@@ -107,16 +108,23 @@ int runCalibrate(int argc, char** argv) {
                       "board is found in each folder's white frame; the projector is calibrated "
                       "from the decoded codes on the board, then both devices and their pose are "
                       "refined together. Writes OpenCV FileStorage YAML (docs/calibration.md).");
+  std::string first_dir, board_text, out_text;
+  std::optional<std::string> report;
+  cli::CodeArgs code_args;
+  bool subpixel = false;
+  int sample = 8;
   args.option("--captures", "DIR", "capture folder of the first pose; more folders may follow",
-              true)
+              first_dir, cli::required())
       .positional("DIR", "capture folders of further poses")
       .option("--board", "SPEC", "board: chess|circles|acircles:COLSxROWS:MM, e.g. chess:9x7:75",
-              true);
-  cli::declareCodeOptions(args, false);
-  args.flag("--subpixel", "decode with sub-pixel refinement (more accurate projector)")
-      .option("--sample", "N", "use every Nth camera pixel on the board", false, "8")
-      .option("--report", "DIR", "also write one PNG per view: coverage and corner residuals")
-      .option("--out", "FILE", "calibration file to write (YAML)", true);
+              board_text, cli::required());
+  cli::declareCodeOptions(args, code_args, false);
+  args.flag("--subpixel", "decode with sub-pixel refinement (more accurate projector)", subpixel)
+      .option("--sample", "N", "use every Nth camera pixel on the board", sample, cli::whole(1, 64),
+              cli::byDefault("8"))
+      .option("--report", "DIR", "also write one PNG per view: coverage and corner residuals",
+              report)
+      .option("--out", "FILE", "calibration file to write (YAML)", out_text, cli::required());
   if (auto rc = args.parse(argc, argv)) return *rc;
   auto fail = [&](int code, const std::string& msg) {
     std::fprintf(stderr, "%s: %s\n", argv[0], msg.c_str());
@@ -125,21 +133,19 @@ int runCalibrate(int argc, char** argv) {
   const sched::MonotonicClock clock;
   const sched::TimePoint start = clock.now();
 
-  auto code = cli::codeFromArgs(args);
+  auto code = cli::codeFromArgs(code_args);
   if (!code) return fail(cli::kExitBadInput, code.error());
   if (!code->spec.axis(vision::Axis::kCols).present ||
       !code->spec.axis(vision::Axis::kRows).present)
     return fail(cli::kExitBadInput, "calibration needs a code with both columns and rows");
-  auto board = vision::parseBoardSpec(*args.get("--board"));
+  auto board = vision::parseBoardSpec(board_text);
   if (!board) return fail(cli::kExitBadInput, board.error());
-  const auto sample = cli::wholeNumber(args, "--sample", 1, 64);
-  if (!sample) return fail(cli::kExitBadInput, sample.error());
-  const fs::path out = *args.get("--out");
+  const fs::path out = out_text;
   std::error_code ec;
   if (!out.parent_path().empty() && !fs::is_directory(out.parent_path(), ec))
     return fail(cli::kExitBadInput, out.parent_path().string() + ": no such folder for --out");
   const std::optional<fs::path> report_dir =
-      args.has("--report") ? std::optional<fs::path>(*args.get("--report")) : std::nullopt;
+      report ? std::optional<fs::path>(*report) : std::nullopt;
   if (report_dir && !report_dir->parent_path().empty() &&
       !fs::is_directory(report_dir->parent_path(), ec))
     return fail(cli::kExitBadInput,
@@ -151,10 +157,10 @@ int runCalibrate(int argc, char** argv) {
     return fail(cli::kExitBadInput,
                 "the layout has no white frame: the board is found in the white frame");
 
-  std::vector<fs::path> dirs = {*args.get("--captures")};
+  std::vector<fs::path> dirs = {first_dir};
   for (const auto& p : args.positionals()) dirs.emplace_back(p);
   vision::DecodeOptions options;
-  options.subpixel = args.has("--subpixel");
+  options.subpixel = subpixel;
   std::vector<vision::BoardDetection> detections;
   std::vector<vision::DecodedView> decoded;
   std::vector<cv::Mat> whites;  // for --report
@@ -170,7 +176,7 @@ int runCalibrate(int argc, char** argv) {
       return fail(cli::kExitBadInput, dirs[d].string() + ": " + std::to_string(files->size()) +
                                           " images, expected " +
                                           std::to_string(code->frames.size()) + " for layout '" +
-                                          *args.get("--layout") + "'");
+                                          code_args.layout + "'");
     auto captures = vision::readCaptures(*files);
     if (!captures) return fail(cli::kExitBadInput, captures.error());
     if (d == 0) size = captures->front().size();
@@ -192,7 +198,7 @@ int runCalibrate(int argc, char** argv) {
   auto camera = vision::calibrateCamera(*board, detections, size);
   if (!camera) return fail(cli::kExitFailure, camera.error() + "\nnothing written");
   vision::ProjectorCalibrationOptions popt;
-  popt.sample_stride = *sample;
+  popt.sample_stride = sample;
   auto rig = vision::calibrateProCam(*board, *camera, decoded, code->spec.projectorSize(), popt);
   if (!rig) return fail(cli::kExitFailure, rig.error() + "\nnothing written");
 

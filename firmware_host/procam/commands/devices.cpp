@@ -14,14 +14,16 @@ int runDevices(int argc, char** argv) {
   cli::ArgParser args(argv[0],
                       "Lists V4L2 nodes with their formats, libcamera cameras, GPIO chips and "
                       "lines, DLP controllers on USB with firmware versions, and KMS connectors.");
-  args.flag("--no-dlp-version", "do not open DLP controllers to read their firmware version")
-      .flag("--no-gpio-lines", "list GPIO chips without one line per GPIO line");
+  bool no_dlp_version = false, no_gpio_lines = false;
+  args.flag("--no-dlp-version", "do not open DLP controllers to read their firmware version",
+            no_dlp_version)
+      .flag("--no-gpio-lines", "list GPIO chips without one line per GPIO line", no_gpio_lines);
   if (auto rc = args.parse(argc, argv)) return *rc;
   // libcamera logs its start-up at INFO on stderr; a technician wants only the inventory.
   setenv("LIBCAMERA_LOG_LEVELS", "*:ERROR", 0);
   drivers::InventoryOptions options;
-  options.query_dlp_versions = !args.has("--no-dlp-version");
-  options.gpio_lines = !args.has("--no-gpio-lines");
+  options.query_dlp_versions = !no_dlp_version;
+  options.gpio_lines = !no_gpio_lines;
   bool problem = false;
   for (const auto& line : drivers::listDevices(options)) {
     std::printf("%-10s %s%s\n", line.kind.c_str(), line.problem ? "PROBLEM: " : "",

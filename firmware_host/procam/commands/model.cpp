@@ -1,6 +1,8 @@
 // procam model: organised point maps -> the simplified display-surface mesh (vision/simplify).
 #include <cstdio>
+#include <expected>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -17,6 +19,13 @@ namespace {
 
 namespace pv = procam::vision;
 
+// --epsilon as vision reads lengths; its message keeps vision's words after the option.
+std::expected<double, std::string> lengthMm(const std::string& opt, const std::string& text) {
+  auto mm = pv::parseLengthMm(text);
+  if (!mm) return std::unexpected(opt + ": " + mm.error());
+  return *mm;
+}
+
 int runModel(int argc, char** argv) {
   procam::cli::ArgParser args(
       argv[0],
@@ -24,27 +33,28 @@ int runModel(int argc, char** argv) {
       "triangle mesh whose distance to every input point on a surface is at most epsilon.\n"
       "Depth discontinuities stay open. Several maps (in one frame) go into one mesh.\n"
       "Prints points in, triangles out, elimination and the max and RMS deviation.");
-  args.option("--points", "FILE", "point map (TIFF); more maps may follow as arguments", true);
-  args.option("--epsilon", "LENGTH", "maximum deviation, e.g. 1mm, 0.5mm", false, "1mm");
-  args.option("--out", "FILE", "mesh file: .ply (binary) or .obj", true);
-  args.option("--report", "FILE", "deviation heat map of the first map (PNG)");
+  std::string first_map, out_text;
+  std::optional<std::string> report;
+  double eps = 0;
+  args.option("--points", "FILE", "point map (TIFF); more maps may follow as arguments", first_map,
+              procam::cli::required());
+  args.option("--epsilon", "LENGTH", "maximum deviation, e.g. 1mm, 0.5mm", eps, lengthMm,
+              procam::cli::byDefault("1mm"));
+  args.option("--out", "FILE", "mesh file: .ply (binary) or .obj", out_text,
+              procam::cli::required());
+  args.option("--report", "FILE", "deviation heat map of the first map (PNG)", report);
   args.positional("FILE", "further point maps");
   if (auto rc = args.parse(argc, argv)) return *rc;
 
   const std::string prog = args.program();
-  auto eps = pv::parseLengthMm(*args.get("--epsilon"));
-  if (!eps) {
-    std::fprintf(stderr, "%s: --epsilon: %s\n", prog.c_str(), eps.error().c_str());
-    return procam::cli::kExitBadInput;
-  }
-  const std::filesystem::path out = *args.get("--out");
+  const std::filesystem::path out = out_text;
   const std::string ext = out.extension().string();
   if (ext != ".ply" && ext != ".obj") {
     std::fprintf(stderr, "%s: --out: '%s' has extension '%s', expected .ply or .obj\n",
                  prog.c_str(), out.string().c_str(), ext.c_str());
     return procam::cli::kExitBadInput;
   }
-  std::vector<std::string> files{*args.get("--points")};
+  std::vector<std::string> files{first_map};
   for (const auto& p : args.positionals()) files.push_back(p);
 
   // Read everything first: a bad file fails the run before any work or output.
@@ -64,7 +74,7 @@ int runModel(int argc, char** argv) {
   cv::Mat first_deviation;
   for (std::size_t i = 0; i < maps.size(); ++i) {
     pv::SimplifyOptions o;
-    o.epsilon_mm = *eps;
+    o.epsilon_mm = eps;
     o.progress = [&](double f) {
       std::fprintf(stderr, "\r%s: map %zu/%zu %3.0f%%", files[i].c_str(), i + 1, maps.size(),
                    100 * f);
@@ -90,8 +100,8 @@ int runModel(int argc, char** argv) {
     std::fprintf(stderr, "%s: %s\n", prog.c_str(), written.error().c_str());
     return procam::cli::kExitFailure;
   }
-  if (auto rep = args.get("--report")) {
-    auto w = pv::writeImageAtomically(*rep, pv::deviationHeatMap(first_deviation, *eps));
+  if (report) {
+    auto w = pv::writeImageAtomically(*report, pv::deviationHeatMap(first_deviation, eps));
     if (!w) {
       std::fprintf(stderr, "%s: --report: %s\n", prog.c_str(), w.error().c_str());
       return procam::cli::kExitFailure;
@@ -103,7 +113,7 @@ int runModel(int argc, char** argv) {
   std::printf("triangles out    %zu\n", mesh.faces.size());
   std::printf("eliminated       %.2f%%\n",
               points ? 100.0 * (1.0 - double(mesh.vertices.size()) / double(points)) : 0.0);
-  std::printf("max deviation    %.3f mm (epsilon %.3f mm)\n", max_dev, *eps);
+  std::printf("max deviation    %.3f mm (epsilon %.3f mm)\n", max_dev, eps);
   std::printf("rms deviation    %.3f mm\n", covered > 0 ? std::sqrt(sum2 / covered) : 0.0);
   std::printf("not on a surface %zu points (isolated pixels, grazing slivers)\n", uncovered);
   std::printf("wrote            %s\n", out.string().c_str());

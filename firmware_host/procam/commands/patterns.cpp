@@ -2,13 +2,14 @@
 // layout order) and sequence.yaml describing it, for a projector or another tool to show.
 #include <unistd.h>
 
-#include <charconv>
 #include <cstdio>
 #include <string>
 #include <vector>
 
 #include "firmware_host/cli/args.hpp"
+#include "firmware_host/cli/code_options.hpp"
 #include "firmware_host/cli/command_registry.hpp"
+#include "firmware_host/cli/pixel_size.hpp"
 #include "vision/code_pattern.hpp"
 #include "vision/map_io.hpp"
 #include "vision/sequence_layout.hpp"
@@ -26,16 +27,6 @@ std::string presetHelp() {
   return s + ") or items, see docs/decoding.md";
 }
 
-std::expected<int, std::string> parseCount(const std::string& field, const std::string& text,
-                                           int lo, int hi) {
-  int v = 0;
-  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
-  if (ec != std::errc() || end != text.data() + text.size() || v < lo || v > hi)
-    return std::unexpected(field + " '" + text + "': expected a whole number from " +
-                           std::to_string(lo) + " to " + std::to_string(hi));
-  return v;
-}
-
 void progressBar(const char* what, std::size_t done, std::size_t total) {
   if (!isatty(STDERR_FILENO) || total < 8) return;
   constexpr int kWidth = 30;
@@ -49,47 +40,36 @@ int runPatterns(int argc, char** argv) {
   cli::ArgParser args(argv[0],
                       "Writes a structured-light code sequence as 8-bit PNG images "
                       "(pattern_00.png, ... in layout order) and sequence.yaml describing it.");
-  args.option("--proj", "WxH", "projector size in pixels", true)
-      .option("--codes", "gray|binary", "code family", false, "gray")
-      .option("--axes", "cols,rows", "coded axes: cols, rows or cols,rows", false, "cols,rows")
-      .option("--step", "S", "projector pixels per stripe", false, "1")
-      .option("--bits", "N", "bits per axis, 1 to 16 (default: the fewest that cover it)")
-      .flag("--centred", "centre the code on the projector")
-      .flag("--no-complement", "leave out the complement frames")
-      .option("--layout", "PRESET|ITEMS", presetHelp(), false, "opencv")
-      .option("--out", "DIR", "output folder (created if missing)", true);
+  cv::Size size;
+  vision::CodeFamily family{};
+  vision::AxesChoice axes;
+  int step = 1, bits = 0;
+  bool centred = false, no_complement = false;
+  std::string layout, out;
+  args.option("--proj", "WxH", "projector size in pixels", size, cli::pixelSize(), cli::required())
+      .option("--codes", "gray|binary", "code family", family, vision::parseFamily,
+              cli::byDefault("gray"))
+      .option("--axes", "cols,rows", "coded axes: cols, rows or cols,rows", axes, vision::parseAxes,
+              cli::byDefault("cols,rows"))
+      .option("--step", "S", "projector pixels per stripe", step, cli::stepParser(),
+              cli::byDefault("1"))
+      .option("--bits", "N", "bits per axis, 1 to 16 (default: the fewest that cover it)", bits,
+              cli::bitsParser())
+      .flag("--centred", "centre the code on the projector", centred)
+      .flag("--no-complement", "leave out the complement frames", no_complement)
+      .option("--layout", "PRESET|ITEMS", presetHelp(), layout, cli::byDefault("opencv"))
+      .option("--out", "DIR", "output folder (created if missing)", out, cli::required());
   if (auto rc = args.parse(argc, argv)) return *rc;
   auto fail = [&](const std::string& msg) {
     std::fprintf(stderr, "%s: %s\n", argv[0], msg.c_str());
     return cli::kExitBadInput;
   };
-  auto size = vision::parseSize("--proj", *args.get("--proj"));
-  if (!size) return fail(size.error());
-  auto family = vision::parseFamily("--codes", *args.get("--codes"));
-  if (!family) return fail(family.error());
-  auto axes = vision::parseAxes("--axes", *args.get("--axes"));
-  if (!axes) return fail(axes.error());
-  auto step = parseCount("--step", *args.get("--step"), 1, 65536);
-  if (!step) return fail(step.error());
-  int bits = 0;
-  if (args.has("--bits")) {
-    auto b = parseCount("--bits", *args.get("--bits"), 1, 16);
-    if (!b) return fail(b.error());
-    bits = *b;
-  }
-  vision::CodeParams params{size->width,
-                            size->height,
-                            *family,
-                            axes->cols,
-                            axes->rows,
-                            *step,
-                            axes->cols ? bits : 0,
-                            axes->rows ? bits : 0,
-                            args.has("--centred")};
+  vision::CodeParams params{
+      size.width,           size.height,          family, axes.cols, axes.rows, step,
+      axes.cols ? bits : 0, axes.rows ? bits : 0, centred};
   auto spec = vision::CodeSpec::make(params);
   if (!spec) return fail(spec.error());
-  std::string layout = *args.get("--layout");
-  if (args.has("--no-complement")) layout = vision::withoutComplements(layout);
+  if (no_complement) layout = vision::withoutComplements(layout);
   auto frames = vision::parseLayout(layout, *spec);
   if (!frames) return fail(frames.error());
 
@@ -102,17 +82,16 @@ int runPatterns(int argc, char** argv) {
     outputs.push_back({name, images[i], {}});
   }
   outputs.push_back({"sequence.yaml", {}, vision::sequenceFileText(*spec, layout)});
-  auto written =
-      vision::writeOutputs(*args.get("--out"), outputs,
-                           [](std::size_t d, std::size_t t) { progressBar("encoding", d, t); });
+  auto written = vision::writeOutputs(
+      out, outputs, [](std::size_t d, std::size_t t) { progressBar("encoding", d, t); });
   if (!written) {
     std::fprintf(stderr, "%s: %s\n", argv[0], written.error().c_str());
     return cli::kExitFailure;
   }
   std::printf("wrote %zu frames (%dx%d, %s, %d+%d bits, step %d) and sequence.yaml to %s\n",
-              images.size(), size->width, size->height, vision::familyName(*family),
-              spec->axis(vision::Axis::kCols).bits, spec->axis(vision::Axis::kRows).bits, *step,
-              args.get("--out")->c_str());
+              images.size(), size.width, size.height, vision::familyName(family),
+              spec->axis(vision::Axis::kCols).bits, spec->axis(vision::Axis::kRows).bits, step,
+              out.c_str());
   return cli::kExitOk;
 }
 

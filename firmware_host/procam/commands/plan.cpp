@@ -1,5 +1,6 @@
 // procam plan: builds a unit's slot plan, prints it and checks it against the unit (I1-I7).
 #include <cstdio>
+#include <optional>
 #include <string>
 
 #include "firmware_host/cli/args.hpp"
@@ -17,20 +18,24 @@ int runPlan(int argc, char** argv) {
       "Builds the slot plan of a unit, prints it as a table with a summary line and checks it\n"
       "against the unit's limits (invariants I1-I7). Exit 0: valid; 1: every violation listed;\n"
       "2: bad arguments or unit file.");
-  args.option("--unit", "FILE", "unit description (YAML, docs/unit_description.md)", true);
-  args.option(
-      "--kind", "KIND",
-      "plan to build: display, hidden, fast or calibration (default: the unit's plan.kind)");
+  std::string file;
+  std::optional<std::string> kind;
+  args.option("--unit", "FILE", "unit description (YAML, docs/unit_description.md)", file,
+              procam::cli::required());
+  // The kinds' names and what each needs of the unit are the plan builder's
+  // (sched::parsePlanKind), read once the unit file gives the plan they start from.
+  args.option("--kind", "KIND",
+              "plan to build: display, hidden, fast or calibration (default: the unit's plan.kind)",
+              kind);
   if (auto rc = args.parse(argc, argv)) return *rc;
 
-  const std::string file = *args.get("--unit");
   auto unit = procam::hw::loadUnitFile(file);
   if (!unit) {
     std::fprintf(stderr, "%s\n", unit.error().c_str());
     return procam::cli::kExitBadInput;
   }
   procam::sched::PlanRequest request = unit->plan;
-  if (auto kind = args.get("--kind")) {
+  if (kind) {
     auto chosen = procam::sched::parsePlanKind(*kind, request);
     if (!chosen) {
       std::fprintf(stderr, "%s: --kind: %s\n", args.program().c_str(), chosen.error().c_str());

@@ -1,6 +1,8 @@
 // procam register: zips clouds (or two cameras' code maps) into one model (vision/registration).
 #include <cstdio>
 #include <filesystem>
+#include <limits>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -9,6 +11,7 @@
 
 #include "firmware_host/cli/args.hpp"
 #include "firmware_host/cli/command_registry.hpp"
+#include "firmware_host/cli/numbers.hpp"
 #include "vision/map_io.hpp"
 #include "vision/model_io.hpp"
 #include "vision/ply_io.hpp"
@@ -56,11 +59,19 @@ int runRegister(int argc, char** argv) {
       "                             of one projector: shared codes, RANSAC, then ICP; the model\n"
       "                             is in B's frame. Needs no prior pose.\n"
       "Overlapping surfaces are fused, not doubled. Prints transforms, RMS and inliers.");
-  args.option("--clouds", "FILE", "first cloud (PLY); more clouds follow as arguments");
-  args.option("--codes-a", "C,R,P", "camera A: column map, row map, point map (TIFF)");
-  args.option("--codes-b", "C,R,P", "camera B: column map, row map, point map (TIFF)");
-  args.option("--max-distance", "MM", "ICP's initial pairing distance in mm", false, "60");
-  args.option("--out", "FILE", "merged model (PLY)", true);
+  std::optional<std::string> clouds_first, codes_a, codes_b;
+  std::string out_text;
+  pv::RegistrationOptions ro;
+  args.option("--clouds", "FILE", "first cloud (PLY); more clouds follow as arguments",
+              clouds_first);
+  args.option("--codes-a", "C,R,P", "camera A: column map, row map, point map (TIFF)", codes_a);
+  args.option("--codes-b", "C,R,P", "camera B: column map, row map, point map (TIFF)", codes_b);
+  args.option("--max-distance", "MM", "ICP's initial pairing distance in mm",
+              ro.icp.max_distance_mm,
+              procam::cli::decimal(0, std::numeric_limits<double>::infinity(),
+                                   "a positive number of mm", procam::cli::Ends::kOpen),
+              procam::cli::byDefault("60"));
+  args.option("--out", "FILE", "merged model (PLY)", out_text, procam::cli::required());
   args.positional("FILE", "further clouds");
   if (auto rc = args.parse(argc, argv)) return *rc;
   const std::string prog = args.program();
@@ -68,26 +79,18 @@ int runRegister(int argc, char** argv) {
     std::fprintf(stderr, "%s: %s\n", prog.c_str(), msg.c_str());
     return procam::cli::kExitBadInput;
   };
-  pv::RegistrationOptions ro;
-  try {
-    ro.icp.max_distance_mm = std::stod(*args.get("--max-distance"));
-  } catch (...) {
-    return bad("--max-distance: '" + *args.get("--max-distance") + "' is not a number of mm");
-  }
-  if (!(ro.icp.max_distance_mm > 0)) return bad("--max-distance: expected a positive number of mm");
-  const bool codes = args.has("--codes-a") || args.has("--codes-b");
-  if (codes == args.has("--clouds"))
+  const bool codes = codes_a || codes_b;
+  if (codes == clouds_first.has_value())
     return bad("give either --clouds A.ply B.ply ... or --codes-a and --codes-b");
-  const std::filesystem::path out = *args.get("--out");
+  const std::filesystem::path out = out_text;
   pv::PointCloud model;
 
   if (codes) {
-    if (!args.has("--codes-a") || !args.has("--codes-b"))
-      return bad("--codes-a and --codes-b go together");
+    if (!codes_a || !codes_b) return bad("--codes-a and --codes-b go together");
     if (!args.positionals().empty()) return bad("unexpected arguments after the code maps");
-    auto a = readView(*args.get("--codes-a"));
+    auto a = readView(*codes_a);
     if (!a) return bad("--codes-a: " + a.error());
-    auto b = readView(*args.get("--codes-b"));
+    auto b = readView(*codes_b);
     if (!b) return bad("--codes-b: " + b.error());
     std::fprintf(stderr, "matching codes and fitting...\n");
     auto r = pv::registerFromCodes(*a, *b, std::nullopt, ro);
@@ -106,7 +109,7 @@ int runRegister(int argc, char** argv) {
     const std::size_t fused = pv::mergeInto(model, add);
     std::printf("merged: %zu points (%zu fused where the views overlap)\n", model.size(), fused);
   } else {
-    std::vector<std::string> files{*args.get("--clouds")};
+    std::vector<std::string> files{*clouds_first};
     for (const auto& p : args.positionals()) files.push_back(p);
     if (files.size() < 2) return bad("--clouds: one cloud given, expected at least two");
     std::vector<pv::PointCloud> clouds;

@@ -1,11 +1,11 @@
 // procam render: one frame of the display side (render/) from calibration files, the surface mesh,
 // a viewer's eye and a scene: each projector's drive image, its packed 24-bit frame and its 16-bit
 // blend mask, written into a directory.
+#include <array>
 #include <cctype>
-#include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -14,6 +14,8 @@
 
 #include "firmware_host/cli/args.hpp"
 #include "firmware_host/cli/command_registry.hpp"
+#include "firmware_host/cli/numbers.hpp"
+#include "firmware_host/cli/pixel_size.hpp"
 #include "render/egl_context.hpp"
 #include "render/mesh_io.hpp"
 #include "render/renderer.hpp"
@@ -25,33 +27,6 @@ namespace {
 
 namespace pr = procam::render;
 namespace fs = std::filesystem;
-
-// "X,Y,Z" -> three finite numbers.
-bool parseVec3(const std::string& s, glm::dvec3& out) {
-  double v[3];
-  std::size_t pos = 0;
-  for (int k = 0; k < 3; ++k) {
-    const std::size_t end = k < 2 ? s.find(',', pos) : s.size();
-    if (end == std::string::npos) return false;
-    const std::string part = s.substr(pos, end - pos);
-    char* stop = nullptr;
-    v[k] = std::strtod(part.c_str(), &stop);
-    if (part.empty() || stop != part.c_str() + part.size() || !std::isfinite(v[k])) return false;
-    pos = end + 1;
-  }
-  out = {v[0], v[1], v[2]};
-  return true;
-}
-
-bool parseSize(const std::string& s, cv::Size& out) {
-  int w = 0, h = 0;
-  char x = 0, extra = 0;
-  if (std::sscanf(s.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || x != 'x' || w < 16 || h < 16 ||
-      w > 8192 || h > 8192)
-    return false;
-  out = {w, h};
-  return true;
-}
 
 std::string lower(std::string s) {
   for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
@@ -68,21 +43,36 @@ int runRender(int argc, char** argv) {
       "Writes into DIR, per projector i: projector<i>_frame.png (drive levels, 8-bit BGR),\n"
       "projector<i>_packed.png (the 24-bit frame, R G B bytes as the DMD controller reads them),\n"
       "projector<i>_blend.png (16-bit alpha, 65535 = full light, device pixels).");
+  namespace cli = procam::cli;
+  std::string calib, mesh, scene_text, out_text;
+  std::array<double, 3> eye_mm{};
+  double scene_scale = 1, fov = 60, ramp = 64;
+  cv::Size eye_size;
   args.option("--calib", "FILE",
               "projector-camera calibration (procam calibrate YAML or another known layout); more "
               "may follow as arguments, one per projector",
-              true);
-  args.option("--mesh", "FILE", "display surface (.ply or .obj)", true);
-  args.option("--eye", "X,Y,Z", "viewer's eye position (mm, world frame)", true);
+              calib, cli::required());
+  args.option("--mesh", "FILE", "display surface (.ply or .obj)", mesh, cli::required());
+  args.option("--eye", "X,Y,Z", "viewer's eye position (mm, world frame)", eye_mm,
+              cli::numbers<3>("X,Y,Z (three numbers in mm)"), cli::required());
   args.option("--scene", "FILE",
-              "a 3D scene (.obj, .ply, .gltf, .glb) or an image (.png, .jpg) on a plane", true);
+              "a 3D scene (.obj, .ply, .gltf, .glb) or an image (.png, .jpg) on a plane",
+              scene_text, cli::required());
   args.option("--scene-scale", "S",
-              "world units (mm) per unit of a 3D scene's file, e.g. 1000 for glTF's metres", false,
-              "1");
-  args.option("--out", "DIR", "output directory (created if missing)", true);
-  args.option("--eye-size", "WxH", "desired image size", false, "1024x768");
-  args.option("--fov", "DEGREES", "the eye's horizontal field of view", false, "60");
-  args.option("--ramp", "PIXELS", "blend ramp width in projector pixels", false, "64");
+              "world units (mm) per unit of a 3D scene's file, e.g. 1000 for glTF's metres",
+              scene_scale,
+              cli::decimal(0, std::numeric_limits<double>::infinity(), "a positive number",
+                           cli::Ends::kOpen),
+              cli::byDefault("1"));
+  args.option("--out", "DIR", "output directory (created if missing)", out_text, cli::required());
+  args.option("--eye-size", "WxH", "desired image size", eye_size,
+              cli::pixelSize(16, 8192, "WxH with 16 to 8192 pixels each, e.g. 1024x768"),
+              cli::byDefault("1024x768"));
+  args.option("--fov", "DEGREES", "the eye's horizontal field of view", fov,
+              cli::decimal(1, 170, "degrees between 1 and 170", cli::Ends::kOpen),
+              cli::byDefault("60"));
+  args.option("--ramp", "PIXELS", "blend ramp width in projector pixels", ramp,
+              cli::decimal(1, 1024, "pixels between 1 and 1024"), cli::byDefault("64"));
   args.positional("FILE", "further calibration files");
   if (auto rc = args.parse(argc, argv)) return *rc;
   const std::string prog = args.program();
@@ -92,29 +82,8 @@ int runRender(int argc, char** argv) {
   };
 
   // Every input is read and checked before the GPU starts or anything is written.
-  glm::dvec3 eye;
-  if (!parseVec3(*args.get("--eye"), eye))
-    return bad("--eye: '" + *args.get("--eye") + "', expected X,Y,Z (three numbers in mm)");
-  cv::Size eye_size;
-  if (!parseSize(*args.get("--eye-size"), eye_size))
-    return bad("--eye-size: '" + *args.get("--eye-size") +
-               "', expected WxH with 16 to 8192 pixels each, e.g. 1024x768");
-  char* stop = nullptr;
-  const std::string fov_text = *args.get("--fov");
-  const double fov = std::strtod(fov_text.c_str(), &stop);
-  if (stop == fov_text.c_str() || *stop != 0 || !(fov > 1 && fov < 170))
-    return bad("--fov: '" + fov_text + "', expected degrees between 1 and 170");
-  const std::string ramp_text = *args.get("--ramp");
-  const double ramp = std::strtod(ramp_text.c_str(), &stop);
-  if (stop == ramp_text.c_str() || *stop != 0 || !(ramp >= 1 && ramp <= 1024))
-    return bad("--ramp: '" + ramp_text + "', expected pixels between 1 and 1024");
-
-  const std::string scale_text = *args.get("--scene-scale");
-  const double scene_scale = std::strtod(scale_text.c_str(), &stop);
-  if (stop == scale_text.c_str() || *stop != 0 || !(scene_scale > 0 && std::isfinite(scene_scale)))
-    return bad("--scene-scale: '" + scale_text + "', expected a positive number");
-
-  std::vector<std::string> calib_files{*args.get("--calib")};
+  const glm::dvec3 eye(eye_mm[0], eye_mm[1], eye_mm[2]);
+  std::vector<std::string> calib_files{calib};
   for (const auto& p : args.positionals()) calib_files.push_back(p);
   std::vector<pr::ProjectorSetup> setups;
   for (const auto& f : calib_files) {
@@ -126,10 +95,10 @@ int runRender(int argc, char** argv) {
     s.world_to_projector = rig->cam_to_proj;
     setups.push_back(std::move(s));
   }
-  auto surface = pr::loadMesh(*args.get("--mesh"));
+  auto surface = pr::loadMesh(mesh);
   if (!surface) return bad("--mesh: " + surface.error());
   if (surface->indices.empty())
-    return bad("--mesh: " + *args.get("--mesh") + ": no triangles, expected a surface");
+    return bad("--mesh: " + mesh + ": no triangles, expected a surface");
 
   glm::dvec3 lo(1e300), hi(-1e300);
   for (const auto& p : surface->positions) {
@@ -143,7 +112,7 @@ int runRender(int argc, char** argv) {
   // the calibration camera's frame (y down, as OpenCV), and the unit hangs level on the ceiling.
   const pr::PinholeView eye_view = pr::lookAtView(eye, centre, {0, 1, 0}, eye_size, fov);
 
-  const fs::path scene_path = *args.get("--scene");
+  const fs::path scene_path = scene_text;
   const std::string ext = lower(scene_path.extension().string());
   pr::Mesh scene;
   if (ext == ".png" || ext == ".jpg" || ext == ".jpeg") {
@@ -189,7 +158,7 @@ int runRender(int argc, char** argv) {
       !step(ren.renderFrame(eye_view, plan->frame(0), 0), "frame"))
     return procam::cli::kExitFailure;
 
-  const fs::path out = *args.get("--out");
+  const fs::path out = out_text;
   std::error_code ec;
   fs::create_directories(out, ec);
   if (ec) return bad("--out: " + out.string() + ": " + ec.message());

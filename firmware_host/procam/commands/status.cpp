@@ -5,6 +5,7 @@
 
 #include "firmware_host/cli/args.hpp"
 #include "firmware_host/cli/command_registry.hpp"
+#include "firmware_host/cli/endpoint.hpp"
 #include "firmware_host/console/console_client.hpp"
 
 namespace {
@@ -15,20 +16,20 @@ int runStatus(int argc, char** argv) {
       "Prints the status of a running procamd from its diagnostics console: mode, uptime, frame\n"
       "lock, wake latency, counters, tasks against their budgets, backends and errors.\n"
       "Exit 0: printed; 1: the unit could not be reached or answered an error; 2: bad arguments.");
-  args.option("--connect", "HOST:PORT", "the console's address (procamd --console)", true);
-  args.option("--token", "TOKEN", "the console token, when the console was started with one");
+  procam::cli::HostPort connect;
+  std::string token;
+  args.option("--connect", "HOST:PORT", "the console's address (procamd --console)", connect,
+              procam::cli::hostPort(procam::cli::PortZero::kRefused, "127.0.0.1:8080"),
+              procam::cli::required());
+  args.option("--token", "TOKEN", "the console token, when the console was started with one",
+              token);
   if (auto rc = args.parse(argc, argv)) return *rc;
 
-  auto at = procam::console::parseEndpoint(*args.get("--connect"));
-  if (!at) {
-    std::fprintf(stderr, "%s: %s\n", args.program().c_str(), at.error().c_str());
-    return procam::cli::kExitBadInput;
-  }
-  const std::string token = args.getOr("--token", "");
+  const procam::console::Endpoint at{connect.host, connect.port};
   nlohmann::json docs[4];
   const char* paths[4] = {"/api/status", "/api/tasks", "/api/latency", "/api/counters"};
   for (int i = 0; i < 4; ++i) {
-    auto doc = procam::console::fetchJson(*at, paths[i], token);
+    auto doc = procam::console::fetchJson(at, paths[i], token);
     if (!doc) {
       std::fprintf(stderr, "%s: %s\n", args.program().c_str(), doc.error().c_str());
       return procam::cli::kExitFailure;
@@ -40,7 +41,7 @@ int runStatus(int argc, char** argv) {
                stdout);
   } catch (const nlohmann::json::exception& e) {
     std::fprintf(stderr, "%s: %s: unexpected answer: %s\n", args.program().c_str(),
-                 args.get("--connect")->c_str(), e.what());
+                 connect.text().c_str(), e.what());
     return procam::cli::kExitFailure;
   }
   return procam::cli::kExitOk;

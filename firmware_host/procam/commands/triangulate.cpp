@@ -15,6 +15,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "firmware_host/cli/args.hpp"
+#include "firmware_host/cli/choices.hpp"
 #include "firmware_host/cli/code_options.hpp"
 #include "firmware_host/cli/command_registry.hpp"
 #include "sched/monotonic_clock.hpp"
@@ -67,13 +68,6 @@ cv::Mat depthPreview(const cv::Mat& points) {
   return img;
 }
 
-std::optional<vision::TriangulationAxis> parseMode(const std::string& mode) {
-  if (mode == "both") return vision::TriangulationAxis::kBoth;
-  if (mode == "cols") return vision::TriangulationAxis::kColumns;
-  if (mode == "rows") return vision::TriangulationAxis::kRows;
-  return std::nullopt;
-}
-
 int runScan(int argc, char** argv) {
   cli::ArgParser args(argv[0],
                       "Decodes a folder of structured-light captures and triangulates it with a "
@@ -82,15 +76,25 @@ int runScan(int argc, char** argv) {
                       "the camera ray passes closest to the projector ray (ray gap in the PLY); "
                       "with one axis, the camera ray meets that projector column's (row's) "
                       "surface.");
-  args.option("--calib", "FILE", "calibration file", true)
-      .option("--images", "DIR", "capture folder", true);
-  cli::declareCodeOptions(args, true);
-  args.flag("--subpixel", "decode with sub-pixel refinement")
-      .option("--triangulate", "MODE", "both (ray-ray), cols or rows (ray-plane)", false, "both")
-      .option("--out", "FILE", "binary PLY point cloud", true)
-      .option("--depth", "FILE", "also write depth (Z) as 32-bit float TIFF")
-      .option("--points", "FILE", "also write the organised XYZ map as 32-bit float TIFF")
-      .option("--depth-png", "FILE", "also write depth as a false-colour PNG to look at");
+  std::string calib, images, out;
+  std::optional<std::string> depth, points, depth_png;
+  cli::CodeArgs code_args;
+  bool subpixel = false;
+  vision::TriangulationAxis axis{};
+  args.option("--calib", "FILE", "calibration file", calib, cli::required())
+      .option("--images", "DIR", "capture folder", images, cli::required());
+  cli::declareCodeOptions(args, code_args, true);
+  args.flag("--subpixel", "decode with sub-pixel refinement", subpixel)
+      .option("--triangulate", "MODE", "both (ray-ray), cols or rows (ray-plane)", axis,
+              cli::oneOf<vision::TriangulationAxis>({{"both", vision::TriangulationAxis::kBoth},
+                                                     {"cols", vision::TriangulationAxis::kColumns},
+                                                     {"rows", vision::TriangulationAxis::kRows}}),
+              cli::byDefault("both"))
+      .option("--out", "FILE", "binary PLY point cloud", out, cli::required())
+      .option("--depth", "FILE", "also write depth (Z) as 32-bit float TIFF", depth)
+      .option("--points", "FILE", "also write the organised XYZ map as 32-bit float TIFF", points)
+      .option("--depth-png", "FILE", "also write depth as a false-colour PNG to look at",
+              depth_png);
   if (auto rc = args.parse(argc, argv)) return *rc;
   auto fail = [&](int code, const std::string& msg) {
     std::fprintf(stderr, "%s: %s\n", argv[0], msg.c_str());
@@ -99,41 +103,38 @@ int runScan(int argc, char** argv) {
   const sched::MonotonicClock clock;
   const sched::TimePoint start = clock.now();
 
-  auto code = cli::codeFromArgs(args);
+  auto code = cli::codeFromArgs(code_args);
   if (!code) return fail(cli::kExitBadInput, code.error());
   const vision::CodeSpec* spec = &code->spec;
   const std::vector<vision::FrameTag>* frames = &code->frames;
-  const std::string mode = args.getOr("--triangulate", "both");
-  const auto parsed = parseMode(mode);
-  if (!parsed)
-    return fail(cli::kExitBadInput, "--triangulate '" + mode + "': expected both, cols or rows");
-  const vision::TriangulationAxis axis = *parsed;
+  const std::string mode = axis == vision::TriangulationAxis::kBoth      ? "both"
+                           : axis == vision::TriangulationAxis::kColumns ? "cols"
+                                                                         : "rows";
   const bool has_cols = spec->axis(vision::Axis::kCols).present;
   const bool has_rows = spec->axis(vision::Axis::kRows).present;
   if ((axis != vision::TriangulationAxis::kRows && !has_cols) ||
       (axis != vision::TriangulationAxis::kColumns && !has_rows))
     return fail(cli::kExitBadInput, "--triangulate " + mode + " needs an axis the code lacks");
-  std::vector<fs::path> outs = {*args.get("--out")};
-  if (args.has("--depth")) outs.emplace_back(*args.get("--depth"));
-  if (args.has("--points")) outs.emplace_back(*args.get("--points"));
-  if (args.has("--depth-png")) outs.emplace_back(*args.get("--depth-png"));
+  std::vector<fs::path> outs = {out};
+  for (const auto* extra : {&depth, &points, &depth_png})
+    if (*extra) outs.emplace_back(**extra);
   std::error_code ec;
   for (const auto& o : outs)
     if (!o.parent_path().empty() && !fs::is_directory(o.parent_path(), ec))
       return fail(cli::kExitBadInput, o.parent_path().string() + ": no such folder for output");
 
-  auto rig = vision::readRigCalibration(*args.get("--calib"));
+  auto rig = vision::readRigCalibration(calib);
   if (!rig) return fail(cli::kExitBadInput, rig.error());
   // The projector's size bounds the coordinates the table accepts; some layouts do not store it.
   if (rig->projector.size.area() == 0) rig->projector.size = spec->projectorSize();
 
-  const fs::path dir = *args.get("--images");
+  const fs::path dir = images;
   auto files = vision::listImages(dir);
   if (!files) return fail(cli::kExitBadInput, files.error());
   if (files->size() != frames->size())
     return fail(cli::kExitBadInput, dir.string() + ": " + std::to_string(files->size()) +
                                         " images, expected " + std::to_string(frames->size()) +
-                                        " for layout '" + *args.get("--layout") + "'");
+                                        " for layout '" + code_args.layout + "'");
   auto captures = vision::readCaptures(*files);
   if (!captures) return fail(cli::kExitBadInput, captures.error());
   const cv::Size size = captures->front().size();
@@ -144,16 +145,16 @@ int runScan(int argc, char** argv) {
                                         std::to_string(rig->camera.size.width) + "x" +
                                         std::to_string(rig->camera.size.height));
   vision::DecodeOptions options;
-  options.subpixel = args.has("--subpixel");
+  options.subpixel = subpixel;
   auto maps = vision::decode(*spec, *frames, *captures, options);
   if (!maps) return fail(cli::kExitBadInput, maps.error());
   const sched::TimePoint table_start = clock.now();
   auto table = vision::TriangulationTable::build(*rig);
   if (!table) return fail(cli::kExitBadInput, table.error());
   const double table_s = secondsSince(clock, table_start);
-  cv::Mat points, gap;
+  cv::Mat xyz, gap;
   const sched::TimePoint tri_start = clock.now();
-  auto tri = table->triangulate(maps->col, maps->row, axis, points,
+  auto tri = table->triangulate(maps->col, maps->row, axis, xyz,
                                 axis == vision::TriangulationAxis::kBoth ? &gap : nullptr);
   if (!tri) return fail(cli::kExitBadInput, tri.error());
   const double tri_s = secondsSince(clock, tri_start);
@@ -162,20 +163,19 @@ int runScan(int argc, char** argv) {
   for (std::size_t i = 0; i < frames->size(); ++i)
     if ((*frames)[i].role == vision::FrameRole::kWhite) grey = (*captures)[i];
   if (!grey.empty() && grey.depth() != CV_8U) grey.convertTo(grey, CV_8U, 1.0 / 257);
-  if (args.has("--points"))
-    if (auto w = vision::writePointMapTiff(*args.get("--points"), points); !w)
+  if (points)
+    if (auto w = vision::writePointMapTiff(*points, xyz); !w)
       return fail(cli::kExitFailure, w.error());
-  if (args.has("--depth"))
-    if (auto w = vision::writeDepthTiff(*args.get("--depth"), points); !w)
-      return fail(cli::kExitFailure, w.error());
+  if (depth)
+    if (auto w = vision::writeDepthTiff(*depth, xyz); !w) return fail(cli::kExitFailure, w.error());
   vision::PlyExtras extras;
   if (!grey.empty()) extras.colour = &grey;
   if (!gap.empty()) extras.ray_gap = &gap;
-  auto n = vision::writePly(*args.get("--out"), points, extras);
+  auto n = vision::writePly(out, xyz, extras);
   if (!n) return fail(cli::kExitFailure, n.error());
-  if (args.has("--depth-png")) {
-    const fs::path png = *args.get("--depth-png");
-    const vision::OutputImage image{png.filename().string(), depthPreview(points), ""};
+  if (depth_png) {
+    const fs::path png = *depth_png;
+    const vision::OutputImage image{png.filename().string(), depthPreview(xyz), ""};
     const fs::path png_dir = png.parent_path().empty() ? fs::path(".") : png.parent_path();
     if (auto w = vision::writeOutputs(png_dir, std::span(&image, 1)); !w)
       return fail(cli::kExitFailure, w.error());
