@@ -48,18 +48,25 @@ target_link_libraries(procam_console PUBLIC procam_surface_model procam_display 
                                             nlohmann_json::nlohmann_json)
 include(${CMAKE_CURRENT_SOURCE_DIR}/console/embed_assets.cmake)
 
+# The programs' log: spdlog's default logger on stderr or, when systemd runs the program, the
+# journal (libsystemd, for spdlog's systemd sink; only the logging library links it).
+find_package(spdlog CONFIG REQUIRED)
+pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
+procam_add_library(procam_logging ${CMAKE_CURRENT_SOURCE_DIR}/logging PCH std)
+target_link_libraries(procam_logging PUBLIC spdlog::spdlog PRIVATE PkgConfig::SYSTEMD)
+
 # The daemon: what every mode shares (output folder, report, signals, the scan of projectors)
 # and hardware mode over the real drivers.
 procam_add_library(procam_daemon ${CMAKE_CURRENT_SOURCE_DIR}/daemon)
 target_link_libraries(procam_daemon PUBLIC procam_console procam_surface_model procam_display
                                            procam_tracker procam_rig_calibration procam_unit
-                                           procam_cli)
+                                           procam_cli procam_logging)
 
 # The simulated job (procamd --simulate): the daemon's stages on the simulated unit, measured
 # against the simulation's truth, and the console over it.
 procam_add_library(procam_sim_job ${CMAKE_CURRENT_SOURCE_DIR}/sim_job)
 target_link_libraries(procam_sim_job PUBLIC procam_daemon procam_sim_unit procam_ground_truth
-                                            procam_console)
+                                            procam_console procam_logging)
 
 # Everything the programs link, for tests that drive a whole job.
 add_library(procam_host INTERFACE)
@@ -75,4 +82,4 @@ target_link_libraries(procam PRIVATE procam_daemon procam_console procam_tracker
 file(GLOB PROCAMD_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/procamd/*.cpp)
 add_executable(procamd ${PROCAMD_SOURCES})
 procam_use_pch(procamd cv)
-target_link_libraries(procamd PRIVATE procam_sim_job procam_daemon)
+target_link_libraries(procamd PRIVATE procam_sim_job procam_daemon procam_logging)

@@ -3,8 +3,11 @@
 #include <algorithm>
 #include <cstdio>
 #include <memory>
+#include <string>
 
 #include "firmware_host/cli/args.hpp"
+#include "firmware_host/logging/log.hpp"
+#include "firmware_host/logging/progress.hpp"
 #include "hw/unit_description.hpp"
 #include "sched/executive.hpp"
 #include "sched/frame_grid.hpp"
@@ -17,10 +20,10 @@ namespace procam::host {
 namespace {
 
 void printProgress(std::int64_t frame, std::int64_t frames) {
-  std::fprintf(stderr, "\rprocamd: simulated frame %lld of %lld (%3.0f%%)",
-               static_cast<long long>(frame), static_cast<long long>(frames),
-               100.0 * static_cast<double>(frame) / static_cast<double>(frames));
-  if (frame >= frames) std::fputc('\n', stderr);
+  logging::progress("",
+                    fmt::format("simulated frame {} of {} ({:3.0f}%)", frame, frames,
+                                100.0 * static_cast<double>(frame) / static_cast<double>(frames)));
+  if (frame >= frames) logging::endProgress();
 }
 
 }  // namespace
@@ -28,12 +31,12 @@ void printProgress(std::int64_t frame, std::int64_t frames) {
 int runDaemon(const DaemonOptions& o) {
   auto unit = hw::loadUnitFile(o.unit_file);
   if (!unit) {
-    std::fprintf(stderr, "procamd: %s\n", unit.error().c_str());
+    spdlog::error("{}", unit.error());
     return cli::kExitBadInput;
   }
   auto plan = sched::buildPlan(unit->plan, unit->timing);
   if (!plan) {
-    std::fprintf(stderr, "procamd: %s: plan: %s\n", o.unit_file.c_str(), plan.error().c_str());
+    spdlog::error("{}: plan: {}", o.unit_file, plan.error());
     return cli::kExitBadInput;
   }
   const auto violations = sched::validatePlan(*plan, unit->timing);
@@ -42,16 +45,18 @@ int runDaemon(const DaemonOptions& o) {
               unit->cameras.size(), std::string(sched::planKindName(plan->kind)).c_str(),
               plan->frames.size());
   if (!violations.empty()) {
-    std::fprintf(stderr, "procamd: %s: the plan breaks %zu timing rule(s):\n", o.unit_file.c_str(),
-                 violations.size());
-    for (const auto& v : violations) std::fprintf(stderr, "  %s\n", v.describe().c_str());
+    // One message, a rule a line: one journal entry, the text it always was on a terminal.
+    std::string message =
+        fmt::format("{}: the plan breaks {} timing rule(s):", o.unit_file, violations.size());
+    for (const auto& v : violations) message += "\n  " + v.describe();
+    spdlog::error("{}", message);
     return cli::kExitFailure;
   }
   std::unique_ptr<sched::WakeLatency> latency;
   if (!o.latency_histogram.empty()) {
     auto h = sched::HistogramWakeLatency::fromFile(o.latency_histogram, o.seed);
     if (!h) {
-      std::fprintf(stderr, "procamd: --latency-histogram: %s\n", h.error().c_str());
+      spdlog::error("--latency-histogram: {}", h.error());
       return cli::kExitBadInput;
     }
     latency = std::make_unique<sched::HistogramWakeLatency>(std::move(*h));
@@ -70,19 +75,22 @@ int runDaemon(const DaemonOptions& o) {
 
   sched::SimulatedClock clock;
   sched::Executive exec(clock, std::move(cfg), nullptr);
-  if (o.progress) {
+  // A progress line on a terminal only, as it always was: the run takes seconds, a pipe or the
+  // journal is better without its frame count.
+  const bool progress = o.progress && logging::progressDrawn();
+  if (progress) {
     const std::int64_t every = std::max<std::int64_t>(frames / 100, 1);
     // The diagnostics task runs off the real-time thread: the right place for a progress line.
     auto bound = exec.bind("diagnostics", [&](const sched::TaskContext& ctx) {
       if (ctx.frame % every == 0) printProgress(ctx.frame, frames);
     });
     // A unit file without a diagnostics task runs without the progress line, as it always has.
-    if (!bound) std::fprintf(stderr, "procamd: no progress line: %s\n", bound.error().c_str());
+    if (!bound) spdlog::warn("no progress line: {}", bound.error());
   }
   std::printf("running %lld frames (%.3f s simulated) on the simulated clock\n",
               static_cast<long long>(frames), static_cast<double>(frames * period.count()) / 1e9);
   exec.run(frames);
-  if (o.progress) printProgress(frames, frames);
+  if (progress) printProgress(frames, frames);
   std::fputs(exec.stats().report().c_str(), stdout);
   return cli::kExitOk;
 }

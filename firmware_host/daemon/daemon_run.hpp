@@ -14,7 +14,7 @@ struct DaemonOptions {
   sched::Nanos duration{10'000'000'000};
   std::string latency_histogram;  // simulation only
   std::uint64_t seed = 1;
-  bool progress = false;  // a progress line on stderr while a long simulation runs
+  bool progress = false;  // frame progress while a long simulation runs (logging/progress.hpp)
 };
 
 // Returns the process exit code: 0 ran, 1 the plan violates the unit's limits, 2 bad input.

@@ -50,7 +50,7 @@ struct HardwareDisplayOptions {
   bool autocalibration = true;  // a drifted projector is re-posed from its codes
   StageProgress progress;
   // Each event of the run as one line ("frame 312: drift of projector wall_north; ..."), when
-  // it happens (render task / diagnostics task, worker thread). procamd prints them on stderr.
+  // it happens (render task / diagnostics task, worker thread). procamd logs them (info).
   StageProgress on_event;
   // Called in the render task for every frame it makes, before making it, with the EGL context
   // current (tests: viewer probes of the frame the unit is about to show, office events).

@@ -16,6 +16,8 @@
 #include "firmware_host/daemon/output_dir.hpp"
 #include "firmware_host/daemon/signals.hpp"
 #include "firmware_host/daemon/test_card.hpp"
+#include "firmware_host/logging/log.hpp"
+#include "firmware_host/logging/progress.hpp"
 #include "firmware_host/rig_calibration/unit_calibration_io.hpp"
 #include "firmware_host/surface_model/hidden_scan_stream.hpp"
 #include "firmware_host/unit/cpu_frame_composer.hpp"
@@ -73,7 +75,7 @@ std::expected<void, std::string> writeSet(const OutputDir& out, const unit::Deco
 int scanOrRun(const HardwareRunOptions& o, unit::HardwareUnit& hu, std::int64_t frames) {
   auto out = OutputDir::open(o.out_dir);
   if (!out) {
-    std::fprintf(stderr, "procamd: --out: %s\n", out.error().c_str());
+    spdlog::error("--out: {}", out.error());
     return cli::kExitBadInput;
   }
   const hw::UnitDescription& u = hu.unit();
@@ -84,7 +86,7 @@ int scanOrRun(const HardwareRunOptions& o, unit::HardwareUnit& hu, std::int64_t 
       cv::Mat grey;
       cv::cvtColor(makeTestCard(size), grey, cv::COLOR_BGR2GRAY);
       if (auto r = hu.composer().setImage(static_cast<int>(j), grey); !r) {
-        std::fprintf(stderr, "procamd: test card: %s\n", r.error().c_str());
+        spdlog::error("test card: {}", r.error());
         return cli::kExitFailure;
       }
     }
@@ -96,7 +98,7 @@ int scanOrRun(const HardwareRunOptions& o, unit::HardwareUnit& hu, std::int64_t 
         if (auto r = writeSet(*out, s, u, fig); !r && fig.error.empty()) fig.error = r.error();
       });
   if (!stream) {
-    std::fprintf(stderr, "procamd: %s: %s\n", o.unit_file.c_str(), stream.error().c_str());
+    spdlog::error("{}: {}", o.unit_file, stream.error());
     return cli::kExitBadInput;
   }
   unit::RunHooks hooks;
@@ -104,14 +106,13 @@ int scanOrRun(const HardwareRunOptions& o, unit::HardwareUnit& hu, std::int64_t 
   hooks.on_diagnostics = [&](const unit::UnitStats& s) {
     if (stopRequested()) hu.requestStop();
     if (o.progress)
-      std::fprintf(stderr, "\r\033[Kprocamd: [%s] frame %lld of %lld, %llu code sets",
-                   o.mode.c_str(), static_cast<long long>(s.frames), static_cast<long long>(frames),
-                   static_cast<unsigned long long>(fig.sets));
+      logging::progress(o.mode,
+                        fmt::format("frame {} of {}, {} code sets", s.frames, frames, fig.sets));
   };
   std::printf("procamd: %s on hardware: %lld frames (plan cycle %zu frames)\n", o.mode.c_str(),
               static_cast<long long>(frames), hu.plan().frames.size());
   auto r = hu.run(frames, hooks);
-  if (o.progress) std::fputc('\n', stderr);
+  if (o.progress) logging::endProgress();
   const unit::UnitStats s = hu.stats();
   const auto& c = stream->counters();
   std::string md = "# procamd " + o.mode + " on hardware: " + u.name + "\n\n";
@@ -136,25 +137,25 @@ int scanOrRun(const HardwareRunOptions& o, unit::HardwareUnit& hu, std::int64_t 
   if (!r) md += "\nStopped by an error: " + r.error() + "\n";
   if (stopRequested()) md += "\nStopped by a signal.\n";
   if (auto w = out->writeText("report.md", md); !w) {
-    std::fprintf(stderr, "procamd: %s\n", w.error().c_str());
+    spdlog::error("{}", w.error());
     return cli::kExitFailure;
   }
   std::fputs(unitReport(s).c_str(), stdout);
   std::printf("code sets decoded: %llu; report: %s\n", static_cast<unsigned long long>(c.completed),
               (o.out_dir / "report.md").c_str());
   if (!r) {
-    std::fprintf(stderr, "procamd: %s\n", r.error().c_str());
+    spdlog::error("{}", r.error());
     return cli::kExitFailure;
   }
   if (!fig.error.empty()) {
-    std::fprintf(stderr, "procamd: %s\n", fig.error.c_str());
+    spdlog::error("{}", fig.error);
     return cli::kExitFailure;
   }
   return cli::kExitOk;
 }
 
 void progressLine(bool on, const std::string& stage, const std::string& text) {
-  if (on) std::fprintf(stderr, "\r\033[Kprocamd: [%s] %s", stage.c_str(), text.c_str());
+  if (on) logging::progress(stage, text);
 }
 
 std::string runReport(const HardwareRunOptions& o, unit::HardwareUnit& hu) {
@@ -168,18 +169,18 @@ std::string runReport(const HardwareRunOptions& o, unit::HardwareUnit& hu) {
 // Writes report.md and says where; the exit code of the stages.
 int finish(const HardwareRunOptions& o, const OutputDir& out, JobReport& report,
            unit::HardwareUnit& hu, const std::expected<void, std::string>& done) {
-  if (o.progress) std::fputc('\n', stderr);
+  if (o.progress) logging::endProgress();
   report.section("The unit", runReport(o, hu));
   if (!done) report.section("Stopped by an error", done.error() + "\n");
   if (stopRequested()) report.section("Stopped", "A signal asked the unit to stop.\n");
   if (auto w = report.write(out); !w) {
-    std::fprintf(stderr, "procamd: %s\n", w.error().c_str());
+    spdlog::error("{}", w.error());
     return cli::kExitFailure;
   }
   std::fputs(unitReport(hu.stats()).c_str(), stdout);
   std::printf("report: %s\n", (o.out_dir / "report.md").c_str());
   if (!done) {
-    std::fprintf(stderr, "procamd: %s\n", done.error().c_str());
+    spdlog::error("{}", done.error());
     return cli::kExitFailure;
   }
   return cli::kExitOk;
@@ -194,7 +195,7 @@ int calibrateMode(const HardwareRunOptions& o, unit::HardwareUnit& hu, const Out
   } else {
     auto board = vision::parseBoardSpec(o.board);
     if (!board) {
-      std::fprintf(stderr, "procamd: --board: %s\n", board.error().c_str());
+      spdlog::error("--board: {}", board.error());
       return cli::kExitBadInput;
     }
     TechnicianOptions t;
@@ -204,7 +205,7 @@ int calibrateMode(const HardwareRunOptions& o, unit::HardwareUnit& hu, const Out
         technicianBoardSession(capture, hu.unit(), t, o.input ? *o.input : std::cin, std::cerr);
   }
   if (!session) {
-    std::fprintf(stderr, "procamd: %s\n", session.error().c_str());
+    spdlog::error("{}", session.error());
     return cli::kExitBadInput;
   }
   JobReport report("procamd calibrate on hardware: " + hu.unit().name);
@@ -230,7 +231,7 @@ int calibratedMode(const HardwareRunOptions& o, unit::HardwareUnit& hu, sched::C
   if (o.mode == "run" && !stopRequested()) {
     auto tracker = unitViewerTracker(hu.unit(), o.tracker_listen);
     if (!tracker) {
-      std::fprintf(stderr, "procamd: %s\n", tracker.error().c_str());
+      spdlog::error("{}", tracker.error());
       return cli::kExitBadInput;
     }
     HardwareDisplayOptions d;
@@ -240,11 +241,9 @@ int calibratedMode(const HardwareRunOptions& o, unit::HardwareUnit& hu, sched::C
     d.look_at_mm = o.look_at_mm;
     d.on_frame = o.on_display_frame;
     d.progress = [&](const std::string& l) { progressLine(o.progress, "run", l); };
-    // Each drift and autocalibration as it happens, on a line of its own (the progress line,
-    // when on, is cleared first and drawn again by the next progress call).
-    d.on_event = [&](const std::string& l) {
-      std::fprintf(stderr, "%sprocamd: [run] %s\n", o.progress ? "\r\033[K" : "", l.c_str());
-    };
+    // Each drift and autocalibration as it happens, on a line of its own (a progress line
+    // shown is cleared first and drawn again by the next progress call).
+    d.on_event = [&](const std::string& l) { spdlog::info("[run] {}", l); };
     auto shown = displayOnUnit(hu, clock, calib, scan->model, **tracker, d);
     if (shown) {
       std::string md = shown->markdown;
@@ -279,25 +278,23 @@ int runHardware(const HardwareRunOptions& o) {
 int runHardware(const HardwareRunOptions& o, const unit::HardwareDevices& devices,
                 sched::Clock& clock) {
   if (o.mode != "timing" && o.mode != "calibrate" && o.mode != "scan" && o.mode != "run") {
-    std::fprintf(stderr,
-                 "procamd: --mode %s without --simulate: expected timing, calibrate, scan or run\n",
-                 o.mode.c_str());
+    spdlog::error("--mode {} without --simulate: expected timing, calibrate, scan or run", o.mode);
     return cli::kExitBadInput;
   }
   if (o.mode == "calibrate" && o.board.empty() && !o.board_session) {
-    std::fprintf(stderr,
-                 "procamd: --mode calibrate without --simulate needs --board chess:COLSxROWS:MM "
-                 "(the printed board's inner corners and square size)\n");
+    spdlog::error(
+        "--mode calibrate without --simulate needs --board chess:COLSxROWS:MM (the printed "
+        "board's inner corners and square size)");
     return cli::kExitBadInput;
   }
   if (o.mode == "calibrate" && !o.board.empty())
     if (auto b = vision::parseBoardSpec(o.board); !b) {
-      std::fprintf(stderr, "procamd: --board: %s\n", b.error().c_str());
+      spdlog::error("--board: {}", b.error());
       return cli::kExitBadInput;
     }
   auto u = hw::loadUnitFile(o.unit_file);
   if (!u) {
-    std::fprintf(stderr, "procamd: %s\n", u.error().c_str());
+    spdlog::error("{}", u.error());
     return cli::kExitBadInput;
   }
   // A given calibration is read and checked before any device is opened or anything written.
@@ -305,32 +302,34 @@ int runHardware(const HardwareRunOptions& o, const unit::HardwareDevices& device
   if (!o.calibration_file.empty() && (o.mode == "scan" || o.mode == "run")) {
     auto c = unit::readUnitCalibration(o.calibration_file);
     if (!c) {
-      std::fprintf(stderr, "procamd: --calib: %s\n", c.error().c_str());
+      spdlog::error("--calib: {}", c.error());
       return cli::kExitBadInput;
     }
     if (auto ok = checkCalibrationForUnit(*c, *u, o.calibration_file); !ok) {
-      std::fprintf(stderr, "procamd: %s\n", ok.error().c_str());
+      spdlog::error("{}", ok.error());
       return cli::kExitBadInput;
     }
     calib = std::move(*c);
   }
   auto plan = sched::buildPlan(u->plan, u->timing);
   if (!plan) {
-    std::fprintf(stderr, "procamd: %s: plan: %s\n", o.unit_file.c_str(), plan.error().c_str());
+    spdlog::error("{}: plan: {}", o.unit_file, plan.error());
     return cli::kExitBadInput;
   }
   const auto violations = sched::validatePlan(*plan, u->timing);
   if (!violations.empty()) {
-    std::fprintf(stderr, "procamd: %s: the plan breaks %zu timing rule(s):\n", o.unit_file.c_str(),
-                 violations.size());
-    for (const auto& v : violations) std::fprintf(stderr, "  %s\n", v.describe().c_str());
+    // One message, a rule a line: one journal entry, the text it always was on a terminal.
+    std::string message =
+        fmt::format("{}: the plan breaks {} timing rule(s):", o.unit_file, violations.size());
+    for (const auto& v : violations) message += "\n  " + v.describe();
+    spdlog::error("{}", message);
     return cli::kExitFailure;
   }
   unit::HardwareUnitOptions hopt;
   hopt.v4l2_trigger_control = o.trigger_control;
   auto hu = unit::HardwareUnit::open(*u, clock, devices, hopt);
   if (!hu) {
-    std::fprintf(stderr, "procamd: %s\n", hu.error().c_str());
+    spdlog::error("{}", hu.error());
     return cli::kExitFailure;
   }
   std::printf(
@@ -344,7 +343,7 @@ int runHardware(const HardwareRunOptions& o, const unit::HardwareDevices& device
   if (o.mode == "calibrate" || calib) {
     auto out = OutputDir::open(o.out_dir);
     if (!out) {
-      std::fprintf(stderr, "procamd: --out: %s\n", out.error().c_str());
+      spdlog::error("--out: {}", out.error());
       return cli::kExitBadInput;
     }
     if (o.mode == "calibrate") return calibrateMode(o, **hu, *out);
@@ -368,25 +367,23 @@ int runHardware(const HardwareRunOptions& o, const unit::HardwareDevices& device
               static_cast<double>(frames * period.count()) / 1e9,
               clock.simulated() ? "simulated" : "monotonic");
   auto r = (*hu)->run(frames, hooks);
-  if (!(*hu)->realtimeWarning().empty())
-    std::fprintf(stderr, "procamd: %s\n", (*hu)->realtimeWarning().c_str());
+  // The unit runs on without real-time scheduling: degraded, not failed.
+  if (!(*hu)->realtimeWarning().empty()) spdlog::warn("{}", (*hu)->realtimeWarning());
   const unit::UnitStats s = (*hu)->stats();
   std::fputs(s.last_run.report().c_str(), stdout);
   std::fputs(unitReport(s).c_str(), stdout);
   std::fputs((*hu)->counters().report().c_str(), stdout);
   if (!r) {
-    std::fprintf(stderr, "procamd: %s\n", r.error().c_str());
+    spdlog::error("{}", r.error());
     return cli::kExitFailure;
   }
   if (s.last_run.lock_state != sched::LockState::Locked) {
-    std::fprintf(stderr,
-                 "procamd: %s: the frame lock ended '%s' after %lld frames: expected it locked "
-                 "to projector %s's frame-start edges (%llu edges seen on its "
-                 "frame_start_line)\n",
-                 o.unit_file.c_str(), sched::lockStateName(s.last_run.lock_state),
-                 static_cast<long long>(frames),
-                 u->projectors[static_cast<std::size_t>((*hu)->edgeProjector())].name.c_str(),
-                 static_cast<unsigned long long>((*hu)->counters().frame_edges));
+    spdlog::error(
+        "{}: the frame lock ended '{}' after {} frames: expected it locked to projector {}'s "
+        "frame-start edges ({} edges seen on its frame_start_line)",
+        o.unit_file, sched::lockStateName(s.last_run.lock_state), frames,
+        u->projectors[static_cast<std::size_t>((*hu)->edgeProjector())].name,
+        (*hu)->counters().frame_edges);
     return cli::kExitFailure;
   }
   return cli::kExitOk;

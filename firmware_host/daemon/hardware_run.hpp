@@ -45,7 +45,7 @@ struct HardwareRunOptions {
   std::filesystem::path out_dir = "out";
   std::int64_t frames = 600;          // run mode
   std::uint32_t trigger_control = 0;  // V4L2 vendor control id for external trigger
-  bool progress = false;
+  bool progress = false;              // stage and frame progress (logging/progress.hpp)
   // calibrate
   std::string board;              // "chess:COLSxROWS:MM"
   int views = 5;                  // per projector

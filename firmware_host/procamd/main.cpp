@@ -3,8 +3,6 @@
 // the one the unit file names) on the lockstep simulated clock, through the same driver code as on
 // hardware: calibrate, scan, then display to the walking viewer while scanning (docs/procamd.md).
 // --mode timing runs the executive alone, for the timing figures.
-#include <unistd.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -18,6 +16,7 @@
 #include "firmware_host/daemon/daemon_run.hpp"
 #include "firmware_host/daemon/hardware_run.hpp"
 #include "firmware_host/daemon/signals.hpp"
+#include "firmware_host/logging/log.hpp"
 #include "firmware_host/sim_job/console_run.hpp"
 #include "firmware_host/sim_job/unit_job.hpp"
 #include "hw/unit_description.hpp"
@@ -125,12 +124,19 @@ int main(int argc, char** argv) {
               "hardware: the cameras' V4L2 vendor control id for external trigger (0x...)", false,
               "0");
   if (auto rc = args.parse(argc, argv)) return *rc;
+  // The log the jobs below write to (docs/ARCHITECTURE.md, "Logging"); the option messages
+  // above and below stay the parser's own stderr lines.
+  if (auto logged = logging::setupLogging("procamd"); !logged) {
+    spdlog::error("{}", logged.error());
+    return cli::kExitBadInput;
+  }
 
   std::uint64_t seed = 0;
   if (!parseCount("--seed", *args.get("--seed"), seed)) return cli::kExitBadInput;
   const std::string mode = *args.get("--mode");
   host::installDaemonSignalHandlers();
-  const bool progress = isatty(STDERR_FILENO) != 0;
+  // A line that rewrites itself on a terminal, stage lines in a pipe or the journal.
+  const bool progress = true;
 
   if (mode == "console" && args.has("--simulate")) {
     host::ConsoleRunOptions copt;

@@ -11,6 +11,7 @@
 #include "firmware_host/console/console_server.hpp"
 #include "firmware_host/daemon/output_dir.hpp"
 #include "firmware_host/daemon/signals.hpp"
+#include "firmware_host/logging/log.hpp"
 #include "firmware_host/rig_calibration/unit_calibration_io.hpp"
 #include "firmware_host/sim_job/job_console.hpp"
 #include "firmware_host/sim_job/sim_unit_console.hpp"
@@ -19,7 +20,7 @@
 namespace procam::host {
 namespace {
 
-// --console HOST:PORT as the server's options; nullopt (message on stderr) when malformed.
+// --console HOST:PORT as the server's options; nullopt (an error logged) when malformed.
 std::optional<console::ServerOptions> listenOptions(const std::string& listen,
                                                     const std::string& token) {
   const auto colon = listen.rfind(':');
@@ -27,8 +28,7 @@ std::optional<console::ServerOptions> listenOptions(const std::string& listen,
   const long port =
       colon == std::string::npos ? -1 : std::strtol(listen.c_str() + colon + 1, &end, 10);
   if (colon == std::string::npos || colon == 0 || *end != '\0' || port < 0 || port > 65535) {
-    std::fprintf(stderr, "procamd: --console '%s': expected HOST:PORT, e.g. 127.0.0.1:8080\n",
-                 listen.c_str());
+    spdlog::error("--console '{}': expected HOST:PORT, e.g. 127.0.0.1:8080", listen);
     return std::nullopt;
   }
   console::ServerOptions sopt;
@@ -54,17 +54,17 @@ int runJobWithConsole(const UnitJobOptions& job) {
   // names and plan before the job's first stage.
   auto desc = hw::loadUnitFile(job.unit_file);
   if (!desc) {
-    std::fprintf(stderr, "procamd: %s\n", desc.error().c_str());
+    spdlog::error("{}", desc.error());
     return cli::kExitBadInput;
   }
   auto backend = console::JobConsole::create(std::move(*desc));
   if (!backend) {
-    std::fprintf(stderr, "procamd: %s\n", backend.error().c_str());
+    spdlog::error("{}", backend.error());
     return cli::kExitBadInput;
   }
   auto server = console::ConsoleServer::start(**backend, *sopt);
   if (!server) {
-    std::fprintf(stderr, "procamd: --console: %s\n", server.error().c_str());
+    spdlog::error("--console: {}", server.error());
     return cli::kExitBadInput;
   }
   printServing(**server, job.console_token, " while the job runs");
@@ -84,12 +84,12 @@ int runConsoleUnit(const ConsoleRunOptions& o) {
   if (!sopt) return cli::kExitBadInput;
   auto desc = hw::loadUnitFile(o.unit_file);
   if (!desc) {
-    std::fprintf(stderr, "procamd: %s\n", desc.error().c_str());
+    spdlog::error("{}", desc.error());
     return cli::kExitBadInput;
   }
   auto inst = hw::sim::loadInstallationFile(o.installation_file);
   if (!inst) {
-    std::fprintf(stderr, "procamd: %s\n", inst.error().c_str());
+    spdlog::error("{}", inst.error());
     return cli::kExitBadInput;
   }
   console::SimUnitConsoleOptions copt;
@@ -97,20 +97,20 @@ int runConsoleUnit(const ConsoleRunOptions& o) {
   if (!o.calibration_file.empty()) {
     auto calib = unit::readUnitCalibration(o.calibration_file);
     if (!calib) {
-      std::fprintf(stderr, "procamd: --calib: %s\n", calib.error().c_str());
+      spdlog::error("--calib: {}", calib.error());
       return cli::kExitBadInput;
     }
     copt.calibration = std::move(*calib);
   }
   auto out = OutputDir::open(o.out_dir);
   if (!out) {
-    std::fprintf(stderr, "procamd: --out: %s\n", out.error().c_str());
+    spdlog::error("--out: {}", out.error());
     return cli::kExitBadInput;
   }
   // The technician's board, parked out of sight until a calibration asks for it.
   unit::SimChessboard board;
   if (auto r = unit::addSimChessboard(*inst, board, o.out_dir); !r) {
-    std::fprintf(stderr, "procamd: calibration board: %s\n", r.error().c_str());
+    spdlog::error("calibration board: {}", r.error());
     return cli::kExitFailure;
   }
   copt.board = board;
@@ -118,17 +118,17 @@ int runConsoleUnit(const ConsoleRunOptions& o) {
   uopt.seed = o.seed;
   auto sim = unit::SimUnit::create(std::move(*desc), std::move(*inst), uopt);
   if (!sim) {
-    std::fprintf(stderr, "procamd: %s\n", sim.error().c_str());
+    spdlog::error("{}", sim.error());
     return cli::kExitBadInput;
   }
   auto unit = console::SimUnitConsole::create(**sim, std::move(copt));
   if (!unit) {
-    std::fprintf(stderr, "procamd: %s\n", unit.error().c_str());
+    spdlog::error("{}", unit.error());
     return cli::kExitBadInput;
   }
   auto server = console::ConsoleServer::start(**unit, *sopt);
   if (!server) {
-    std::fprintf(stderr, "procamd: --console: %s\n", server.error().c_str());
+    spdlog::error("--console: {}", server.error());
     return cli::kExitBadInput;
   }
   (*unit)->start();

@@ -20,8 +20,8 @@
 
 namespace procam::host {
 
-// One line on stderr that rewrites itself ("procamd: [scan] wall_north 3/5 ..."); a plain line
-// per update when stderr is not a terminal.
+// The job's progress ("procamd: [scan] wall_north 3/5 ..."), when the options ask for it:
+// logging::progress draws it on a terminal and logs it elsewhere (logging/progress.hpp).
 class JobProgress {
  public:
   explicit JobProgress(bool enabled) : enabled_(enabled) {}

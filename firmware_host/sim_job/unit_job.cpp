@@ -6,6 +6,8 @@
 
 #include "firmware_host/cli/args.hpp"
 #include "firmware_host/daemon/signals.hpp"
+#include "firmware_host/logging/log.hpp"
+#include "firmware_host/logging/progress.hpp"
 #include "firmware_host/rig_calibration/unit_calibration_io.hpp"
 #include "firmware_host/sim_job/job_stages.hpp"
 
@@ -13,12 +15,12 @@ namespace procam::host {
 
 void JobProgress::update(const std::string& stage, const std::string& text) {
   if (!enabled_) return;
-  std::fprintf(stderr, "\r\033[Kprocamd: [%s] %s", stage.c_str(), text.c_str());
+  logging::progress(stage, text);
   open_ = true;
 }
 
 void JobProgress::done() {
-  if (enabled_ && open_) std::fputc('\n', stderr);
+  if (enabled_ && open_) logging::endProgress();
   open_ = false;
 }
 
@@ -72,18 +74,17 @@ std::expected<void, std::string> runStages(JobContext& c) {
 
 int runUnitJob(const UnitJobOptions& o) {
   if (o.mode != JobMode::All && o.mode != JobMode::Calibrate && o.calibration_file.empty()) {
-    std::fprintf(stderr, "procamd: --mode %s needs --calib FILE (written by --mode calibrate)\n",
-                 modeName(o.mode));
+    spdlog::error("--mode {} needs --calib FILE (written by --mode calibrate)", modeName(o.mode));
     return cli::kExitBadInput;
   }
   auto unit = hw::loadUnitFile(o.unit_file);
   if (!unit) {
-    std::fprintf(stderr, "procamd: %s\n", unit.error().c_str());
+    spdlog::error("{}", unit.error());
     return cli::kExitBadInput;
   }
   auto inst = hw::sim::loadInstallationFile(o.installation_file);
   if (!inst) {
-    std::fprintf(stderr, "procamd: %s\n", inst.error().c_str());
+    spdlog::error("{}", inst.error());
     return cli::kExitBadInput;
   }
   // A given calibration is checked before anything is written.
@@ -91,23 +92,22 @@ int runUnitJob(const UnitJobOptions& o) {
   if (o.mode != JobMode::All && o.mode != JobMode::Calibrate) {
     auto calib = unit::readUnitCalibration(o.calibration_file);
     if (!calib) {
-      std::fprintf(stderr, "procamd: --calib: %s\n", calib.error().c_str());
+      spdlog::error("--calib: {}", calib.error());
       return cli::kExitBadInput;
     }
     if (calib->cameras.size() != unit->cameras.size() ||
         calib->projectors.size() != unit->projectors.size()) {
-      std::fprintf(stderr,
-                   "procamd: --calib %s: has %zu camera(s) and %zu projector(s); expected the "
-                   "unit's (%s): %zu and %zu\n",
-                   o.calibration_file.c_str(), calib->cameras.size(), calib->projectors.size(),
-                   o.unit_file.c_str(), unit->cameras.size(), unit->projectors.size());
+      spdlog::error(
+          "--calib {}: has {} camera(s) and {} projector(s); expected the unit's ({}): {} and {}",
+          o.calibration_file, calib->cameras.size(), calib->projectors.size(), o.unit_file,
+          unit->cameras.size(), unit->projectors.size());
       return cli::kExitBadInput;
     }
     given = std::move(*calib);
   }
   auto out = OutputDir::open(o.out_dir);
   if (!out) {
-    std::fprintf(stderr, "procamd: --out: %s\n", out.error().c_str());
+    spdlog::error("--out: {}", out.error());
     return cli::kExitBadInput;
   }
   JobContext c{.options = o,
@@ -128,14 +128,14 @@ int runUnitJob(const UnitJobOptions& o) {
   c.started = c.wall.now();
   // The chessboard's print lives in the output folder: the light transport reads it from there.
   if (auto r = unit::addSimChessboard(c.installation, c.board, o.out_dir); !r) {
-    std::fprintf(stderr, "procamd: calibration board: %s\n", r.error().c_str());
+    spdlog::error("calibration board: {}", r.error());
     return cli::kExitFailure;
   }
   unit::SimUnitOptions uopt;
   uopt.seed = o.seed;
   auto sim = unit::SimUnit::create(c.unit_desc, c.installation, uopt);
   if (!sim) {
-    std::fprintf(stderr, "procamd: %s\n", sim.error().c_str());
+    spdlog::error("{}", sim.error());
     return cli::kExitBadInput;
   }
   c.unit = std::move(*sim);
@@ -151,11 +151,11 @@ int runUnitJob(const UnitJobOptions& o) {
   std::snprintf(tail, sizeof tail, "%.1f s wall in all.\n", c.wallSeconds());
   c.report.section("Run", tail);
   if (auto r = c.report.write(c.out); !r) {
-    std::fprintf(stderr, "procamd: %s\n", r.error().c_str());
+    spdlog::error("{}", r.error());
     return cli::kExitFailure;
   }
   if (!done) {
-    std::fprintf(stderr, "procamd: %s\n", done.error().c_str());
+    spdlog::error("{}", done.error());
     return cli::kExitFailure;
   }
   std::printf("procamd: done in %.1f s; report: %s\n", c.wallSeconds(),

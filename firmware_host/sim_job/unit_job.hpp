@@ -30,7 +30,7 @@ struct UnitJobOptions {
   bool move_board = true;          // half way through the run
   bool knock_projector = true;     // after the board: autocalibration
   std::uint64_t seed = 1;
-  bool progress = false;  // a progress line on stderr
+  bool progress = false;  // stage and frame progress (logging/progress.hpp)
   std::string console;    // "HOST:PORT" to serve the diagnostics console ("" none)
   std::string console_token;
   // The diagnostics console's backend for the job (console_run.hpp serves it): the display
@@ -38,7 +38,7 @@ struct UnitJobOptions {
   console::JobConsole* live_console = nullptr;
 };
 
-// The process exit code: 0 done, 1 a stage failed, 2 bad input (message on stderr).
+// The process exit code: 0 done, 1 a stage failed, 2 bad input (an error logged).
 int runUnitJob(const UnitJobOptions& options);
 
 }  // namespace procam::host
