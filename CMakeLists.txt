@@ -34,6 +34,15 @@ if(PROCAM_SANITIZE)
   add_link_options(-fsanitize=${PROCAM_SANITIZE})
 endif()
 
+# LLVM's linker when installed (Debian's lld, in scripts/packages.txt): about a hundred programs
+# link the same static libraries, and lld links one of the larger tests in 0.35 s against
+# 1.35 s for GNU ld (measured, 2-vCPU VM).
+include(CheckLinkerFlag)
+check_linker_flag(CXX -fuse-ld=lld PROCAM_HAVE_LLD)
+if(PROCAM_HAVE_LLD)
+  add_link_options(-fuse-ld=lld)
+endif()
+
 # ccache when installed: rebuilds of unchanged files (another build folder, a branch switched
 # back) cost nothing. The sloppiness lets it cache the files that use the precompiled headers.
 find_program(PROCAM_CCACHE ccache)

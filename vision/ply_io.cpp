@@ -85,14 +85,6 @@ class Body {
   std::istringstream ascii_;
 };
 
-template <class T>
-void put(std::string& out, T v) {
-  static_assert(std::endian::native == std::endian::little, "PLY writer assumes little-endian");
-  char b[sizeof v];
-  std::memcpy(b, &v, sizeof v);
-  out.append(b, sizeof v);
-}
-
 }  // namespace
 
 std::expected<PlyContent, std::string> readPly(const std::filesystem::path& path) {
@@ -237,22 +229,33 @@ std::expected<PlyContent, std::string> readPly(const std::filesystem::path& path
   return out;
 }
 
+std::string plyHeader(std::string_view comment, std::size_t vertices,
+                      const std::vector<std::string>& vertex_properties,
+                      std::optional<std::size_t> triangles) {
+  std::string out = "ply\nformat binary_little_endian 1.0\ncomment ";
+  out.append(comment);
+  out += "\nelement vertex " + std::to_string(vertices) + "\n";
+  for (const auto& p : vertex_properties) out += "property " + p + "\n";
+  if (triangles)
+    out +=
+        "element face " + std::to_string(*triangles) + "\nproperty list uchar int vertex_indices\n";
+  return out + "end_header\n";
+}
+
 std::expected<void, std::string> writeCloudPly(const std::filesystem::path& path,
                                                const PointCloud& cloud) {
   const bool normals = cloud.hasNormals();
   const bool refl = cloud.hasReflectance();
-  std::string out = "ply\nformat binary_little_endian 1.0\ncomment procam surface model\n";
-  out += "element vertex " + std::to_string(cloud.points.size()) + "\n";
-  out += "property float x\nproperty float y\nproperty float z\n";
-  if (normals) out += "property float nx\nproperty float ny\nproperty float nz\n";
-  if (refl) out += "property float reflectance\n";
-  out += "end_header\n";
+  std::vector<std::string> properties = {"float x", "float y", "float z"};
+  if (normals) properties.insert(properties.end(), {"float nx", "float ny", "float nz"});
+  if (refl) properties.push_back("float reflectance");
+  std::string out = plyHeader("procam surface model", cloud.points.size(), properties);
   out.reserve(out.size() + cloud.points.size() * 28);
   for (std::size_t i = 0; i < cloud.points.size(); ++i) {
-    for (int k = 0; k < 3; ++k) put(out, cloud.points[i][k]);
+    for (int k = 0; k < 3; ++k) plyAppend(out, cloud.points[i][k]);
     if (normals)
-      for (int k = 0; k < 3; ++k) put(out, cloud.normals[i][k]);
-    if (refl) put(out, cloud.reflectance[i]);
+      for (int k = 0; k < 3; ++k) plyAppend(out, cloud.normals[i][k]);
+    if (refl) plyAppend(out, cloud.reflectance[i]);
   }
   return writeBytesAtomically(path, out);
 }
@@ -260,19 +263,17 @@ std::expected<void, std::string> writeCloudPly(const std::filesystem::path& path
 std::expected<void, std::string> writeMeshPly(const std::filesystem::path& path,
                                               const TriangleMesh& mesh) {
   const bool refl = mesh.hasReflectance();
-  std::string out = "ply\nformat binary_little_endian 1.0\ncomment procam surface model\n";
-  out += "element vertex " + std::to_string(mesh.vertices.size()) + "\n";
-  out += "property float x\nproperty float y\nproperty float z\n";
-  if (refl) out += "property float reflectance\n";
-  out += "element face " + std::to_string(mesh.faces.size()) + "\n";
-  out += "property list uchar int vertex_indices\nend_header\n";
+  std::vector<std::string> properties = {"float x", "float y", "float z"};
+  if (refl) properties.push_back("float reflectance");
+  std::string out =
+      plyHeader("procam surface model", mesh.vertices.size(), properties, mesh.faces.size());
   for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
-    for (int k = 0; k < 3; ++k) put(out, mesh.vertices[i][k]);
-    if (refl) put(out, mesh.reflectance[i]);
+    for (int k = 0; k < 3; ++k) plyAppend(out, mesh.vertices[i][k]);
+    if (refl) plyAppend(out, mesh.reflectance[i]);
   }
   for (const auto& f : mesh.faces) {
-    put(out, static_cast<std::uint8_t>(3));
-    for (int k = 0; k < 3; ++k) put(out, static_cast<std::int32_t>(f[k]));
+    plyAppend(out, static_cast<std::uint8_t>(3));
+    for (int k = 0; k < 3; ++k) plyAppend(out, static_cast<std::int32_t>(f[k]));
   }
   return writeBytesAtomically(path, out);
 }

@@ -1,9 +1,6 @@
 #include "vision/triangulation_io.hpp"
 
-#include <bit>
 #include <cmath>
-#include <cstring>
-#include <fstream>
 #include <system_error>
 #include <vector>
 
@@ -11,6 +8,7 @@
 
 #include "vision/atomic_file.hpp"
 #include "vision/calib_format.hpp"
+#include "vision/ply_io.hpp"
 
 namespace procam::vision {
 
@@ -51,7 +49,6 @@ std::expected<void, std::string> writeDepthTiff(const std::filesystem::path& pat
 
 std::expected<std::size_t, std::string> writePly(const std::filesystem::path& path,
                                                  const cv::Mat& points, const PlyExtras& extras) {
-  static_assert(std::endian::native == std::endian::little, "PLY writer assumes little endian");
   if (points.type() != CV_32FC3) return Err(path.string() + ": point map must be CV_32FC3");
   auto sameSize = [&](const cv::Mat* m, int type1, int type2,
                       const char* what) -> std::expected<void, std::string> {
@@ -73,50 +70,31 @@ std::expected<std::size_t, std::string> writePly(const std::filesystem::path& pa
       const cv::Vec3f p = points.at<cv::Vec3f>(y, x);
       if (std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2])) ++count;
     }
-  std::string header =
-      "ply\nformat binary_little_endian 1.0\ncomment procam scan, camera frame, mm\n";
-  header += "element vertex " + std::to_string(count) + "\n";
-  header += "property float x\nproperty float y\nproperty float z\n";
-  if (extras.colour) header += "property uchar red\nproperty uchar green\nproperty uchar blue\n";
-  if (extras.reflectance) header += "property float reflectance\n";
-  if (extras.ray_gap) header += "property float ray_gap\n";
-  header += "end_header\n";
-
-  auto written = writeAtomically(
-      path, [&](const std::filesystem::path& tmp) -> std::expected<void, std::string> {
-        std::ofstream out(tmp, std::ios::binary);
-        if (!out) return Err(tmp.string() + ": cannot open for writing");
-        out.write(header.data(), static_cast<std::streamsize>(header.size()));
-        std::vector<char> rec;
-        for (int y = 0; y < points.rows; ++y)
-          for (int x = 0; x < points.cols; ++x) {
-            const cv::Vec3f p = points.at<cv::Vec3f>(y, x);
-            if (!(std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]))) continue;
-            rec.clear();
-            auto put = [&](const void* d, std::size_t n) {
-              rec.insert(rec.end(), static_cast<const char*>(d), static_cast<const char*>(d) + n);
-            };
-            put(&p, sizeof p);
-            if (extras.colour) {
-              unsigned char rgb[3];
-              if (extras.colour->type() == CV_8UC3) {
-                const cv::Vec3b c = extras.colour->at<cv::Vec3b>(y, x);
-                rgb[0] = c[2];
-                rgb[1] = c[1];
-                rgb[2] = c[0];
-              } else {
-                rgb[0] = rgb[1] = rgb[2] = extras.colour->at<unsigned char>(y, x);
-              }
-              put(rgb, 3);
-            }
-            if (extras.reflectance) put(&extras.reflectance->at<float>(y, x), sizeof(float));
-            if (extras.ray_gap) put(&extras.ray_gap->at<float>(y, x), sizeof(float));
-            out.write(rec.data(), static_cast<std::streamsize>(rec.size()));
-          }
-        out.close();
-        if (!out) return Err(path.string() + ": write failed (disk full?)");
-        return {};
-      });
+  std::vector<std::string> properties = {"float x", "float y", "float z"};
+  if (extras.colour)
+    properties.insert(properties.end(), {"uchar red", "uchar green", "uchar blue"});
+  if (extras.reflectance) properties.push_back("float reflectance");
+  if (extras.ray_gap) properties.push_back("float ray_gap");
+  std::string out = plyHeader("procam scan, camera frame, mm", count, properties);
+  out.reserve(out.size() + count * (12 + (extras.colour ? 3 : 0) + (extras.reflectance ? 4 : 0) +
+                                    (extras.ray_gap ? 4 : 0)));
+  for (int y = 0; y < points.rows; ++y)
+    for (int x = 0; x < points.cols; ++x) {
+      const cv::Vec3f p = points.at<cv::Vec3f>(y, x);
+      if (!(std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]))) continue;
+      for (int k = 0; k < 3; ++k) plyAppend(out, p[k]);
+      if (extras.colour) {
+        if (extras.colour->type() == CV_8UC3) {
+          const cv::Vec3b c = extras.colour->at<cv::Vec3b>(y, x);  // BGR: PLY wants red first
+          for (int k = 2; k >= 0; --k) plyAppend(out, c[k]);
+        } else {
+          for (int k = 0; k < 3; ++k) plyAppend(out, extras.colour->at<unsigned char>(y, x));
+        }
+      }
+      if (extras.reflectance) plyAppend(out, extras.reflectance->at<float>(y, x));
+      if (extras.ray_gap) plyAppend(out, extras.ray_gap->at<float>(y, x));
+    }
+  auto written = writeBytesAtomically(path, out);
   if (!written) return Err(written.error());
   return count;
 }
