@@ -1,6 +1,9 @@
 #include "sched/simulated_clock.hpp"
 
+#include <time.h>
+
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 
@@ -14,6 +17,13 @@ struct SimulatedClock::Participant {
   WakeLatency* latency = nullptr;
   std::condition_variable cv;
   bool entered = false;
+  // Charged mode, touched by the participant's own thread only: whether it holds the baton, when
+  // (unit time) its current run began and its thread's CPU time then.
+  bool running = false;
+  std::int64_t run_start_ns = 0, cpu_start_ns = 0;
+  // The earliest it may resume: the end of what it computed before it waited (a notification
+  // stamped earlier does not send it back in time).
+  std::int64_t ready_ns = 0;
 };
 
 namespace {
@@ -21,6 +31,12 @@ namespace {
 // The participant of the calling thread, per clock. A thread sits on at most one simulated clock.
 thread_local SimulatedClock* tl_clock = nullptr;
 thread_local SimulatedClock::Participant* tl_participant = nullptr;
+
+std::int64_t threadCpuNanos() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
 
 }  // namespace
 
@@ -50,6 +66,7 @@ class SimSeat final : public Seat {
     participant_.entered = true;
     if (clock_.holder_ == nullptr) clock_.passBaton();
     clock_.awaitBaton(lock, &participant_);
+    clock_.beginRun(&participant_);
   }
 
  private:
@@ -75,10 +92,13 @@ class SimSignal final : public Signal {
     std::unique_lock lock(clock_.mu_);
     if (!notified_) {
       waiter_ = p;
-      p->wake_at = deadline;
+      p->ready_ns = clock_.localNanos(*p);
+      p->wake_at = std::max(deadline, atNanos(p->ready_ns));
       p->order = clock_.order_++;
+      p->running = false;
       clock_.passBaton();
       clock_.awaitBaton(lock, p);
+      clock_.beginRun(p);
       waiter_ = nullptr;
     }
     const bool got = notified_;
@@ -100,7 +120,29 @@ class SimSignal final : public Signal {
   bool notified_ = false;
 };
 
-SimulatedClock::SimulatedClock(TimePoint start) : now_ns_(toNanos(start)) {}
+SimulatedClock::SimulatedClock(TimePoint start, SimulatedClockOptions options)
+    : options_(options), now_ns_(toNanos(start)) {}
+
+TimePoint SimulatedClock::now() const {
+  if (options_.cost == ClockCost::Charged)
+    if (const Participant* p = current(); p != nullptr && p->running)
+      return atNanos(localNanos(*p));
+  return atNanos(now_ns_.load(std::memory_order_acquire));
+}
+
+std::int64_t SimulatedClock::localNanos(const Participant& p) const {
+  if (options_.cost != ClockCost::Charged || !p.running)
+    return now_ns_.load(std::memory_order_acquire);
+  const double used = static_cast<double>(threadCpuNanos() - p.cpu_start_ns) * options_.cpu_scale;
+  return p.run_start_ns + static_cast<std::int64_t>(std::llround(used));
+}
+
+void SimulatedClock::beginRun(Participant* p) {
+  if (options_.cost != ClockCost::Charged) return;
+  p->run_start_ns = std::max(now_ns_.load(std::memory_order_relaxed), p->ready_ns);
+  p->cpu_start_ns = threadCpuNanos();
+  p->running = true;
+}
 
 SimulatedClock::~SimulatedClock() {
   std::lock_guard lock(mu_);
@@ -116,7 +158,8 @@ SimulatedClock::Participant* SimulatedClock::current() const {
 }
 
 void SimulatedClock::attach(Participant* p) {
-  p->wake_at = now();
+  p->wake_at = now();  // charged: the reserving thread's own time
+  p->ready_ns = toNanos(p->wake_at);
   p->order = order_++;
   participants_.push_back(p);
 }
@@ -131,6 +174,7 @@ void SimulatedClock::detach(Participant* p) {
 }
 
 void SimulatedClock::markRunnable(Participant* p, TimePoint at) {
+  at = std::max(at, atNanos(p->ready_ns));
   if (at < p->wake_at) {
     p->wake_at = at;
     p->order = order_++;
@@ -173,12 +217,17 @@ TimePoint SimulatedClock::sleepUntil(TimePoint deadline) {
   }
   std::unique_lock lock(mu_);
   waits_.fetch_add(1, std::memory_order_relaxed);
-  // Like clock_nanosleep with an absolute deadline already past: back at once, no latency.
-  if (deadline <= now()) return now();
+  // Like clock_nanosleep with an absolute deadline already past: back at once, no latency (in
+  // charged mode this is a thread that computed past its deadline: it is late).
+  const TimePoint at = now();
+  if (deadline <= at) return at;
+  p->ready_ns = toNanos(at);
   p->wake_at = p->latency ? deadline + p->latency->next() : deadline;
   p->order = order_++;
+  p->running = false;
   passBaton();
   awaitBaton(lock, p);
+  beginRun(p);
   return now();
 }
 

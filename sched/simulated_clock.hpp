@@ -4,6 +4,16 @@
 // thread runs at a time; the next to run is the one with the earliest wake time, ties broken by
 // the order in which threads began waiting. So the same program and seeds give the same sequence
 // of events on every run (I9), however the host schedules the real threads.
+//
+// Charged mode (DESIGN.md I11) also charges the time the work really takes: while a seated thread
+// holds the baton its own clock runs on by the CPU time it uses (CLOCK_THREAD_CPUTIME_ID) times
+// cpu_scale, so now() read inside a computation moves, a wait begins at the end of what the
+// thread computed, a deadline already passed returns at once (late), and a notification is
+// stamped with the notifier's time at the notify. Every seated thread stands for a thread on its
+// own core of the target: they run in parallel in unit time (a worker's 33 ms computation does not
+// delay the real-time thread's next wake), while the host still runs one at a time in the order
+// of their unit times. Charged runs are not reproducible bit for bit (measured costs vary); free
+// mode is, and stays the default here.
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
@@ -14,19 +24,35 @@
 
 namespace procam::sched {
 
+// What computing costs on the clock.
+enum class ClockCost {
+  Free,     // nothing: time moves only at waits
+  Charged,  // the seated thread's CPU time, times cpu_scale
+};
+
+struct SimulatedClockOptions {
+  ClockCost cost = ClockCost::Free;
+  // Unit time per host CPU second (the target's speed against this machine: 2.0 for a CPU half
+  // as fast).
+  double cpu_scale = 1.0;
+};
+
 class SimulatedClock final : public Clock {
  public:
-  explicit SimulatedClock(TimePoint start = atNanos(0));
+  explicit SimulatedClock(TimePoint start = atNanos(0), SimulatedClockOptions options = {});
   ~SimulatedClock() override;
   SimulatedClock(const SimulatedClock&) = delete;
   SimulatedClock& operator=(const SimulatedClock&) = delete;
 
-  TimePoint now() const override { return atNanos(now_ns_.load(std::memory_order_acquire)); }
+  // The calling thread's time: in charged mode a seated thread's own clock while it runs, else
+  // the clock's (the earliest time any seated thread can still act at).
+  TimePoint now() const override;
   TimePoint sleepUntil(TimePoint deadline) override;
   std::unique_ptr<Signal> makeSignal() override;
   std::unique_ptr<Seat> reserveSeat(WakeLatency* latency = nullptr) override;
   bool simulated() const override { return true; }
 
+  const SimulatedClockOptions& options() const { return options_; }
   // Number of timed waits served; a cheap progress figure for benchmarks.
   std::uint64_t waits() const { return waits_.load(std::memory_order_relaxed); }
 
@@ -43,7 +69,11 @@ class SimulatedClock final : public Clock {
   void awaitBaton(std::unique_lock<std::mutex>& lock, Participant* p);
   void markRunnable(Participant* p, TimePoint at);
   Participant* current() const;
+  // The participant's own time while it runs (charged mode), and the start of a run.
+  std::int64_t localNanos(const Participant& p) const;
+  void beginRun(Participant* p);
 
+  const SimulatedClockOptions options_;
   mutable std::mutex mu_;
   std::atomic<std::int64_t> now_ns_;
   std::atomic<std::uint64_t> waits_{0};

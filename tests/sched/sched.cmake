@@ -1,5 +1,6 @@
 procam_add_test(NAME sched_time_tests LABEL unit
   SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_frame_grid.cpp ${CMAKE_CURRENT_LIST_DIR}/test_simulated_clock.cpp
+          ${CMAKE_CURRENT_LIST_DIR}/test_charged_clock.cpp
           ${CMAKE_CURRENT_LIST_DIR}/test_wake_latency.cpp ${CMAKE_CURRENT_LIST_DIR}/test_statistics.cpp
   LIBS procam_sched)
 procam_add_test(NAME sched_plan_tests LABEL unit

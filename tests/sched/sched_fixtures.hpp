@@ -1,10 +1,28 @@
 #pragma once
 // A unit description for sched tests, built in code so these tests need no YAML: one DLPC350-like
 // projector at 60 Hz, 24 slots, and cameras with a 20 us settle margin and small trigger latency.
+#include <time.h>
+
+#include <cstdint>
+
 #include "sched/plan_builder.hpp"
 #include "sched/unit_timing.hpp"
 
 namespace procam::sched::test {
+
+// Spins until the calling thread has used `amount` of CPU time: real work for the charged clock,
+// the same charge however loaded the host is.
+inline void burnCpu(Nanos amount) {
+  auto cpu = [] {
+    timespec ts{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+  };
+  const std::int64_t until = cpu() + amount.count();
+  volatile std::uint64_t sink = 0;
+  while (cpu() < until)
+    for (int i = 0; i < 1000; ++i) sink = sink + static_cast<std::uint64_t>(i);
+}
 
 inline UnitTiming testUnit(int projectors = 1, int cameras = 1) {
   using std::chrono::microseconds;

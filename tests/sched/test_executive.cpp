@@ -215,6 +215,31 @@ TEST(Executive, RealtimeTaskOverrunIsCounted) {
   EXPECT_FALSE(exec.bind("nope", {}).has_value());
 }
 
+// On the charged clock (I11) work that really takes 5 ms of CPU in decode's 2 ms budget is an
+// overrun because it took that long, not because a test slept; the real-time thread, on its own
+// core, keeps every frame and its own task's budget.
+TEST(Executive, ChargedWorkBeyondItsBudgetOverruns) {
+  SimulatedClock clock(TimePoint{}, {ClockCost::Charged, 1.0});
+  auto cfg = config(PlanKind::DisplayOnly);
+  Executive exec(clock, cfg, nullptr);
+  ASSERT_TRUE(exec.bind("decode", [](const TaskContext& ctx) {
+    if (ctx.frame % 10 == 0) test::burnCpu(milliseconds(5));
+  }));
+  exec.run(100);
+  const auto s = exec.stats();
+  EXPECT_EQ(s.frames, 100);
+  EXPECT_EQ(s.frames_skipped, 0);
+  for (const auto& t : s.tasks) {
+    if (t.name == "decode") {
+      EXPECT_EQ(t.overruns, 10u);
+      EXPECT_GE(t.max, milliseconds(5));
+    }
+    if (t.name == "present") {
+      EXPECT_EQ(t.overruns, 0u);
+    }
+  }
+}
+
 std::uint64_t hashOfRun(std::int64_t frames, std::uint64_t seed) {
   SimulatedClock clock;
   RecordingTriggerSink sink(16);

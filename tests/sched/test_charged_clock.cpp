@@ -1,0 +1,142 @@
+// The simulated clock in charged mode (DESIGN.md I11): a seated thread's computation costs its
+// CPU time on its own clock, other seated threads run in parallel in unit time, and what a
+// thread hands over carries the time it was handed over. Work is real CPU time (a spin on
+// CLOCK_THREAD_CPUTIME_ID), so every bound below holds however loaded the host is.
+#include <gtest/gtest.h>
+
+#include <thread>
+#include <vector>
+
+#include "sched/simulated_clock.hpp"
+#include "tests/sched/sched_fixtures.hpp"
+
+namespace procam::sched {
+namespace {
+
+using std::chrono::microseconds;
+using std::chrono::milliseconds;
+using test::burnCpu;
+
+SimulatedClockOptions charged(double scale = 1.0) {
+  return {ClockCost::Charged, scale};
+}
+
+TEST(ChargedClock, ComputingMovesTheThreadsOwnClockAndMakesItLate) {
+  SimulatedClock clock(atNanos(0), charged());
+  auto seat = clock.reserveSeat();
+  seat->enter();
+  const TimePoint t0 = clock.now();
+  burnCpu(milliseconds(5));
+  const TimePoint t1 = clock.now();
+  EXPECT_GE(t1 - t0, milliseconds(5));
+  EXPECT_LT(t1 - t0, milliseconds(500));  // charged CPU, not wall or process time
+  // A deadline inside what it computed has passed: the wait returns at once, late.
+  const TimePoint woke = clock.sleepUntil(t0 + milliseconds(1));
+  EXPECT_GE(woke, t1);
+  // A deadline ahead is met exactly (the wait itself costs nothing measurable).
+  const TimePoint ahead = woke + milliseconds(10);
+  EXPECT_LT(clock.sleepUntil(ahead) - ahead, microseconds(50));
+}
+
+TEST(ChargedClock, TheScaleStandsForASlowerTarget) {
+  SimulatedClock clock(atNanos(0), charged(3.0));
+  auto seat = clock.reserveSeat();
+  seat->enter();
+  const TimePoint t0 = clock.now();
+  burnCpu(milliseconds(2));
+  EXPECT_GE(clock.now() - t0, milliseconds(6));
+}
+
+TEST(ChargedClock, FreeModeChargesNothing) {
+  SimulatedClock clock(atNanos(7));
+  auto seat = clock.reserveSeat();
+  seat->enter();
+  burnCpu(milliseconds(2));
+  EXPECT_EQ(toNanos(clock.now()), 7);
+}
+
+// A worker computing 8 ms and a periodic thread waking every millisecond: they stand for two
+// cores, so the periodic thread keeps its deadlines while the worker computes, and the worker
+// resumes at the end of its own computation.
+TEST(ChargedClock, AWorkersComputationDoesNotDelayAnotherThread) {
+  SimulatedClock clock(atNanos(0), charged());
+  auto periodic_seat = clock.reserveSeat();
+  auto worker_seat = clock.reserveSeat();
+  std::vector<Nanos> lateness;
+  TimePoint worker_done{}, worker_woke{};
+  std::thread periodic([&, s = std::move(periodic_seat)]() mutable {
+    s->enter();
+    for (int i = 1; i <= 20; ++i) {
+      const TimePoint deadline = atNanos(i * 1'000'000);
+      lateness.push_back(clock.sleepUntil(deadline) - deadline);
+    }
+  });
+  std::thread worker([&, s = std::move(worker_seat)]() mutable {
+    s->enter();
+    burnCpu(milliseconds(8));
+    worker_done = clock.now();
+    worker_woke = clock.sleepUntil(atNanos(2'000'000));  // already past for the worker
+  });
+  periodic.join();
+  worker.join();
+  ASSERT_EQ(lateness.size(), 20u);
+  for (std::size_t i = 0; i < lateness.size(); ++i)
+    EXPECT_LT(lateness[i], microseconds(50)) << "wake " << i + 1;
+  EXPECT_GE(worker_done, atNanos(8'000'000));
+  EXPECT_GE(worker_woke, worker_done);
+}
+
+// A notification made after 3 ms of computing wakes the waiter at 3 ms, not at the time the
+// notifier's run began.
+TEST(ChargedClock, ANotificationCarriesTheNotifiersTime) {
+  SimulatedClock clock(atNanos(0), charged());
+  auto signal = clock.makeSignal();
+  auto waiter_seat = clock.reserveSeat();
+  auto notifier_seat = clock.reserveSeat();
+  TimePoint notified_at{}, woke{};
+  std::thread waiter([&, s = std::move(waiter_seat)]() mutable {
+    s->enter();
+    EXPECT_TRUE(signal->waitUntil(atNanos(1'000'000'000)));
+    woke = clock.now();
+  });
+  std::thread notifier([&, s = std::move(notifier_seat)]() mutable {
+    s->enter();
+    burnCpu(milliseconds(3));
+    notified_at = clock.now();
+    signal->notify();
+    clock.sleepUntil(atNanos(100'000'000));
+  });
+  waiter.join();
+  notifier.join();
+  EXPECT_GE(notified_at, atNanos(3'000'000));
+  EXPECT_GE(woke, notified_at);
+  EXPECT_LT(woke - notified_at, microseconds(50));
+}
+
+// A waiter that computed past the notifier's time resumes at the end of its own computation.
+TEST(ChargedClock, ANotificationDoesNotSendAWaiterBackInTime) {
+  SimulatedClock clock(atNanos(0), charged());
+  auto signal = clock.makeSignal();
+  auto waiter_seat = clock.reserveSeat();
+  auto notifier_seat = clock.reserveSeat();
+  TimePoint computed{}, woke{};
+  std::thread waiter([&, s = std::move(waiter_seat)]() mutable {
+    s->enter();
+    burnCpu(milliseconds(6));
+    computed = clock.now();
+    signal->waitUntil(atNanos(1'000'000'000));
+    woke = clock.now();
+  });
+  std::thread notifier([&, s = std::move(notifier_seat)]() mutable {
+    s->enter();
+    clock.sleepUntil(atNanos(1'000'000));
+    signal->notify();
+    clock.sleepUntil(atNanos(100'000'000));
+  });
+  waiter.join();
+  notifier.join();
+  EXPECT_GE(woke, computed);
+}
+
+}  // namespace
+}  // namespace procam::sched
