@@ -30,11 +30,15 @@ if(PROCAM_PCH)
   target_include_directories(procam_pch_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
   target_link_libraries(procam_pch_test PRIVATE GTest::gtest)
   target_precompile_headers(procam_pch_test PRIVATE ${PROCAM_PCH_TEST})
+  # Built like the tests that reuse it (ProcamTest.cmake's -O1): GCC takes a precompiled header
+  # only from the same optimisation level.
+  target_compile_options(procam_pch_test PRIVATE "$<$<CONFIG:RelWithDebInfo>:-O1>")
   add_library(procam_pch_console STATIC ${stub})
   target_include_directories(procam_pch_console SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
   target_link_libraries(procam_pch_console PRIVATE GTest::gtest PkgConfig::HTTPLIB
                                                    nlohmann_json::nlohmann_json)
   target_precompile_headers(procam_pch_console PRIVATE ${PROCAM_PCH_CONSOLE})
+  target_compile_options(procam_pch_console PRIVATE "$<$<CONFIG:RelWithDebInfo>:-O1>")
 endif()
 
 # procam_use_pch(<target> std|cv|test|console)

@@ -4,6 +4,12 @@
 # One GoogleTest executable registered as one CTest test carrying its label. Exit code 77 means
 # "skipped" (a hardware test without its device, a data test without ../shared). Benchmarks use
 # Google Benchmark's main instead of GoogleTest's and are excluded from the test command by label.
+# Test code itself is compiled at -O1 in the CI build (RelWithDebInfo): the code under test is
+# the libraries, at -O2; a test translation unit compiles about 23 % faster at -O1 (measured on
+# three of the heaviest, GCC 12) and -O0 is no faster. Files whose own loops are heavy ask for
+# -O2 themselves (render's reference models). Benchmarks keep the build's flags.
+set(PROCAM_TEST_OPT "$<$<CONFIG:RelWithDebInfo>:-O1>")
+
 function(procam_add_test)
   cmake_parse_arguments(T "" "NAME;LABEL;TIMEOUT;PCH" "SOURCES;LIBS" ${ARGN})
   if(NOT T_NAME OR NOT T_LABEL OR NOT T_SOURCES)
@@ -21,6 +27,7 @@ function(procam_add_test)
       set(T_PCH test)
     endif()
     procam_use_pch(${T_NAME} ${T_PCH})
+    target_compile_options(${T_NAME} PRIVATE ${PROCAM_TEST_OPT})
     target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} procam_test_support GTest::gtest GTest::gmock)
   endif()
   add_test(NAME ${T_NAME} COMMAND ${T_NAME})
@@ -44,6 +51,7 @@ function(procam_add_test_support target)
   endif()
   add_library(${target} STATIC ${S_UNPARSED_ARGUMENTS})
   procam_use_pch(${target} ${S_PCH})
+  target_compile_options(${target} PRIVATE ${PROCAM_TEST_OPT})
   target_link_libraries(${target} PUBLIC ${S_LIBS} procam_test_support GTest::gtest GTest::gmock)
 endfunction()
 

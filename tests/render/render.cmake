@@ -1,7 +1,8 @@
 # Tests of render/ (issue 7); they run on Mesa's llvmpipe in CI through a surfaceless EGL display.
 # The blend test's CPU reference runs millions of glm operations: -O2 even in Debug and sanitizer
 # builds, as the support library (tests/render/CMakeLists.txt).
-set_source_files_properties(${CMAKE_CURRENT_LIST_DIR}/blend_test.cpp PROPERTIES COMPILE_OPTIONS -O2)
+set_source_files_properties(${CMAKE_CURRENT_LIST_DIR}/blend_test.cpp
+                            PROPERTIES COMPILE_OPTIONS -O2 SKIP_PRECOMPILE_HEADERS ON)
 procam_add_test(NAME render_pass2_tests LABEL unit TIMEOUT 120
   SOURCES ${CMAKE_CURRENT_LIST_DIR}/pass2_reference_test.cpp
   LIBS render_test_support procam_render)
