@@ -61,6 +61,11 @@ find_package(yaml-cpp REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_SOURCE_DIR}/cmake")
+# Unity build of the libraries: each library's sources compiled in batches of eight, so the
+# headers they share (OpenCV, the standard library, our own) are parsed and instantiated once a
+# batch rather than once a file (cmake/ProcamTest.cmake). Tests and programs stay one file, one
+# object.
+option(PROCAM_UNITY "Compile each library's sources in unity batches of eight" ON)
 include(ProcamPch)
 include(ProcamTest)
 

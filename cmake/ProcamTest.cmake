@@ -72,6 +72,15 @@ function(procam_add_library target folder)
   if(srcs)
     add_library(${target} STATIC ${srcs})
     procam_use_pch(${target} ${L_PCH})
+    if(PROCAM_UNITY)
+      # A unity file #includes the sources, so GCC takes a class defined in one of them for a
+      # header's and warns about its fields of file-local types: not a problem in a .cpp's Impl.
+      set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
+      # GCC 12 inlines across the joined files and reports impossible std::string sizes there
+      # (the same false -Wstringop-overflow as the release build's, CMakeLists.txt).
+      target_compile_options(${target} PRIVATE -Wno-subobject-linkage
+                             $<$<CXX_COMPILER_ID:GNU>:-Wno-error=stringop-overflow>)
+    endif()
     set(PROCAM_LIB_SCOPE PUBLIC PARENT_SCOPE)
   else()
     add_library(${target} INTERFACE)

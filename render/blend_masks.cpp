@@ -21,7 +21,7 @@ void main() {
 }
 )";
 
-const char* const kFsHead = R"(#version 300 es
+const char* const kBlendFsHead = R"(#version 300 es
 precision highp float;
 in vec3 v_world;
 uniform int self_index;
@@ -50,7 +50,7 @@ float weightAt(sampler2D w, sampler2D d, mat4 clip, vec2 size, float near_z, flo
 )";
 
 std::string generateFragment(int n) {
-  std::string s = std::string(kFsHead) + kGlslDepth;
+  std::string s = std::string(kBlendFsHead) + kGlslDepth;
   for (int j = 0; j < n; ++j) {
     const std::string k = std::to_string(j);
     s += "uniform sampler2D weight" + k + ";\nuniform sampler2D depth" + k +

@@ -8,10 +8,11 @@
 namespace procam::vision {
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kNoCorner = std::numeric_limits<double>::quiet_NaN();
 
 double bilinear(const cv::Mat& img, cv::Point2d p) {
-  if (!(p.x >= 0 && p.y >= 0 && p.x <= img.cols - 1.001 && p.y <= img.rows - 1.001)) return kNaN;
+  if (!(p.x >= 0 && p.y >= 0 && p.x <= img.cols - 1.001 && p.y <= img.rows - 1.001))
+    return kNoCorner;
   const int x = static_cast<int>(p.x), y = static_cast<int>(p.y);
   const double fx = p.x - x, fy = p.y - y;
   const float* r0 = img.ptr<float>(y);

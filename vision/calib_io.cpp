@@ -11,7 +11,7 @@ namespace procam::vision {
 
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kNoValue = std::numeric_limits<double>::quiet_NaN();
 
 using Err = std::unexpected<std::string>;
 
@@ -63,7 +63,7 @@ struct Reader {
 
   double optionalReal(const cv::FileNode& parent, const std::string& key) const {
     const cv::FileNode n = parent[key];
-    if (n.empty() || !(n.isReal() || n.isInt())) return kNaN;
+    if (n.empty() || !(n.isReal() || n.isInt())) return kNoValue;
     return n.real();
   }
 

@@ -14,7 +14,7 @@ namespace {
 namespace ad = autodiff;
 
 // A chessboard corner seen by the camera: (camera intrinsics, board -> camera).
-struct CornerResidual {
+struct BoardCornerResidual {
   cv::Point3f model;
   cv::Point2f seen;
   double weight;
@@ -32,7 +32,7 @@ struct CornerResidual {
 
 // A dense point: the camera pixel's ray meets the board plane and the point is projected into
 // the projector: (camera intrinsics, projector intrinsics, camera -> projector, board -> camera).
-struct DenseResidual {
+struct BoardDenseResidual {
   cv::Point2d camera_px;
   cv::Point2f projector_px;
   double weight;
@@ -77,15 +77,16 @@ std::expected<JointSolution, std::string> refineJointly(const JointProblem& jp,
   for (std::size_t v = 0; v < V; ++v) {
     for (std::size_t i = 0; i < jp.corners[v].size(); ++i) {
       auto* f =
-          new ceres::AutoDiffCostFunction<CornerResidual, 2, ad::kIntrinsics, ad::kPoseParams>(
-              new CornerResidual{jp.corner_model[i], jp.corners[v][i], jp.camera_weight});
+          new ceres::AutoDiffCostFunction<BoardCornerResidual, 2, ad::kIntrinsics, ad::kPoseParams>(
+              new BoardCornerResidual{jp.corner_model[i], jp.corners[v][i], jp.camera_weight});
       problem.AddResidualBlock(f, nullptr, cam.data(), b2c[v].data());
     }
     const auto& d = jp.dense[v];
     for (std::size_t i = 0; i < d.camera_px.size(); ++i) {
-      auto* f = new ceres::AutoDiffCostFunction<DenseResidual, 2, ad::kIntrinsics, ad::kIntrinsics,
-                                                ad::kPoseParams, ad::kPoseParams>(
-          new DenseResidual{d.camera_px[i], d.projector_px[i], jp.projector_weight, &cam_base});
+      auto* f =
+          new ceres::AutoDiffCostFunction<BoardDenseResidual, 2, ad::kIntrinsics, ad::kIntrinsics,
+                                          ad::kPoseParams, ad::kPoseParams>(new BoardDenseResidual{
+              d.camera_px[i], d.projector_px[i], jp.projector_weight, &cam_base});
       problem.AddResidualBlock(f, nullptr, cam.data(), proj.data(), c2p.data(), b2c[v].data());
     }
   }
@@ -123,12 +124,12 @@ std::expected<JointSolution, std::string> refineJointly(const JointProblem& jp,
   for (std::size_t v = 0; v < V; ++v) {
     double a = 0, b = 0, r[2];
     for (std::size_t i = 0; i < jp.corners[v].size(); ++i) {
-      const CornerResidual f{jp.corner_model[i], jp.corners[v][i], 1.0};
+      const BoardCornerResidual f{jp.corner_model[i], jp.corners[v][i], 1.0};
       if (f(cam.data(), b2c[v].data(), r)) a += r[0] * r[0] + r[1] * r[1];
     }
     const auto& d = jp.dense[v];
     for (std::size_t i = 0; i < d.camera_px.size(); ++i) {
-      const DenseResidual f{d.camera_px[i], d.projector_px[i], 1.0, &cam_base};
+      const BoardDenseResidual f{d.camera_px[i], d.projector_px[i], 1.0, &cam_base};
       if (f(cam.data(), proj.data(), c2p.data(), b2c[v].data(), r)) b += r[0] * r[0] + r[1] * r[1];
     }
     const std::size_t ncv = jp.corners[v].size(), npv = d.camera_px.size();

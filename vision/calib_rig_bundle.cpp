@@ -17,7 +17,7 @@ namespace {
 namespace ad = autodiff;
 using namespace bundle_residuals;
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kUnknown = std::numeric_limits<double>::quiet_NaN();
 constexpr int kPose = ad::kPoseParams;
 constexpr int kIntr = ad::kIntrinsics;
 
@@ -199,7 +199,7 @@ double Bundle::cost(const State& s, std::vector<std::vector<double>>* per_group)
   });
   double total = 0;
   for (double p : part) total += p;  // in group order: the same sum every run
-  return std::isfinite(total) ? total : kNaN;
+  return std::isfinite(total) ? total : kUnknown;
 }
 
 void Bundle::fill(State& s, ceres::Problem& problem, bool corners_only,
@@ -477,7 +477,7 @@ void Bundle::report(State& s, BundleResult& out) const {
     auto sigma = [&](const PoseVec& pv, double& pos, double& depth, double& rot) {
       const auto it = covariance.find(pv.data());
       if (it == covariance.end()) {
-        pos = depth = rot = kNaN;
+        pos = depth = rot = kUnknown;
         return;
       }
       poseSigma(pv, it->second, pos, depth, rot);
@@ -492,7 +492,7 @@ void Bundle::report(State& s, BundleResult& out) const {
     for (std::size_t p = 0; p < pb_.projectors.size(); ++p) {
       auto& r = out.projector_reports[p];
       sigma(at.proj_pose[p], r.sigma_position_mm, r.sigma_depth_mm, r.sigma_rotation_deg);
-      r.sigma_position_corners_only_mm = r.sigma_rotation_corners_only_deg = kNaN;
+      r.sigma_position_corners_only_mm = r.sigma_rotation_corners_only_deg = kUnknown;
     }
   });
   poseSigmas(true, [&](const State& at, auto&& sigma) {

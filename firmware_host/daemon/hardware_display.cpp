@@ -7,6 +7,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "firmware_host/daemon/numbers_text.hpp"
 #include "firmware_host/daemon/scan_projectors.hpp"
 #include "firmware_host/daemon/signals.hpp"
 #include "firmware_host/daemon/test_card.hpp"
@@ -21,13 +22,6 @@
 
 namespace procam::host {
 namespace {
-
-std::string fmt(const char* f, double a = 0, double b = 0, double c = 0, double d = 0,
-                double e = 0) {
-  char buf[256];
-  std::snprintf(buf, sizeof buf, f, a, b, c, d, e);
-  return buf;
-}
 
 std::string lower(std::string s) {
   for (auto& ch : s) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
@@ -150,8 +144,8 @@ std::expected<HardwareDisplayResult, std::string> displayOnUnit(
       return std::nullopt;
     }
     if (cv::norm(eyes->centre() - target) < 100) {
-      gaze_error = fmt("the viewer at (%.0f, %.0f, %.0f) mm is at the point looked at",
-                       eyes->centre()[0], eyes->centre()[1], eyes->centre()[2]);
+      gaze_error = formatNumbers("the viewer at (%.0f, %.0f, %.0f) mm is at the point looked at",
+                                 eyes->centre()[0], eyes->centre()[1], eyes->centre()[2]);
       return std::nullopt;
     }
     return unit::Gaze{eyes->centre(), target};
@@ -202,7 +196,7 @@ std::expected<HardwareDisplayResult, std::string> displayOnUnit(
     if (px > 0) ++res.model_updates;
     for (int cam : up->drifted_cameras) {
       res.drifted_cameras.push_back(cam);
-      event(fmt("frame %.0f: drift of camera ", static_cast<double>(at)) +
+      event(formatNumbers("frame %.0f: drift of camera ", static_cast<double>(at)) +
             (cam >= 0 && cam < static_cast<int>(res.calibration.cameras.size())
                  ? res.calibration.cameras[static_cast<std::size_t>(cam)].name
                  : std::to_string(cam)) +
@@ -231,14 +225,14 @@ std::expected<HardwareDisplayResult, std::string> displayOnUnit(
         awaiting_rebuild.push_back(res.drifts.size());
       }
       if (d.recovered)
-        event(fmt("frame %.0f: drift of projector ", static_cast<double>(at)) + name +
-              fmt("; autocalibration moved it by %.2f degree, %.1f mm (%.0f of %.0f "
-                  "correspondences inliers, %.2f px RMS)",
-                  d.recovery.rotation_change_deg, d.recovery.centre_change_mm,
-                  static_cast<double>(d.recovery.inliers),
-                  static_cast<double>(d.recovery.correspondences), d.recovery.rms_px));
+        event(formatNumbers("frame %.0f: drift of projector ", static_cast<double>(at)) + name +
+              formatNumbers("; autocalibration moved it by %.2f degree, %.1f mm (%.0f of %.0f "
+                            "correspondences inliers, %.2f px RMS)",
+                            d.recovery.rotation_change_deg, d.recovery.centre_change_mm,
+                            static_cast<double>(d.recovery.inliers),
+                            static_cast<double>(d.recovery.correspondences), d.recovery.rms_px));
       else
-        event(fmt("frame %.0f: drift of projector ", static_cast<double>(at)) + name +
+        event(formatNumbers("frame %.0f: drift of projector ", static_cast<double>(at)) + name +
               "; not recovered: " + d.error);
       res.drifts.push_back(std::move(d));
     }
@@ -262,8 +256,8 @@ std::expected<HardwareDisplayResult, std::string> displayOnUnit(
       ++res.surfaces_shown;
       for (std::size_t i : awaiting_rebuild) res.drifts[i].rebuilt_at = frame - start;
       awaiting_rebuild.clear();
-      event(fmt("frame %.0f: display rebuilt with the recovered pose(s), surface v%.0f",
-                static_cast<double>(frame - start), static_cast<double>(shown_version)));
+      event(formatNumbers("frame %.0f: display rebuilt with the recovered pose(s), surface v%.0f",
+                          static_cast<double>(frame - start), static_cast<double>(shown_version)));
     } else if (auto sfc = model.surface(); sfc && sfc->version != shown_version) {
       if (auto r = display->setSurface(sfc->mesh); !r) return std::unexpected("run: " + r.error());
       shown_version = sfc->version;
@@ -281,10 +275,11 @@ std::expected<HardwareDisplayResult, std::string> displayOnUnit(
     if (stopRequested()) hu.requestStop();
     if (!failure.empty()) return;
     if (o.progress)
-      o.progress(fmt("frame %.0f of %.0f, %.0f code sets, %.0f model updates, %.0f drifts",
-                     static_cast<double>(s.frames), static_cast<double>(start + o.frames),
-                     static_cast<double>(res.sets_decoded), static_cast<double>(res.model_updates),
-                     static_cast<double>(res.drifts.size())));
+      o.progress(formatNumbers(
+          "frame %.0f of %.0f, %.0f code sets, %.0f model updates, %.0f drifts",
+          static_cast<double>(s.frames), static_cast<double>(start + o.frames),
+          static_cast<double>(res.sets_decoded), static_cast<double>(res.model_updates),
+          static_cast<double>(res.drifts.size())));
     if (auto r = updateModel(); !r) fail(r.error());
   };
   hooks.on_render = [&](const unit::RenderRequest& req) {
@@ -321,32 +316,37 @@ std::expected<HardwareDisplayResult, std::string> displayOnUnit(
   const auto& sc = stream->counters();
   const auto& fc = source.counts();
   std::string md =
-      fmt("%.0f frames displayed to the viewer", static_cast<double>(o.frames)) +
+      formatNumbers("%.0f frames displayed to the viewer", static_cast<double>(o.frames)) +
       " (tracker: " + tracker.name() + "), eye image " +
-      fmt("%.0fx%.0f, looking at (%.0f, ", o.eye_size.width, o.eye_size.height, target[0]) +
-      fmt("%.0f, %.0f) mm; content: ", target[1], target[2]) +
+      formatNumbers("%.0fx%.0f, looking at (%.0f, ", o.eye_size.width, o.eye_size.height,
+                    target[0]) +
+      formatNumbers("%.0f, %.0f) mm; content: ", target[1], target[2]) +
       (o.content.empty() ? std::string("the test card on a desktop plane") : o.content.string()) +
       ".\n\n";
-  md += fmt("Frames, made by the render task (worker thread) two frames ahead: %.0f full GPU "
+  md += formatNumbers(
+            "Frames, made by the render task (worker thread) two frames ahead: %.0f full GPU "
             "renders (%.1f s), %.0f packed with their code planes (%.1f s). ",
             static_cast<double>(res.renders), fc.render_s, static_cast<double>(res.packs),
             fc.pack_s) +
-        fmt("Hand-off: %.0f frames published, %.0f projector frames taken by the scanout "
+        formatNumbers(
+            "Hand-off: %.0f frames published, %.0f projector frames taken by the scanout "
             "threads, %.0f asked for and not finished; the unit showed %.0f projector frames and "
             "kept the last one %.0f times (repeats).\n\n",
             static_cast<double>(res.frames_published), static_cast<double>(res.frames_taken),
             static_cast<double>(res.frames_missing), static_cast<double>(res.presents),
             static_cast<double>(res.present_repeats));
-  md += fmt("Hidden scanning: %.0f captures decoded, %.0f rejected, %.0f code sets; ",
-            static_cast<double>(sc.accepted), static_cast<double>(sc.rejected),
-            static_cast<double>(sc.completed)) +
-        fmt("%.0f model updates recomputed pixels, %.0f surface versions shown; %.0f drifts "
-            "reported, ",
-            static_cast<double>(res.model_updates), static_cast<double>(res.surfaces_shown),
-            static_cast<double>(res.drifts.size() + res.drifted_cameras.size())) +
-        fmt("%.0f projectors autocalibrated.\n",
-            static_cast<double>(std::count_if(res.drifts.begin(), res.drifts.end(),
-                                              [](const auto& d) { return d.recovered; })));
+  md +=
+      formatNumbers("Hidden scanning: %.0f captures decoded, %.0f rejected, %.0f code sets; ",
+                    static_cast<double>(sc.accepted), static_cast<double>(sc.rejected),
+                    static_cast<double>(sc.completed)) +
+      formatNumbers(
+          "%.0f model updates recomputed pixels, %.0f surface versions shown; %.0f drifts "
+          "reported, ",
+          static_cast<double>(res.model_updates), static_cast<double>(res.surfaces_shown),
+          static_cast<double>(res.drifts.size() + res.drifted_cameras.size())) +
+      formatNumbers("%.0f projectors autocalibrated.\n",
+                    static_cast<double>(std::count_if(res.drifts.begin(), res.drifts.end(),
+                                                      [](const auto& d) { return d.recovered; })));
   if (!res.events.empty()) {
     md += "\nEvents (frames from the display's start):\n\n";
     for (const auto& l : res.events) md += "- " + l + "\n";

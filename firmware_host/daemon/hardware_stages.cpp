@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "firmware_host/daemon/numbers_text.hpp"
 #include "firmware_host/daemon/scan_projectors.hpp"
 #include "firmware_host/rig_calibration/unit_calibration_io.hpp"
 #include "firmware_host/surface_model/plane_scan.hpp"
@@ -11,12 +12,6 @@
 namespace procam::host {
 namespace {
 
-std::string fmt(const char* f, double a = 0, double b = 0, double c = 0) {
-  char buf[256];
-  std::snprintf(buf, sizeof buf, f, a, b, c);
-  return buf;
-}
-
 void deviceRows(std::string& md, const std::vector<unit::DeviceReport>& reports,
                 const std::vector<unit::DeviceCalibration>& devices, const char* kind) {
   for (std::size_t i = 0; i < reports.size(); ++i) {
@@ -24,7 +19,8 @@ void deviceRows(std::string& md, const std::vector<unit::DeviceReport>& reports,
     const auto& d = devices[i];
     md += "| " + r.name + " | " + kind + " | " + (r.calibrated ? "yes" : "no") + " | " +
           std::to_string(r.views) + " | " +
-          (d.calibrated && std::isfinite(d.rms_px) ? fmt("%.3f", d.rms_px) : std::string("-")) +
+          (d.calibrated && std::isfinite(d.rms_px) ? formatNumbers("%.3f", d.rms_px)
+                                                   : std::string("-")) +
           " | " + r.detail + " |\n";
   }
 }
@@ -70,7 +66,8 @@ std::expected<HardwareCalibration, std::string> calibrateOnUnit(unit::PlanRunner
   if (!written) return std::unexpected(written.error());
   HardwareCalibration hc{std::move(*result), capture.runs(), {}};
   std::string& md = hc.markdown;
-  md = fmt("%.0f planes shown through the executive and the drivers (%.0f capture runs), board ",
+  md = formatNumbers(
+           "%.0f planes shown through the executive and the drivers (%.0f capture runs), board ",
            hc.result.captures, hc.capture_runs) +
        session.board.describe() + ". Written: calib.yml (OpenCV FileStorage).\n\n";
   md += "| device | kind | calibrated | board views | RMS (px) | how, or why not |\n";
@@ -97,13 +94,13 @@ std::expected<HardwareScan, std::string> scanOnUnit(unit::PlanRunner& unit,
                            [&](const std::filesystem::path& tmp) { return model->writePly(tmp); });
   if (!ply) return std::unexpected(ply.error());
 
-  std::string md =
-      fmt("%.0f projector(s) scanned (%.0f planes, each captured by every camera "
-          "through the executive and the drivers), %.0f camera-projector maps",
-          scanned, planes, static_cast<double>(maps.size()));
+  std::string md = formatNumbers(
+      "%.0f projector(s) scanned (%.0f planes, each captured by every camera "
+      "through the executive and the drivers), %.0f camera-projector maps",
+      scanned, planes, static_cast<double>(maps.size()));
   const auto surface = model->surface();
-  md += fmt(", mesh of %.0f triangles. Written: model.ply.\n\n",
-            surface ? static_cast<double>(surface->triangles.faces.size()) : 0.0);
+  md += formatNumbers(", mesh of %.0f triangles. Written: model.ply.\n\n",
+                      surface ? static_cast<double>(surface->triangles.faces.size()) : 0.0);
   md += "| camera | pixels with a model point | of the image | depth range (mm) | file |\n";
   md += "|---|---|---|---|---|\n";
   for (int cam = 0; cam < static_cast<int>(calib.cameras.size()); ++cam) {
@@ -126,8 +123,10 @@ std::expected<HardwareScan, std::string> scanOnUnit(unit::PlanRunner& unit,
     const std::string file = "depth_" + name + ".png";
     if (auto r = out.writePng(file, depth); !r) return std::unexpected(r.error());
     md += "| " + name + " | " + std::to_string(n) + " | " +
-          fmt("%.1f %%", 100.0 * static_cast<double>(n) / static_cast<double>(pts.total())) +
-          " | " + (n ? fmt("%.0f - %.0f", lo, hi) : std::string("-")) + " | " + file + " |\n";
+          formatNumbers("%.1f %%",
+                        100.0 * static_cast<double>(n) / static_cast<double>(pts.total())) +
+          " | " + (n ? formatNumbers("%.0f - %.0f", lo, hi) : std::string("-")) + " | " + file +
+          " |\n";
   }
   md +=
       "\nDepth PNGs: 16-bit, millimetres along each camera's axis, 0 where the model has no "

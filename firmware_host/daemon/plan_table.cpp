@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 
+#include "firmware_host/daemon/numbers_text.hpp"
 #include "sched/frame_grid.hpp"
 
 namespace procam::host {
@@ -17,12 +18,6 @@ std::string padded(std::string s, std::size_t width) {
 void endRow(std::string& out) {
   while (!out.empty() && out.back() == ' ') out.pop_back();
   out += '\n';
-}
-
-std::string fmt(const char* format, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, format, v);
-  return buf;
 }
 
 // A plan is colour when its display slots do not all use the same LEDs.
@@ -97,7 +92,7 @@ std::string formatPlanTable(const sched::SlotPlan& plan, const sched::UnitTiming
   std::string out = "plan '" + std::string(sched::planKindName(plan.kind)) +
                     "': " + std::to_string(plan.frames.size()) + " frames a cycle, " +
                     std::to_string(plan.slots_per_frame) + " slots a frame (" +
-                    fmt("%.3f", sched::toMicros(grid.slotDuration(0))) + " us), " +
+                    formatNumbers("%.3f", sched::toMicros(grid.slotDuration(0))) + " us), " +
                     std::to_string(plan.projectors) + " projector(s), " +
                     std::to_string(plan.cameras) + " camera(s), " +
                     std::to_string(plan.code_patterns) + " code patterns\n";
@@ -132,13 +127,13 @@ std::string formatPlanTable(const sched::SlotPlan& plan, const sched::UnitTiming
 
 std::string formatPlanSummary(const sched::SlotPlan& plan, const sched::UnitTiming& unit) {
   const sched::PlanSummary s = sched::summarize(plan, unit.frame_rate_hz);
-  std::string out = "summary: display light " + fmt("%.1f", s.display_light_fraction * 100) +
-                    "%, pattern slots " + fmt("%.1f", s.pattern_slots_per_second) +
-                    "/s, captures/s";
+  std::string out = "summary: display light " +
+                    formatNumbers("%.1f", s.display_light_fraction * 100) + "%, pattern slots " +
+                    formatNumbers("%.1f", s.pattern_slots_per_second) + "/s, captures/s";
   if (s.captures_per_second.empty()) out += " none";
   for (std::size_t c = 0; c < s.captures_per_second.size(); ++c)
-    out += " " + cameraName(unit, c) + " " + fmt("%.1f", s.captures_per_second[c]);
-  out += ", code sets/s " + fmt("%.2f", s.code_sets_per_second) + " per projector\n";
+    out += " " + cameraName(unit, c) + " " + formatNumbers("%.1f", s.captures_per_second[c]);
+  out += ", code sets/s " + formatNumbers("%.2f", s.code_sets_per_second) + " per projector\n";
   return out;
 }
 

@@ -17,6 +17,7 @@
 #include <deque>
 #include <optional>
 
+#include "firmware_host/daemon/numbers_text.hpp"
 #include "firmware_host/daemon/signals.hpp"
 #include "firmware_host/daemon/test_card.hpp"
 #include "firmware_host/display/display_frame_handoff.hpp"
@@ -46,13 +47,6 @@ constexpr double kKnockDeg = 1.0;
 // by up to this much; what the cameras decode does not depend on it (the hidden pairs cancel the
 // picture) and neither do the viewer figures (each probe draws afresh).
 constexpr double kRerenderMoveMm = 100;
-
-std::string fmt(const char* f, double a = 0, double b = 0, double c = 0, double d = 0,
-                double e = 0) {
-  char buf[256];
-  std::snprintf(buf, sizeof buf, f, a, b, c, d, e);
-  return buf;
-}
 
 // Depth RMS over one installation surface, all cameras (NaN when no camera sees it).
 double surfaceRms(unit::SurfaceModel& model, hw::sim::LightTransport& light,
@@ -250,15 +244,16 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
     const std::int64_t at = rendered_frame;
     for (int j : up->held_projectors)
       ev.log.push_back(
-          fmt("frame %.0f: codes of projector %.0f held (they disagree with the "
-              "model over most of its view, not as one drift)",
-              static_cast<double>(at - start), j));
+          formatNumbers("frame %.0f: codes of projector %.0f held (they disagree with the "
+                        "model over most of its view, not as one drift)",
+                        static_cast<double>(at - start), j));
     std::size_t px = 0;
     for (auto n : up->updated_pixels) px += n;
     if (px > 0)
-      ev.log.push_back(fmt("frame %.0f: model update, %.0f pixels recomputed, surface v%.0f",
-                           static_cast<double>(at - start), static_cast<double>(px),
-                           static_cast<double>(up->version)));
+      ev.log.push_back(
+          formatNumbers("frame %.0f: model update, %.0f pixels recomputed, surface v%.0f",
+                        static_cast<double>(at - start), static_cast<double>(px),
+                        static_cast<double>(up->version)));
     if (ev.moved && ev.model_correct_at < 0 && px > 0) {
       const double rms = surfaceRms(model, c.unit->light(), "board.face");
       if (rms <= std::max(1.5 * ev.board_rms_before, ev.board_rms_before + 1.0)) {
@@ -295,11 +290,12 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
         ev.recovery = *rec;
       }
       ev.log.push_back(
-          fmt("frame %.0f: drift of projector %.0f; autocalibration moved it by "
-              "%.2f degree, %.1f mm (%.0f inliers",
-              static_cast<double>(at - start), j, rec->rotation_change_deg, rec->centre_change_mm,
-              static_cast<double>(rec->inliers)) +
-          fmt(", %.0f codes off the new pose left out)", static_cast<double>(dropped_codes)));
+          formatNumbers("frame %.0f: drift of projector %.0f; autocalibration moved it by "
+                        "%.2f degree, %.1f mm (%.0f inliers",
+                        static_cast<double>(at - start), j, rec->rotation_change_deg,
+                        rec->centre_change_mm, static_cast<double>(rec->inliers)) +
+          formatNumbers(", %.0f codes off the new pose left out)",
+                        static_cast<double>(dropped_codes)));
     }
     return {};
   };
@@ -363,9 +359,9 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
       ev.move_at = now;
       ev.board_rms_after_move = surfaceRms(model, c.unit->light(), "board.face");
       ev.log.push_back(
-          fmt("frame %.0f: the board moved %.0f mm along the desk (model RMS on the "
-              "board now %.1f mm)",
-              static_cast<double>(now - start), kBoardShiftMm, ev.board_rms_after_move));
+          formatNumbers("frame %.0f: the board moved %.0f mm along the desk (model RMS on the "
+                        "board now %.1f mm)",
+                        static_cast<double>(now - start), kBoardShiftMm, ev.board_rms_after_move));
     }
     if (ev.knock_at >= 0 && !ev.knocked && now >= ev.knock_at) {
       // Before, just after and on recovery from the eye position of the knock: the walking
@@ -385,10 +381,10 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
       ev.knocked = true;
       ev.knock_at = now;
       if (auto f = psnrFrom(ev.knock_gaze, now, false)) ev.psnr_after_knock = f->corrected.psnr_db;
-      ev.log.push_back(fmt("frame %.0f: projector ", static_cast<double>(now - start)) +
+      ev.log.push_back(formatNumbers("frame %.0f: projector ", static_cast<double>(now - start)) +
                        world.projector(j).name +
-                       fmt(" turned by %.1f degree; viewer PSNR %.1f -> %.1f dB", kKnockDeg,
-                           ev.psnr_before_knock, ev.psnr_after_knock));
+                       formatNumbers(" turned by %.1f degree; viewer PSNR %.1f -> %.1f dB",
+                                     kKnockDeg, ev.psnr_before_knock, ev.psnr_after_knock));
     }
     if (recovery_probe_at >= 0 && now >= recovery_probe_at && recovery_probes < 3) {
       ++recovery_probes;
@@ -412,9 +408,9 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
       if (auto f = psnrFrom(ev.knock_gaze, now, false)) {
         ev.psnr_recovered = f->corrected.psnr_db;
         ev.log.push_back(
-            fmt("frame %.0f: viewer PSNR %.1f dB from the eye of the knock; "
-                "%.1f dB had the projector not moved",
-                static_cast<double>(now - start), f->corrected.psnr_db, ev.psnr_unmoved));
+            formatNumbers("frame %.0f: viewer PSNR %.1f dB from the eye of the knock; "
+                          "%.1f dB had the projector not moved",
+                          static_cast<double>(now - start), f->corrected.psnr_db, ev.psnr_unmoved));
         // Judged against the same frame unmoved: the figure at the knock was another moment
         // of the walk.
         const double reference = f_unmoved ? ev.psnr_unmoved : ev.psnr_before_knock;
@@ -438,8 +434,9 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
   };
   hooks.on_diagnostics = [&](const unit::UnitStats&) {
     if (!failure.empty() || stopRequested()) return;
-    c.progress.update("run", fmt("frame %.0f of %.0f", static_cast<double>(rendered_frame - start),
-                                 static_cast<double>(end - start)));
+    c.progress.update(
+        "run", formatNumbers("frame %.0f of %.0f", static_cast<double>(rendered_frame - start),
+                             static_cast<double>(end - start)));
     if (auto r = updateModel(); !r) failure = r.error();
   };
   using WallClock = std::chrono::steady_clock;
@@ -495,20 +492,21 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
 
   // The report.
   std::string md;
-  md +=
-      fmt("%.0f frames displayed (%.1f s of the unit's clock) to the walking viewer, eye image "
-          "%.0fx%.0f; the test card on a desktop plane 2 m in front of the eye. %.1f s wall.\n\n",
-          static_cast<double>(c.unit->nextFrame() - start),
-          static_cast<double>(c.unit->nextFrame() - start) / 60.0, dopt.eye_size.width,
-          dopt.eye_size.height, c.wallSeconds() - t0);
+  md += formatNumbers(
+      "%.0f frames displayed (%.1f s of the unit's clock) to the walking viewer, eye image "
+      "%.0fx%.0f; the test card on a desktop plane 2 m in front of the eye. %.1f s wall.\n\n",
+      static_cast<double>(c.unit->nextFrame() - start),
+      static_cast<double>(c.unit->nextFrame() - start) / 60.0, dopt.eye_size.width,
+      dopt.eye_size.height, c.wallSeconds() - t0);
   md +=
       "| frame | eye (mm) | corrected PSNR (dB) | uncorrected PSNR (dB) | covered px | "
       "scanning on/off max (levels) |\n|---|---|---|---|---|---|\n";
   for (const auto& w : walk)
-    md += fmt("| %.0f | (%.0f, %.0f, %.0f) ", static_cast<double>(w.frame - start), w.eye_mm[0],
-              w.eye_mm[1], w.eye_mm[2]) +
-          fmt("| %.1f | %.1f | %.0f | %.3f |\n", w.corrected.psnr_db, w.uncorrected.psnr_db,
-              static_cast<double>(w.corrected.pixels), w.scanning.max_levels);
+    md +=
+        formatNumbers("| %.0f | (%.0f, %.0f, %.0f) ", static_cast<double>(w.frame - start),
+                      w.eye_mm[0], w.eye_mm[1], w.eye_mm[2]) +
+        formatNumbers("| %.1f | %.1f | %.0f | %.3f |\n", w.corrected.psnr_db, w.uncorrected.psnr_db,
+                      static_cast<double>(w.corrected.pixels), w.scanning.max_levels);
   c.report.section("The viewer's image against the desired image", md);
   for (std::size_t i = 0; i < walk.size(); ++i) {
     auto r = c.report.picture(c.out, "viewer_" + std::to_string(i) + "_corrected.png",
@@ -524,16 +522,16 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
   }
   if (blend) {
     const auto& b = blend->blended;
-    std::string bm =
-        fmt("White field as the viewer sees it, relative to the projectors' mean "
-            "single light: over %.0f overlap pixels mean %.3f (p05 %.3f, p95 %.3f), "
-            "%.1f %% within 10 %% of one",
-            static_cast<double>(b.overlap_pixels), b.overlap_mean, b.overlap_p05, b.overlap_p95,
-            100 * b.overlap_within_10pct);
-    bm +=
-        fmt("; without blending the overlap mean is %.3f. Single-projector pixels: %.0f, mean "
-            "%.3f.\n",
-            blend->unblended.overlap_mean, static_cast<double>(b.single_pixels), b.single_mean);
+    std::string bm = formatNumbers(
+        "White field as the viewer sees it, relative to the projectors' mean "
+        "single light: over %.0f overlap pixels mean %.3f (p05 %.3f, p95 %.3f), "
+        "%.1f %% within 10 %% of one",
+        static_cast<double>(b.overlap_pixels), b.overlap_mean, b.overlap_p05, b.overlap_p95,
+        100 * b.overlap_within_10pct);
+    bm += formatNumbers(
+        "; without blending the overlap mean is %.3f. Single-projector pixels: %.0f, mean "
+        "%.3f.\n",
+        blend->unblended.overlap_mean, static_cast<double>(b.single_pixels), b.single_mean);
     c.report.section("Blending", bm);
     if (auto r = c.report.picture(c.out, "overlap.png", blend->overlap,
                                   "Projectors lighting each eye pixel (grey 1, blue 2, red 3+)");
@@ -553,62 +551,66 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
   }
   std::string changes;
   if (ev.moved) {
-    changes +=
-        fmt("- The board moved %.0f mm at frame %.0f: model RMS on the board %.1f mm before, "
-            "%.1f mm just after the move.\n",
-            kBoardShiftMm, static_cast<double>(ev.move_at - start), ev.board_rms_before,
-            ev.board_rms_after_move);
+    changes += formatNumbers(
+        "- The board moved %.0f mm at frame %.0f: model RMS on the board %.1f mm before, "
+        "%.1f mm just after the move.\n",
+        kBoardShiftMm, static_cast<double>(ev.move_at - start), ev.board_rms_before,
+        ev.board_rms_after_move);
     if (ev.model_correct_at >= 0)
       changes +=
-          fmt("- Model correct again (board RMS %.1f mm) after %.0f frames; the display "
+          formatNumbers(
+              "- Model correct again (board RMS %.1f mm) after %.0f frames; the display "
               "showed the new surface %.0f frames after the move.",
               ev.board_rms_recovered, static_cast<double>(ev.model_correct_at - ev.move_at),
               static_cast<double>(
                   (ev.display_correct_at >= 0 ? ev.display_correct_at : ev.model_correct_at) -
                   ev.move_at)) +
-          fmt(" The model then had a point at %.0f %% of the board's pixels (%.0f %% before the "
+          formatNumbers(
+              " The model then had a point at %.0f %% of the board's pixels (%.0f %% before the "
               "move).\n",
               100 * ev.board_cover_recovered, 100 * ev.board_cover_before);
     else
       changes += "- The model was NOT correct again by the end of the run.\n";
   }
   if (ev.knocked) {
-    changes +=
-        fmt("- Projector turned %.1f degree at frame %.0f: viewer PSNR %.1f dB before, "
-            "%.1f dB after (these and the recovery's PSNR from the eye position of the "
-            "knock).\n",
-            kKnockDeg, static_cast<double>(ev.knock_at - start), ev.psnr_before_knock,
-            ev.psnr_after_knock);
+    changes += formatNumbers(
+        "- Projector turned %.1f degree at frame %.0f: viewer PSNR %.1f dB before, "
+        "%.1f dB after (these and the recovery's PSNR from the eye position of the "
+        "knock).\n",
+        kKnockDeg, static_cast<double>(ev.knock_at - start), ev.psnr_before_knock,
+        ev.psnr_after_knock);
     if (ev.autocalibrated_at >= 0)
       changes +=
-          fmt("- Drift seen after %.0f frames; autocalibration after %.0f frames (pose "
+          formatNumbers(
+              "- Drift seen after %.0f frames; autocalibration after %.0f frames (pose "
               "change %.2f degree, reprojection RMS %.2f px); ",
               static_cast<double>(ev.drift_seen_at - ev.knock_at),
               static_cast<double>(ev.autocalibrated_at - ev.knock_at),
               ev.recovery.rotation_change_deg, ev.recovery.rms_px) +
-          fmt("PSNR %.1f dB against %.1f dB at the same frame with the projector unmoved",
-              ev.psnr_recovered, ev.psnr_unmoved) +
-          (ev.psnr_back_at >= 0 ? fmt(", within 1 dB of it after %.0f frames",
-                                      static_cast<double>(ev.psnr_back_at - ev.knock_at))
+          formatNumbers("PSNR %.1f dB against %.1f dB at the same frame with the projector unmoved",
+                        ev.psnr_recovered, ev.psnr_unmoved) +
+          (ev.psnr_back_at >= 0 ? formatNumbers(", within 1 dB of it after %.0f frames",
+                                                static_cast<double>(ev.psnr_back_at - ev.knock_at))
                                 : std::string(", NOT back within 1 dB of it")) +
           (ev.psnr_back_strict_at >= 0
-               ? fmt("; within 1 dB of the %.1f dB at the knock after %.0f frames "
-                     "(%.1f dB).\n",
-                     ev.psnr_before_knock,
-                     static_cast<double>(ev.psnr_back_strict_at - ev.knock_at), ev.psnr_strict)
-               : fmt("; NOT within 1 dB of the %.1f dB at the knock by the last "
-                     "probe.\n",
-                     ev.psnr_before_knock));
+               ? formatNumbers("; within 1 dB of the %.1f dB at the knock after %.0f frames "
+                               "(%.1f dB).\n",
+                               ev.psnr_before_knock,
+                               static_cast<double>(ev.psnr_back_strict_at - ev.knock_at),
+                               ev.psnr_strict)
+               : formatNumbers("; NOT within 1 dB of the %.1f dB at the knock by the last "
+                               "probe.\n",
+                               ev.psnr_before_knock));
     else
       changes += "- Autocalibration did NOT happen by the end of the run.\n";
   }
   times.add("report figures and pictures", c.wallSeconds() - pictures_t0);
   const auto& sc = stream->counters();
-  changes +=
-      fmt("\nHidden scanning: %.0f captures decoded, %.0f invalid ones rejected, %.0f code "
-          "sets completed, %.0f restarted.\n",
-          static_cast<double>(sc.accepted), static_cast<double>(sc.rejected),
-          static_cast<double>(sc.completed), static_cast<double>(sc.restarted));
+  changes += formatNumbers(
+      "\nHidden scanning: %.0f captures decoded, %.0f invalid ones rejected, %.0f code "
+      "sets completed, %.0f restarted.\n",
+      static_cast<double>(sc.accepted), static_cast<double>(sc.rejected),
+      static_cast<double>(sc.completed), static_cast<double>(sc.restarted));
   changes += "\nEvents:\n\n";
   for (const auto& l : ev.log) changes += "- " + l + "\n";
   c.report.section("Following the office", changes);
@@ -616,23 +618,27 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
   const auto hc = handoff.counts();
   c.report.section(
       "Where the run's time went",
-      fmt("%.1f s wall for the run stage (%.1f s in the executive's run).\n\n",
-          c.wallSeconds() - t0, run_wall) +
-          fmt("Frames: %.0f packed on the CPU (%.1f s); %.0f full GPU drawings (%.1f s): ",
+      formatNumbers("%.1f s wall for the run stage (%.1f s in the executive's run).\n\n",
+                    c.wallSeconds() - t0, run_wall) +
+          formatNumbers(
+              "Frames: %.0f packed on the CPU (%.1f s); %.0f full GPU drawings (%.1f s): ",
               static_cast<double>(fc.packs), fc.pack_s, static_cast<double>(fc.renders),
               fc.render_s) +
-          fmt("%.0f for a new surface or display, %.0f because the viewer's head moved %.0f mm, "
+          formatNumbers(
+              "%.0f for a new surface or display, %.0f because the viewer's head moved %.0f mm, "
               "%.0f on the %.0f-frame cadence. Between drawings every frame is the last "
               "drawing packed with its own code planes.\n\n",
               static_cast<double>(fc.renders_changed), static_cast<double>(fc.renders_moved),
               kRerenderMoveMm, static_cast<double>(fc.renders_cadence),
               static_cast<double>(fso.render_every)) +
-          fmt("The render task (worker thread) made %.0f frames two frames ahead, %.1f ms wall "
+          formatNumbers(
+              "The render task (worker thread) made %.0f frames two frames ahead, %.1f ms wall "
               "a frame on average, %.1f ms at most; ",
               static_cast<double>(render_wall.calls),
               render_wall.calls ? 1e3 * render_wall.total_s / render_wall.calls : 0.0,
               1e3 * render_wall.max_s) +
-          fmt("the present task's frame source (real-time thread) took %.0f projector frames "
+          formatNumbers(
+              "the present task's frame source (real-time thread) took %.0f projector frames "
               "from the hand-off, %.2f us wall each on average, %.1f us at most; %.0f asked for "
               "and not finished (repeats).\n\n",
               static_cast<double>(hc.taken),

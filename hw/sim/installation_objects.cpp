@@ -8,7 +8,7 @@
 namespace procam::hw::sim::detail {
 namespace {
 
-constexpr double kMaxCoord = 100000;
+constexpr double kMaxObjectCoord = 100000;
 constexpr double kMaxSize = 100000;
 
 void readShape(MapReader& part, const std::string& key, ShapeKind kind, ShapeSpec& s) {
@@ -17,7 +17,7 @@ void readShape(MapReader& part, const std::string& key, ShapeKind kind, ShapeSpe
   s.kind = kind;
   switch (kind) {
     case ShapeKind::Quad: {
-      readVec3(*shape, "corner_mm", s.a, -kMaxCoord, kMaxCoord, true);
+      readVec3(*shape, "corner_mm", s.a, -kMaxObjectCoord, kMaxObjectCoord, true);
       const bool u = readVec3(*shape, "u_mm", s.b, -kMaxSize, kMaxSize, true);
       const bool v = readVec3(*shape, "v_mm", s.c, -kMaxSize, kMaxSize, true);
       // Zero-area quads have no normal: a typo rather than a surface.
@@ -26,19 +26,19 @@ void readShape(MapReader& part, const std::string& key, ShapeKind kind, ShapeSpe
       break;
     }
     case ShapeKind::Box: {
-      const bool lo = readVec3(*shape, "min_mm", s.a, -kMaxCoord, kMaxCoord, true);
-      const bool hi = readVec3(*shape, "max_mm", s.b, -kMaxCoord, kMaxCoord, true);
+      const bool lo = readVec3(*shape, "min_mm", s.a, -kMaxObjectCoord, kMaxObjectCoord, true);
+      const bool hi = readVec3(*shape, "max_mm", s.b, -kMaxObjectCoord, kMaxObjectCoord, true);
       if (lo && hi && !(s.b[0] > s.a[0] && s.b[1] > s.a[1] && s.b[2] > s.a[2]))
         shape->reject("max_mm", "each coordinate above min_mm's");
       break;
     }
     case ShapeKind::Cylinder:
-      readVec3(*shape, "base_mm", s.a, -kMaxCoord, kMaxCoord, true);
+      readVec3(*shape, "base_mm", s.a, -kMaxObjectCoord, kMaxObjectCoord, true);
       shape->number("radius_mm", s.radius, 0.1, kMaxSize, true);
       shape->number("height_mm", s.height, 0.1, kMaxSize, true);
       break;
     case ShapeKind::Sphere:
-      readVec3(*shape, "centre_mm", s.a, -kMaxCoord, kMaxCoord, true);
+      readVec3(*shape, "centre_mm", s.a, -kMaxObjectCoord, kMaxObjectCoord, true);
       shape->number("radius_mm", s.radius, 0.1, kMaxSize, true);
       break;
   }
@@ -94,7 +94,7 @@ void readPath(MapReader& m, PathSpec& p) {
   forEachItem(m, "waypoints", true, 2, 4096, "a list of 2 to 4096 waypoints", [&](MapReader& w) {
     Waypoint wp;
     const bool has_t = w.number("t_s", wp.t_s, 0, 1e7, true);
-    readVec3(w, "position_mm", wp.position_mm, -kMaxCoord, kMaxCoord, true);
+    readVec3(w, "position_mm", wp.position_mm, -kMaxObjectCoord, kMaxObjectCoord, true);
     w.number("heading_deg", wp.heading_deg, -3600, 3600);
     if (has_t && !p.waypoints.empty() && !(wp.t_s > p.waypoints.back().t_s))
       w.reject("t_s", "a time after the previous waypoint's (" +
@@ -108,7 +108,7 @@ void readPath(MapReader& m, PathSpec& p) {
 void readObject(MapReader& m, const std::string& base_dir, ObjectSpec& o) {
   if (m.string("name", o.name, kNameExpected, true) && !isName(o.name))
     m.reject("name", kNameExpected);
-  readVec3(m, "position_mm", o.position_mm, -kMaxCoord, kMaxCoord, false);
+  readVec3(m, "position_mm", o.position_mm, -kMaxObjectCoord, kMaxObjectCoord, false);
   readVec3(m, "rotation_deg", o.rotation_deg, -360, 360, false);
   m.boolean("movable", o.movable);
   if (auto path = section(m, "path")) {

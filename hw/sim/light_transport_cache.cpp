@@ -9,7 +9,7 @@
 namespace procam::hw::sim {
 namespace {
 
-constexpr float kNaNf = std::numeric_limits<float>::quiet_NaN();
+constexpr float kNoSample = std::numeric_limits<float>::quiet_NaN();
 
 bool inside(const cv::Rect2d& r, const cv::Vec2f& n) {
   return n[0] >= r.x && n[1] >= r.y && n[0] <= r.x + r.width && n[1] <= r.y + r.height;
@@ -60,8 +60,8 @@ void forPixelChunks(std::size_t n, F&& body) {
 
 void CameraLayer::resize(std::size_t pixels, std::size_t projectors) {
   surface.assign(pixels, kNoSurface);
-  range.assign(pixels, kNaNf);
-  point.assign(pixels, cv::Vec3f(kNaNf, kNaNf, kNaNf));
+  range.assign(pixels, kNoSample);
+  point.assign(pixels, cv::Vec3f(kNoSample, kNoSample, kNoSample));
   normal.assign(pixels, cv::Vec3f(0, 0, 0));
   albedo.assign(pixels, 0.f);
   factor.assign(pixels * projectors, 0.f);
@@ -149,7 +149,7 @@ void CameraCache::rebuildAll() {
   forPixelChunks(n_, [&](std::size_t p0, std::size_t p1) {
     for (std::size_t p = p0; p < p1; ++p) evaluate(p, base_, base_, 1e300, static_);
   });
-  proj_norm_.assign(n_ * projectors_, cv::Vec2f(kNaNf, kNaNf));
+  proj_norm_.assign(n_ * projectors_, cv::Vec2f(kNoSample, kNoSample));
   for (std::size_t j = 0; j < projectors_; ++j) {
     const vision::Pose& pose = world_.projector(static_cast<int>(j)).world_to_device;
     for (std::size_t p = 0; p < n_; ++p) {
