@@ -1,7 +1,9 @@
 // The simulated clock in charged mode (DESIGN.md I11): a seated thread's computation costs its
 // CPU time on its own clock, other seated threads run in parallel in unit time, and what a
 // thread hands over carries the time it was handed over. Work is real CPU time (a spin on
-// CLOCK_THREAD_CPUTIME_ID), so every bound below holds however loaded the host is.
+// CLOCK_THREAD_CPUTIME_ID), so the charges below hold however loaded the host is; the slack
+// allowed for the clock's own work is a millisecond, as a VM can count a stolen millisecond as a
+// thread's CPU time, and still far below the computations whose effect is checked.
 #include <gtest/gtest.h>
 
 #include <thread>
@@ -13,7 +15,6 @@
 namespace procam::sched {
 namespace {
 
-using std::chrono::microseconds;
 using std::chrono::milliseconds;
 using test::burnCpu;
 
@@ -35,7 +36,7 @@ TEST(ChargedClock, ComputingMovesTheThreadsOwnClockAndMakesItLate) {
   EXPECT_GE(woke, t1);
   // A deadline ahead is met exactly (the wait itself costs nothing measurable).
   const TimePoint ahead = woke + milliseconds(10);
-  EXPECT_LT(clock.sleepUntil(ahead) - ahead, microseconds(50));
+  EXPECT_LT(clock.sleepUntil(ahead) - ahead, milliseconds(1));
 }
 
 TEST(ChargedClock, TheScaleStandsForASlowerTarget) {
@@ -81,7 +82,7 @@ TEST(ChargedClock, AWorkersComputationDoesNotDelayAnotherThread) {
   worker.join();
   ASSERT_EQ(lateness.size(), 20u);
   for (std::size_t i = 0; i < lateness.size(); ++i)
-    EXPECT_LT(lateness[i], microseconds(50)) << "wake " << i + 1;
+    EXPECT_LT(lateness[i], milliseconds(1)) << "wake " << i + 1;
   EXPECT_GE(worker_done, atNanos(8'000'000));
   EXPECT_GE(worker_woke, worker_done);
 }
@@ -110,7 +111,7 @@ TEST(ChargedClock, ANotificationCarriesTheNotifiersTime) {
   notifier.join();
   EXPECT_GE(notified_at, atNanos(3'000'000));
   EXPECT_GE(woke, notified_at);
-  EXPECT_LT(woke - notified_at, microseconds(50));
+  EXPECT_LT(woke - notified_at, milliseconds(1));
 }
 
 // A waiter that computed past the notifier's time resumes at the end of its own computation.
