@@ -73,7 +73,7 @@ int runDaemon(const DaemonOptions& o) {
   const std::int64_t frames =
       std::max<std::int64_t>(1, (o.duration.count() + period.count() / 2) / period.count());
 
-  sched::SimulatedClock clock;
+  sched::SimulatedClock clock(sched::TimePoint{}, o.clock);
   sched::Executive exec(clock, std::move(cfg), nullptr);
   // A progress line on a terminal only, as it always was: the run takes seconds, a pipe or the
   // journal is better without its frame count.
@@ -87,8 +87,11 @@ int runDaemon(const DaemonOptions& o) {
     // A unit file without a diagnostics task runs without the progress line, as it always has.
     if (!bound) spdlog::warn("no progress line: {}", bound.error());
   }
-  std::printf("running %lld frames (%.3f s simulated) on the simulated clock\n",
-              static_cast<long long>(frames), static_cast<double>(frames * period.count()) / 1e9);
+  std::printf("running %lld frames (%.3f s simulated) on the simulated clock, %s\n",
+              static_cast<long long>(frames), static_cast<double>(frames * period.count()) / 1e9,
+              o.clock.cost == sched::ClockCost::Charged
+                  ? "charged (work costs its CPU time)"
+                  : "free (work costs nothing: the same trace every run)");
   exec.run(frames);
   if (progress) printProgress(frames, frames);
   std::fputs(exec.stats().report().c_str(), stdout);

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <string>
 
+#include "sched/simulated_clock.hpp"
 #include "sched/time.hpp"
 
 namespace procam::host {
@@ -15,6 +16,9 @@ struct DaemonOptions {
   std::string latency_histogram;  // simulation only
   std::uint64_t seed = 1;
   bool progress = false;  // frame progress while a long simulation runs (logging/progress.hpp)
+  // What computing costs on the simulated clock (issue 16): charged by default for the timing
+  // figures, free for runs that must repeat bit for bit.
+  sched::SimulatedClockOptions clock{sched::ClockCost::Charged, 1.0};
 };
 
 // Returns the process exit code: 0 ran, 1 the plan violates the unit's limits, 2 bad input.

@@ -78,6 +78,7 @@ int main(int argc, char** argv) {
   std::int64_t render_every = 0;
   int views = 0;
   sched::Nanos duration{};
+  sched::ClockCost clock_cost = sched::ClockCost::Charged;
   cli::HostPort console, tracker;
   std::uint32_t trigger_control = 0;
   args.option("--unit", "FILE", "unit description (YAML, see docs/unit_description.md)", unit_file,
@@ -105,6 +106,13 @@ int main(int argc, char** argv) {
               render_every, cli::whole<std::int64_t>(1, 600, "1 to 600"), cli::byDefault("60"))
       .option("--duration", "DURATION", "--mode timing: how long to run (simulated time)", duration,
               cli::parseDuration, cli::byDefault("10s"))
+      .option("--clock", "COST",
+              "--simulate --mode timing: charged (work costs the CPU time it takes) or free "
+              "(work costs nothing: the same trace every run)",
+              clock_cost,
+              cli::oneOf<sched::ClockCost>(
+                  {{"charged", sched::ClockCost::Charged}, {"free", sched::ClockCost::Free}}),
+              cli::byDefault("charged"))
       .option("--latency-histogram", "FILE",
               "--mode timing: inject wake latency drawn from a cyclictest histogram file",
               histogram)
@@ -143,6 +151,12 @@ int main(int argc, char** argv) {
                                         cli::Radix::kDecimalOrHex),
               cli::byDefault("0"));
   if (auto rc = args.parse(argc, argv)) return *rc;
+  // The job and the console are not on the charged clock yet (issue 16): refused there rather
+  // than ignored.
+  if (args.has("--clock") && !(simulate && mode == "timing"))
+    return args.refuse("--clock",
+                       "to be given with --simulate --mode timing only (the job and "
+                       "the console run on the free clock for now)");
   // The log the jobs below write to (docs/ARCHITECTURE.md, "Logging"); the option messages
   // above and below stay the parser's own stderr lines.
   if (auto logged = logging::setupLogging("procamd"); !logged) {
@@ -193,6 +207,7 @@ int main(int argc, char** argv) {
     opts.latency_histogram = histogram;
     opts.seed = seed;
     opts.progress = progress;
+    opts.clock.cost = clock_cost;
     return host::runDaemon(opts);
   }
 

@@ -76,17 +76,31 @@ TEST(Programs, DevicesReportsEveryKindOfDevice) {
 
 TEST(Programs, DaemonRunsTenSimulatedSecondsOnTheDefaultUnit) {
   const std::string unit = (sourceDir() / "hw/units/default.yaml").string();
-  auto r = runCommand(kProcamd + " --unit " + unit + " --simulate --mode timing --duration 10s");
+  const std::string timing = kProcamd + " --unit " + unit + " --simulate --mode timing";
+  // The default, charged clock: the no-op tasks cost their microseconds (what they cost varies
+  // with the host, so only that it ran on that clock is checked here; sched's tests hold the
+  // mechanism).
+  auto charged = runCommand(timing + " --duration 10s");
+  ASSERT_EQ(charged.exit_code, 0) << charged.out;
+  EXPECT_NE(charged.out.find("running 600 frames (10.000 s simulated) on the simulated clock, "
+                             "charged"),
+            std::string::npos)
+      << charged.out;
+  EXPECT_NE(charged.out.find("frames "), std::string::npos) << charged.out;
+  auto r = runCommand(timing + " --duration 10s --clock free");
   ASSERT_EQ(r.exit_code, 0) << r.out;
-  EXPECT_NE(r.out.find("running 600 frames"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("on the simulated clock, free"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("frames 600 (skipped 0)"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("wake latency:"), std::string::npos);
   EXPECT_NE(r.out.find("event trace hash"), std::string::npos);
-  // Same config, same seed: the same trace (I9), through the whole program.
-  auto again =
-      runCommand(kProcamd + " --unit " + unit + " --simulate --mode timing --duration 10s");
+  // Same config, same seed, free clock: the same trace (I9), through the whole program.
+  auto again = runCommand(timing + " --duration 10s --clock free");
   auto hash = [](const std::string& out) { return out.substr(out.find("event trace hash")); };
   EXPECT_EQ(hash(r.out), hash(again.out));
+  // Not yet for the job: refused, not ignored.
+  auto job = runCommand(kProcamd + " --unit " + unit + " --simulate --mode scan --clock charged");
+  EXPECT_EQ(job.exit_code, 2) << job.out;
+  EXPECT_NE(job.out.find("--clock 'charged': expected"), std::string::npos) << job.out;
 }
 
 }  // namespace
