@@ -93,7 +93,11 @@ class SimSignal final : public Signal {
     if (!notified_) {
       waiter_ = p;
       p->ready_ns = clock_.localNanos(*p);
-      p->wake_at = std::max(deadline, atNanos(p->ready_ns));
+      // Charged: not before the end of its own computation. Free: the deadline as given (a past
+      // one makes it the earliest waiter, as it always has).
+      p->wake_at = clock_.options_.cost == ClockCost::Charged
+                       ? std::max(deadline, atNanos(p->ready_ns))
+                       : deadline;
       p->order = clock_.order_++;
       p->running = false;
       clock_.passBaton();

@@ -180,8 +180,12 @@ TEST_F(ConsoleJob, ServesTheRunningJobsFiguresAndProducts) {
   EXPECT_TRUE(eventually([&] { return frames() > first; })) << "frames stayed at " << first;
 
   // The job's products as pictures.
-  ASSERT_TRUE(eventually([&] { return !picture(port, "/api/image/view/0").empty() || rc >= 0; }));
-  const cv::Mat view = picture(port, "/api/image/view/0");
+  // The first eye images of the run can be black (nothing drawn yet): wait for a drawn one.
+  cv::Mat view;
+  ASSERT_TRUE(eventually([&] {
+    view = picture(port, "/api/image/view/0");
+    return (!view.empty() && spread(view) > 5.0) || rc >= 0;
+  }));
   ASSERT_FALSE(view.empty());
   EXPECT_EQ(view.size(), cv::Size(320, 240)) << "the job's eye image";
   EXPECT_GT(spread(view), 5.0) << "the test card is not a flat picture";
