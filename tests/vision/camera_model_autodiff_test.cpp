@@ -6,6 +6,7 @@
 
 #include <cmath>
 
+#include "tests/vision/test_lens.hpp"
 #include "vision/calib_rig_bundle_residuals.hpp"
 #include "vision/camera_model.hpp"
 #include "vision/camera_model_autodiff.hpp"
@@ -17,17 +18,7 @@ namespace ad = autodiff;
 using Jet = ceres::Jet<double, ad::kIntrinsics>;
 
 CameraModel lens(bool rational) {
-  CameraModel m;
-  m.K = cv::Matx33d(1200, 0, 640.5, 0, 1210, 480.25, 0, 0, 1);
-  m.dist = {-0.21, 0.12, 0.001, -0.0007, -0.03, 0, 0, 0};
-  if (rational) {
-    m.dist[5] = 0.05;
-    m.dist[6] = -0.02;
-    m.dist[7] = 0.01;
-    m.dist_count = 8;
-  }
-  m.size = {1280, 960};
-  return m;
+  return test::distortedLens(rational);
 }
 
 const double* rationalOf(const CameraModel& m) {
