@@ -14,6 +14,8 @@ struct Executive::TaskSlot {
   TaskFn fn;
   std::atomic<std::uint64_t> runs{0}, overruns{0}, slips{0}, deferred{0};
   std::atomic<std::int64_t> min_ns{0}, max_ns{0}, total_ns{0};
+  RunTimeHistogram
+      run_times;  // under collector_mu_: the worker adds, the ring feeds real-time runs
   // Worker side only: releases waiting to run. Optional tasks keep just the newest (older ones
   // are deferred); essential tasks queue up to kQueue so that none is dropped.
   static constexpr int kQueue = 8;
@@ -218,7 +220,7 @@ void Executive::fireTriggers(std::int64_t frame) {
   }
 }
 
-void Executive::runTask(TaskSlot& t, std::size_t, const Release& r) {
+void Executive::runTask(TaskSlot& t, std::size_t index, const Release& r) {
   const TimePoint start = clock_.now();
   const Nanos period = nominal_period_ * t.spec.period_frames;
   if (start - r.at >= 2 * period) t.slips.fetch_add(1, std::memory_order_relaxed);
@@ -231,6 +233,12 @@ void Executive::runTask(TaskSlot& t, std::size_t, const Release& r) {
   if (ran.count() > t.max_ns.load(std::memory_order_relaxed))
     t.max_ns.store(ran.count(), std::memory_order_relaxed);
   t.total_ns.fetch_add(ran.count(), std::memory_order_relaxed);
+  if (t.spec.thread == TaskThread::Realtime) {
+    samples_.push(Sample{Sample::RealtimeTask, static_cast<std::uint16_t>(index), ran.count()});
+  } else {
+    std::lock_guard lock(collector_mu_);
+    t.run_times.add(ran);
+  }
 }
 
 void Executive::absorb(const Release& r) {
@@ -287,8 +295,10 @@ void Executive::workerLoop() {
 
 void Executive::drainSamples() {
   std::lock_guard lock(collector_mu_);
-  while (auto s = samples_.pop())
+  while (auto s = samples_.pop()) {
     if (s->kind == Sample::Wake) wake_hist_.add(Nanos(s->value_ns));
+    if (s->kind == Sample::RealtimeTask) tasks_[s->task]->run_times.add(Nanos(s->value_ns));
+  }
 }
 
 ExecutiveStats Executive::stats() const {
@@ -296,6 +306,8 @@ ExecutiveStats Executive::stats() const {
   {
     std::lock_guard lock(collector_mu_);
     s.wake = wake_hist_;
+    for (const auto& t : tasks_)
+      s.tasks.push_back(TaskStats{.name = t->spec.name, .run_times = t->run_times});
   }
   s.frames = frames_.load();
   s.frames_skipped = frames_skipped_.load();
@@ -304,9 +316,9 @@ ExecutiveStats Executive::stats() const {
   s.invalid_skipped = invalid_skipped_.load();
   s.invalidated = s.invalid_late + s.invalid_skipped;
   s.ring_dropped = samples_.dropped();
-  for (const auto& t : tasks_) {
-    TaskStats ts;
-    ts.name = t->spec.name;
+  for (std::size_t i = 0; i < tasks_.size(); ++i) {
+    const auto& t = tasks_[i];
+    TaskStats& ts = s.tasks[i];
     ts.budget = t->spec.budget;
     ts.runs = t->runs.load();
     ts.overruns = t->overruns.load();
@@ -315,7 +327,6 @@ ExecutiveStats Executive::stats() const {
     ts.min = Nanos(t->min_ns.load());
     ts.max = Nanos(t->max_ns.load());
     ts.total = Nanos(t->total_ns.load());
-    s.tasks.push_back(ts);
   }
   s.lock_state = edges_ ? static_cast<LockState>(lock_state_.load()) : LockState::FreeRunning;
   s.lock_period_ns = lock_period_ns_.load();

@@ -20,7 +20,12 @@ struct SimulatedClock::Participant {
   // Charged mode, touched by the participant's own thread only: whether it holds the baton, when
   // (unit time) its current run began and its thread's CPU time then.
   bool running = false;
-  std::int64_t run_start_ns = 0, cpu_start_ns = 0;
+  std::int64_t run_start_ns = 0, cpu_start_ns = 0, wall_start_ns = 0;
+  // What the charge scopes took off (uncharged work) or put on (wall-charged work) this run, the
+  // runs begun so far (a scope that spans a wait counts from the last one) and the scope depth.
+  std::int64_t adjust_ns = 0;
+  std::uint64_t runs = 0;
+  int scope_depth = 0;
   // The earliest it may resume: the end of what it computed before it waited (a notification
   // stamped earlier does not send it back in time).
   std::int64_t ready_ns = 0;
@@ -32,10 +37,32 @@ namespace {
 thread_local SimulatedClock* tl_clock = nullptr;
 thread_local SimulatedClock::Participant* tl_participant = nullptr;
 
-std::int64_t threadCpuNanos() {
+std::int64_t nanosOf(clockid_t id) {
   timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  clock_gettime(id, &ts);
   return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+std::int64_t threadCpuNanos() {
+  return nanosOf(CLOCK_THREAD_CPUTIME_ID);
+}
+std::int64_t wallNanos() {
+  return nanosOf(CLOCK_MONOTONIC);
+}
+
+std::int64_t scaled(std::int64_t ns, double scale) {
+  return static_cast<std::int64_t>(std::llround(static_cast<double>(ns) * scale));
+}
+
+// Opens a charge scope on the calling thread: true when it is the outermost scope of a thread
+// that runs on a charged clock (the one that counts).
+bool openScope() {
+  SimulatedClock::Participant* p = tl_participant;
+  if (p == nullptr) return false;
+  return p->scope_depth++ == 0 && p->running && tl_clock->options().cost == ClockCost::Charged;
+}
+
+void closeScope() {
+  if (tl_participant != nullptr && tl_participant->scope_depth > 0) --tl_participant->scope_depth;
 }
 
 }  // namespace
@@ -137,14 +164,17 @@ TimePoint SimulatedClock::now() const {
 std::int64_t SimulatedClock::localNanos(const Participant& p) const {
   if (options_.cost != ClockCost::Charged || !p.running)
     return now_ns_.load(std::memory_order_acquire);
-  const double used = static_cast<double>(threadCpuNanos() - p.cpu_start_ns) * options_.cpu_scale;
-  return p.run_start_ns + static_cast<std::int64_t>(std::llround(used));
+  return p.run_start_ns + scaled(threadCpuNanos() - p.cpu_start_ns, options_.cpu_scale) +
+         p.adjust_ns;
 }
 
 void SimulatedClock::beginRun(Participant* p) {
   if (options_.cost != ClockCost::Charged) return;
   p->run_start_ns = std::max(now_ns_.load(std::memory_order_relaxed), p->ready_ns);
   p->cpu_start_ns = threadCpuNanos();
+  p->wall_start_ns = wallNanos();
+  p->adjust_ns = 0;
+  ++p->runs;
   p->running = true;
 }
 
@@ -241,6 +271,44 @@ std::unique_ptr<Signal> SimulatedClock::makeSignal() {
 
 std::unique_ptr<Seat> SimulatedClock::reserveSeat(WakeLatency* latency) {
   return std::make_unique<SimSeat>(*this, latency);
+}
+
+}  // namespace procam::sched
+
+namespace procam::sched {
+
+UnchargedScope::UnchargedScope() {
+  if (!openScope()) return;
+  p_ = tl_participant;
+  run_ = p_->runs;
+  cpu0_ = threadCpuNanos();
+}
+
+UnchargedScope::~UnchargedScope() {
+  closeScope();
+  if (p_ == nullptr || !p_->running) return;
+  const std::int64_t from = p_->runs == run_ ? cpu0_ : p_->cpu_start_ns;
+  p_->adjust_ns -= scaled(threadCpuNanos() - from, tl_clock->options().cpu_scale);
+}
+
+WallChargedScope::WallChargedScope() {
+  if (!openScope()) return;
+  p_ = tl_participant;
+  clock_ = tl_clock;
+  run_ = p_->runs;
+  cpu0_ = threadCpuNanos();
+  wall0_ = wallNanos();
+}
+
+WallChargedScope::~WallChargedScope() {
+  closeScope();
+  if (p_ == nullptr || !p_->running) return;
+  const bool same_run = p_->runs == run_;
+  const std::int64_t cpu_from = same_run ? cpu0_ : p_->cpu_start_ns;
+  const std::int64_t wall_from = same_run ? wall0_ : p_->wall_start_ns;
+  const auto& o = clock_->options();
+  p_->adjust_ns += scaled(wallNanos() - wall_from, o.gpu_scale) -
+                   scaled(threadCpuNanos() - cpu_from, o.cpu_scale);
 }
 
 }  // namespace procam::sched

@@ -35,6 +35,9 @@ struct SimulatedClockOptions {
   // Unit time per host CPU second (the target's speed against this machine: 2.0 for a CPU half
   // as fast).
   double cpu_scale = 1.0;
+  // Unit time per host wall second inside a WallChargedScope (GPU work: the target's GPU
+  // against this machine's renderer).
+  double gpu_scale = 1.0;
 };
 
 class SimulatedClock final : public Clock {
@@ -80,6 +83,41 @@ class SimulatedClock final : public Clock {
   std::vector<Participant*> participants_;
   Participant* holder_ = nullptr;
   std::uint64_t order_ = 0;
+};
+
+// Inside the scope the calling thread's computation costs nothing on its charged clock: for the
+// simulation's own work done on a unit thread (a simulated camera's exposure rendered when the
+// capture task dequeues it, the office taking a presented frame, ground truth and probes),
+// which on a unit would be physics, not code. Does nothing off a charged simulated clock.
+// Scopes nest (only the outermost counts); one that spans a wait excludes only what follows it.
+class UnchargedScope {
+ public:
+  UnchargedScope();
+  ~UnchargedScope();
+  UnchargedScope(const UnchargedScope&) = delete;
+  UnchargedScope& operator=(const UnchargedScope&) = delete;
+
+ private:
+  SimulatedClock::Participant* p_ = nullptr;
+  std::uint64_t run_ = 0;
+  std::int64_t cpu0_ = 0;
+};
+
+// Inside the scope the thread is charged its wall time times gpu_scale instead of its CPU time:
+// for GL calls up to their fence, whose work a software renderer (llvmpipe) does on threads of its
+// own and a unit's GPU beside its CPU. Same rules as UnchargedScope otherwise.
+class WallChargedScope {
+ public:
+  WallChargedScope();
+  ~WallChargedScope();
+  WallChargedScope(const WallChargedScope&) = delete;
+  WallChargedScope& operator=(const WallChargedScope&) = delete;
+
+ private:
+  SimulatedClock::Participant* p_ = nullptr;
+  const SimulatedClock* clock_ = nullptr;
+  std::uint64_t run_ = 0;
+  std::int64_t cpu0_ = 0, wall0_ = 0;
 };
 
 }  // namespace procam::sched

@@ -8,6 +8,7 @@
 
 #include "sched/frame_lock.hpp"
 #include "sched/latency_histogram.hpp"
+#include "sched/run_time_histogram.hpp"
 #include "sched/trigger_sink.hpp"
 
 namespace procam::sched {
@@ -20,6 +21,10 @@ struct TaskStats {
   std::uint64_t deferred = 0;
   Nanos min{0}, max{0}, total{0};
   Nanos budget{0};
+  RunTimeHistogram run_times;  // every run's duration on the unit's clock (p50, p99)
+
+  // Adds another run's figures of the same task (the budget stays this one's).
+  void merge(const TaskStats& other);
 };
 
 struct ExecutiveStats {

@@ -50,7 +50,7 @@ struct LatencyView {
 struct TaskView {
   std::string name;
   std::uint64_t runs = 0, overruns = 0, slips = 0, deferred = 0;
-  double budget_us = 0, mean_us = 0, max_us = 0;
+  double budget_us = 0, mean_us = 0, max_us = 0, p50_us = 0, p99_us = 0;
 };
 
 // Cumulative counters at one moment, for the counters-over-time plot.

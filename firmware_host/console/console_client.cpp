@@ -63,15 +63,16 @@ std::string formatStatusText(const nlohmann::json& s, const nlohmann::json& task
            std::to_string(c.value("dropped_frames", 0)) + ", usb errors " +
            std::to_string(c.value("usb_errors", 0)) + "\n";
   }
-  out += "task          runs  overruns  slips  mean us  max us  budget us\n";
+  out += "task          runs  overruns  slips  mean us   p50 us   p99 us  max us  budget us\n";
   for (const auto& t : tasks.at("tasks")) {
     char line[160];
-    std::snprintf(line, sizeof line, "%-12s %5llu %9llu %6llu %8.1f %7.1f %10.1f%s\n",
+    std::snprintf(line, sizeof line, "%-12s %5llu %9llu %6llu %8.1f %8.1f %8.1f %7.1f %10.1f%s\n",
                   t.value("name", "?").c_str(),
                   static_cast<unsigned long long>(t.value("runs", 0ull)),
                   static_cast<unsigned long long>(t.value("overruns", 0ull)),
                   static_cast<unsigned long long>(t.value("slips", 0ull)), t.value("mean_us", 0.0),
-                  t.value("max_us", 0.0), t.value("budget_us", 0.0),
+                  t.value("p50_us", 0.0), t.value("p99_us", 0.0), t.value("max_us", 0.0),
+                  t.value("budget_us", 0.0),
                   t.value("max_us", 0.0) > t.value("budget_us", 0.0) ? "  OVER BUDGET" : "");
     out += line;
   }

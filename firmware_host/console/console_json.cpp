@@ -81,6 +81,8 @@ nlohmann::json tasksJson(const std::vector<TaskView>& tasks) {
                    {"deferred", t.deferred},
                    {"budget_us", t.budget_us},
                    {"mean_us", t.mean_us},
+                   {"p50_us", t.p50_us},
+                   {"p99_us", t.p99_us},
                    {"max_us", t.max_us}});
   return {{"tasks", out}};
 }

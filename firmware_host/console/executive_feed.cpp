@@ -31,6 +31,8 @@ std::vector<TaskView> taskViews(const std::vector<sched::TaskStats>& tasks) {
     v.deferred = t.deferred;
     v.budget_us = sched::toMicros(t.budget);
     v.max_us = sched::toMicros(t.max);
+    v.p50_us = t.run_times.percentileUs(0.5);
+    v.p99_us = t.run_times.percentileUs(0.99);
     v.mean_us = t.runs ? sched::toMicros(t.total) / static_cast<double>(t.runs) : 0.0;
     out.push_back(std::move(v));
   }

@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <chrono>
 
+#include "firmware_host/display/display_gl_thread.hpp"
+#include "sched/simulated_clock.hpp"
+
 namespace procam::unit {
 
 DisplayFrameSource::DisplayFrameSource(DisplayPipeline& display, GazeAt gaze,
@@ -17,9 +20,12 @@ bool DisplayFrameSource::makeFrame(std::int64_t frame, sched::TimePoint start) {
     error_ = "display frame source: no viewer position for frame " + std::to_string(frame);
     return false;
   }
-  Drawn& drawn = drives_[static_cast<std::size_t>(display_->eyeOf(frame))];
+  const auto eye = static_cast<std::size_t>(display_->eyeOf(frame));
+  if (asynchronous()) adoptFinishedDrawing(options_.async.clock->now());
+  Drawn& drawn = drives_[eye];
   enum class Why { Current, Changed, Cadence, Moved } why = Why::Current;
-  if (drawn.frame < 0 || frame < drawn.frame)
+  if (drawn.frame < 0 || frame < drawn.frame ||
+      (asynchronous() && drawn_generation_[eye] != generation_))
     why = Why::Changed;
   else if (frame - drawn.frame >= options_.render_every)
     why = Why::Cadence;
@@ -29,7 +35,17 @@ bool DisplayFrameSource::makeFrame(std::int64_t frame, sched::TimePoint start) {
     why = Why::Moved;
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
-  if (why != Why::Current) {
+  const bool draw = why != Why::Current && !(asynchronous() && in_flight_);
+  if (draw) {
+    ++counts_.renders;
+    ++(why == Why::Changed   ? counts_.renders_changed
+       : why == Why::Cadence ? counts_.renders_cadence
+                             : counts_.renders_moved);
+  }
+  if (draw && asynchronous()) {
+    postDrawing(*gaze, frame);
+  } else if (draw) {
+    sched::WallChargedScope gpu;  // the GL calls up to the read-back's fence
     auto d = display_->renderDrives(*gaze, frame);
     if (!d) {
       error_ = d.error();
@@ -37,13 +53,14 @@ bool DisplayFrameSource::makeFrame(std::int64_t frame, sched::TimePoint start) {
       return false;
     }
     drawn = {frame, *gaze, std::move(d->drive)};
-    ++counts_.renders;
-    ++(why == Why::Changed   ? counts_.renders_changed
-       : why == Why::Cadence ? counts_.renders_cadence
-                             : counts_.renders_moved);
   }
   const auto t1 = Clock::now();
   counts_.render_s += std::chrono::duration<double>(t1 - t0).count();
+  if (drawn.frame < 0) {  // asynchronous: the first drawing is still being made
+    ++counts_.before_first_drawing;
+    words_.clear();
+    return true;
+  }
   auto w = display_->packWords(drawn.drive, frame);
   counts_.pack_s += std::chrono::duration<double>(Clock::now() - t1).count();
   if (!w) {
@@ -52,7 +69,112 @@ bool DisplayFrameSource::makeFrame(std::int64_t frame, sched::TimePoint start) {
   }
   words_ = std::move(*w);
   ++counts_.packs;
+  if (asynchronous() && last_packed_drawing_[eye] != drawn.frame) {
+    last_packed_drawing_[eye] = drawn.frame;
+    counts_.redraw_latency_frames.push_back(frame - drawn.frame);
+  }
   return true;
+}
+
+void DisplayFrameSource::invalidate() {
+  if (!asynchronous()) {
+    drives_ = {};
+    return;
+  }
+  ++generation_;  // the drawings there are stay on show until new ones are finished
+}
+
+void DisplayFrameSource::adoptFinishedDrawing(sched::TimePoint now) {
+  std::lock_guard lock(async_mu_);
+  if (!async_error_.empty()) return;
+  if (!finished_.value || !finished_.readyBy(now)) return;
+  Finished& f = *finished_.value;
+  const auto eye = static_cast<std::size_t>(display_->eyeOf(f.drawn.frame));
+  drives_[eye] = std::move(f.drawn);
+  drawn_generation_[eye] = f.generation;
+  finished_ = {};
+  in_flight_ = false;
+}
+
+void DisplayFrameSource::postDrawing(const Gaze& gaze, std::int64_t frame) {
+  in_flight_ = true;
+  // The pipeline is the one of now: setDisplay's caller finishes the lane's work before it
+  // replaces it.
+  options_.async.lane->post([this, gaze, frame, generation = generation_, display = display_] {
+    Stamped<std::optional<Finished>> result;
+    std::string error;
+    const auto t0 = std::chrono::steady_clock::now();
+    {
+      std::lock_guard gl_lock(*options_.async.gl_mutex);
+      auto gl = GlContextScope::enter(*options_.async.gl);
+      if (!gl) {
+        error = "display frame source: EGL on the drawing lane: " + gl.error();
+      } else {
+        sched::WallChargedScope gpu;
+        auto d = display->renderDrives(gaze, frame);
+        if (d)
+          result.value = Finished{{frame, gaze, std::move(d->drive)}, generation};
+        else
+          error = d.error();
+      }
+    }
+    result.ready_at = options_.async.clock->now();  // the end of the drawing, in unit time
+    std::lock_guard lock(async_mu_);
+    counts_.render_s +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (!error.empty() && async_error_.empty()) async_error_ = error;
+    finished_ = std::move(result);
+  });
+}
+
+std::expected<void, std::string> DisplayFrameSource::changeDisplay(
+    std::function<std::expected<void, std::string>(DisplayPipeline&)> change) {
+  if (!asynchronous()) {
+    sched::WallChargedScope gpu;
+    auto r = change(*display_);
+    invalidate();
+    return r;
+  }
+  options_.async.lane->post([this, change = std::move(change), display = display_] {
+    std::string error;
+    {
+      std::lock_guard gl_lock(*options_.async.gl_mutex);
+      auto gl = GlContextScope::enter(*options_.async.gl);
+      sched::WallChargedScope gpu;
+      if (!gl)
+        error = "display frame source: EGL on the drawing lane: " + gl.error();
+      else if (auto r = change(*display); !r)
+        error = r.error();
+    }
+    if (error.empty()) return;
+    std::lock_guard lock(async_mu_);
+    if (async_error_.empty()) async_error_ = error;
+  });
+  invalidate();
+  return {};
+}
+
+std::expected<void, std::string> DisplayFrameSource::prime(std::int64_t frame,
+                                                           sched::TimePoint start) {
+  const auto gaze = gaze_(start);
+  if (!gaze)
+    return std::unexpected("display frame source: no viewer position for frame " +
+                           std::to_string(frame));
+  auto d = display_->renderDrives(*gaze, frame);
+  if (!d) return std::unexpected(d.error());
+  const auto eye = static_cast<std::size_t>(display_->eyeOf(frame));
+  // One packing too, whose result is dropped: the first one of a pipeline costs several frames
+  // (its buffers and tables), which the run's first frame must not pay.
+  if (auto w = display_->packWords(d->drive, frame); !w) return std::unexpected(w.error());
+  drives_[eye] = {frame, *gaze, std::move(d->drive)};
+  drawn_generation_[eye] = generation_;
+  ++counts_.renders;
+  ++counts_.renders_changed;
+  return {};
+}
+
+void DisplayFrameSource::finishDrawing() {
+  if (asynchronous()) options_.async.lane->drain();
 }
 
 cv::Mat DisplayFrameSource::operator()(const FrameRequest& r) {
@@ -88,10 +210,15 @@ std::expected<void, std::string> DisplayFrameSource::render(const RenderRequest&
     return std::unexpected("display frame source: frame " + std::to_string(r.frame) +
                            ": the unit's slots differ from the display's plan, expected the "
                            "same plan");
+  if (asynchronous()) {
+    std::lock_guard lock(async_mu_);
+    if (!async_error_.empty()) return std::unexpected(async_error_);
+  }
   // The inline side's frame is not this one any more: a later operator() makes its own.
   frame_ = -1;
   words_.clear();
   if (!makeFrame(r.frame, r.start)) return std::unexpected(error_);
+  if (words_.empty()) return {};  // nothing drawn yet: the projectors repeat their frame
   auto published = out.publish(r.frame, std::move(words_));
   words_.clear();
   return published;

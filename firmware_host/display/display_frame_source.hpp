@@ -22,23 +22,41 @@
 // procamd's run stage does. Or inline (operator(), a FrameSource itself): the first request of a
 // frame makes it on the caller's thread, which must then be the EGL context's; for tests and
 // tools that call it directly. Either way one thread at a time.
+//
+// Asynchronous drawing (FrameSourceOptions::async, the simulated job): the full renders and the
+// display's changes (changeDisplay) run on a lane of their own (unit::SeatedLane: on the charged
+// clock a core of their own, charged the GL calls' wall time), so the render task only packs.
+// Each frame packs the last drawing finished by the frame's unit time with the frame's own code
+// planes; a redraw asked for while one is in progress waits for it (the newest gaze then). A
+// frame before the first drawing is not made (a counted repeat). The redraw latency, from the
+// frame whose gaze a drawing is for to the first frame packed from it, is counted in frames.
 #include <array>
 #include <cstdint>
 #include <expected>
 #include <functional>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "firmware_host/display/display_frame_handoff.hpp"
 #include "firmware_host/display/display_pipeline.hpp"
+#include "firmware_host/unit/seated_lane.hpp"
 #include "firmware_host/unit/unit_types.hpp"
+#include "render/egl_context.hpp"
 
 namespace procam::unit {
 
 struct FrameSourceOptions {
   std::int64_t render_every = 1;  // full renders at most this many frames apart (>= 1)
   double rerender_move_mm = 0;    // and when the head moved this far (0: the cadence alone)
+  // Drawing on a lane of its own (all set) or inline (lane null).
+  struct Async {
+    SeatedLane* lane = nullptr;
+    const render::EglContext* gl = nullptr;
+    std::mutex* gl_mutex = nullptr;  // every thread that uses `gl` holds it meanwhile
+    sched::Clock* clock = nullptr;   // the unit's: when a drawing becomes visible
+  } async;
 };
 
 class DisplayFrameSource {
@@ -57,12 +75,24 @@ class DisplayFrameSource {
   std::expected<void, std::string> render(const RenderRequest& r, DisplayFrameHandoff& out);
   // The display changed (surface, content, test pattern, scanning is fine without): the next
   // frame renders in full.
-  void invalidate() { drives_ = {}; }
-  // A rebuilt pipeline (after a recalibration); renders in full next.
+  // Asynchronous: the last drawing is still packed until the new one is finished.
+  void invalidate();
+  // A rebuilt pipeline (after a recalibration); renders in full next. Asynchronous: call
+  // finishDrawing() before the old pipeline goes.
   void setDisplay(DisplayPipeline& display) {
     display_ = &display;
     invalidate();
   }
+  // Changes the display (a new surface, content): inline, or queued on the drawing lane before
+  // the next drawing (GL current, charged as GPU work); the next frame asks for a full render.
+  // Fails at once inline; asynchronously a failure comes back from a later render().
+  std::expected<void, std::string> changeDisplay(
+      std::function<std::expected<void, std::string>(DisplayPipeline&)> change);
+  // Waits (on the clock) for the drawing lane's queued work: before the pipeline is replaced.
+  void finishDrawing();
+  // Draws the picture of `frame` (for the viewer at `start`) now, on the calling thread (the EGL
+  // context's), before a run: its first frames then show it instead of waiting for a drawing.
+  std::expected<void, std::string> prime(std::int64_t frame, sched::TimePoint start);
   const std::string& lastError() const { return error_; }
 
   // Full renders, by reason, and frames packed.
@@ -73,6 +103,10 @@ class DisplayFrameSource {
     std::uint64_t renders_moved = 0;    // the head moved rerender_move_mm
     std::uint64_t packs = 0;
     double render_s = 0, pack_s = 0;  // wall time in each (the run's report)
+    // Asynchronous drawing: frames not made because nothing was drawn yet, and per drawing the
+    // frames from its gaze's frame to the first frame packed from it.
+    std::uint64_t before_first_drawing = 0;
+    std::vector<std::int64_t> redraw_latency_frames;
   };
   const Counts& counts() const { return counts_; }
   std::uint64_t renders() const { return counts_.renders; }
@@ -84,6 +118,10 @@ class DisplayFrameSource {
     std::vector<cv::Mat> drive;
   };
   bool makeFrame(std::int64_t frame, sched::TimePoint start);
+  bool asynchronous() const { return options_.async.lane != nullptr; }
+  // Asynchronous side: takes a drawing finished by `now`, and posts one to the lane.
+  void adoptFinishedDrawing(sched::TimePoint now);
+  void postDrawing(const Gaze& gaze, std::int64_t frame);
 
   DisplayPipeline* display_;
   GazeAt gaze_;
@@ -93,6 +131,20 @@ class DisplayFrameSource {
   std::vector<cv::Mat> words_;
   std::string error_;
   Counts counts_;
+  // Asynchronous drawing. The worker's side: whether a drawing is on its way, the display's
+  // generation (invalidate() moves it on) and each eye's drawing's, the drawing last packed.
+  bool in_flight_ = false;
+  std::uint64_t generation_ = 0;
+  std::array<std::uint64_t, 2> drawn_generation_{};
+  std::array<std::int64_t, 2> last_packed_drawing_{-1, -1};
+  // Handed back by the lane, under async_mu_.
+  struct Finished {
+    Drawn drawn;
+    std::uint64_t generation = 0;
+  };
+  std::mutex async_mu_;
+  Stamped<std::optional<Finished>> finished_;
+  std::string async_error_;
 };
 
 }  // namespace procam::unit

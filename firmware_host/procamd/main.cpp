@@ -107,12 +107,13 @@ int main(int argc, char** argv) {
       .option("--duration", "DURATION", "--mode timing: how long to run (simulated time)", duration,
               cli::parseDuration, cli::byDefault("10s"))
       .option("--clock", "COST",
-              "--simulate --mode timing: charged (work costs the CPU time it takes) or free "
-              "(work costs nothing: the same trace every run)",
+              "--simulate: charged (work costs the CPU time it takes: whether the unit keeps "
+              "its frame) or free (work costs nothing: the same trace every run); default "
+              "charged in --mode timing, free in the job and the console until their pipeline "
+              "fits the frame (issue 16)",
               clock_cost,
               cli::oneOf<sched::ClockCost>(
-                  {{"charged", sched::ClockCost::Charged}, {"free", sched::ClockCost::Free}}),
-              cli::byDefault("charged"))
+                  {{"charged", sched::ClockCost::Charged}, {"free", sched::ClockCost::Free}}))
       .option("--latency-histogram", "FILE",
               "--mode timing: inject wake latency drawn from a cyclictest histogram file",
               histogram)
@@ -151,12 +152,11 @@ int main(int argc, char** argv) {
                                         cli::Radix::kDecimalOrHex),
               cli::byDefault("0"));
   if (auto rc = args.parse(argc, argv)) return *rc;
-  // The job and the console are not on the charged clock yet (issue 16): refused there rather
-  // than ignored.
-  if (args.has("--clock") && !(simulate && mode == "timing"))
-    return args.refuse("--clock",
-                       "to be given with --simulate --mode timing only (the job and "
-                       "the console run on the free clock for now)");
+  // A unit's own clock is CLOCK_MONOTONIC: refused there rather than ignored.
+  if (args.has("--clock") && !simulate)
+    return args.refuse("--clock", "to be given with --simulate (hardware runs on CLOCK_MONOTONIC)");
+  if (!args.has("--clock"))
+    clock_cost = mode == "timing" ? sched::ClockCost::Charged : sched::ClockCost::Free;
   // The log the jobs below write to (docs/ARCHITECTURE.md, "Logging"); the option messages
   // above and below stay the parser's own stderr lines.
   if (auto logged = logging::setupLogging("procamd"); !logged) {
@@ -179,6 +179,7 @@ int main(int argc, char** argv) {
     copt.calibration_file = calib;
     copt.out_dir = out;
     copt.seed = seed;
+    copt.clock.cost = clock_cost;
     return host::runConsoleUnit(copt);
   }
   // Without --simulate: the unit's real devices (docs/procamd.md, "Hardware mode").
@@ -231,6 +232,7 @@ int main(int argc, char** argv) {
   job.run_frames = static_cast<std::int64_t>(frames);
   job.render_every = render_every;
   job.seed = seed;
+  job.clock.cost = clock_cost;
   job.progress = progress;
   if (args.has("--console") || args.has("--console-token")) {
     if (job.mode != host::JobMode::Run && job.mode != host::JobMode::All) {

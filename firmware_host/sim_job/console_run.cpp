@@ -102,6 +102,7 @@ int runConsoleUnit(const ConsoleRunOptions& o) {
   copt.board = board;
   unit::SimUnitOptions uopt;
   uopt.seed = o.seed;
+  uopt.clock = o.clock;
   auto sim = unit::SimUnit::create(std::move(*desc), std::move(*inst), uopt);
   if (!sim) {
     spdlog::error("{}", sim.error());

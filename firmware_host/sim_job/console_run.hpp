@@ -18,6 +18,7 @@ struct ConsoleRunOptions {
   std::string calibration_file;             // optional: lets scan run before any calibrate
   std::filesystem::path out_dir = "out";    // the calibration board's print
   std::uint64_t seed = 1;
+  sched::SimulatedClockOptions clock;  // as UnitJobOptions's
 };
 
 int runConsoleUnit(const ConsoleRunOptions& options);

@@ -11,10 +11,12 @@
 // present task's frame source only takes the words of the frame it presents. On the lockstep
 // simulated clock compute takes no simulated time, so the timing figures are the task table's.
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <deque>
+#include <mutex>
 #include <optional>
 
 #include "firmware_host/daemon/numbers_text.hpp"
@@ -33,6 +35,7 @@
 #include "firmware_host/surface_model/hidden_scan_stream.hpp"
 #include "firmware_host/surface_model/plane_scan.hpp"
 #include "render/egl_context.hpp"
+#include "sched/simulated_clock.hpp"
 
 namespace procam::host {
 namespace {
@@ -51,6 +54,7 @@ constexpr double kRerenderMoveMm = 100;
 // Depth RMS over one installation surface, all cameras (NaN when no camera sees it).
 double surfaceRms(unit::SurfaceModel& model, hw::sim::LightTransport& light,
                   const std::string& surface) {
+  sched::UnchargedScope truth;  // the simulation's measure, not the unit's work
   double sum = 0;
   std::size_t n = 0;
   for (int cam = 0; cam < static_cast<int>(model.calibration().cameras.size()); ++cam) {
@@ -70,6 +74,7 @@ double surfaceRms(unit::SurfaceModel& model, hw::sim::LightTransport& light,
 // empty would read as correct; this says how much of it the figure covers.
 double surfaceCoverage(unit::SurfaceModel& model, hw::sim::LightTransport& light,
                        const std::string& surface) {
+  sched::UnchargedScope truth;
   std::size_t modelled = 0, seen = 0;
   const auto& scene = light.world().scene();
   for (int cam = 0; cam < static_cast<int>(model.calibration().cameras.size()); ++cam) {
@@ -84,6 +89,23 @@ double surfaceCoverage(unit::SurfaceModel& model, hw::sim::LightTransport& light
         }
   }
   return seen ? static_cast<double>(modelled) / static_cast<double>(seen) : 0.0;
+}
+
+// How long the viewer waited for a picture: per drawing, from the frame whose gaze it was drawn
+// for to the first frame packed from it (the drawing lane's time and the wait for the lane).
+std::string redrawLatency(const unit::DisplayFrameSource::Counts& fc) {
+  std::vector<std::int64_t> l = fc.redraw_latency_frames;
+  if (l.empty()) return {};
+  std::sort(l.begin(), l.end());
+  const auto at = [&](double q) {
+    return static_cast<double>(l[std::min(l.size() - 1, static_cast<std::size_t>(q * l.size()))]);
+  };
+  return formatNumbers(
+      "Drawings run on a lane of their own; redraw latency (the frame of the gaze a drawing is "
+      "for to the first frame packed from it) p50 %.0f, p99 %.0f, max %.0f frames over %.0f "
+      "drawings; %.0f frames waited for the first drawing.\n\n",
+      at(0.5), at(0.99), static_cast<double>(l.back()), static_cast<double>(l.size()),
+      static_cast<double>(fc.before_first_drawing));
 }
 
 struct Events {
@@ -176,6 +198,7 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
   auto psnrFrom = [&](const std::optional<unit::Gaze>& gaze, std::int64_t frame,
                       bool uncorrected) -> std::optional<ViewerFigures> {
     if (!gaze) return std::nullopt;
+    sched::UnchargedScope truth;  // the simulated eye: no unit computes it
     StageTimes::Scope timed(times, "viewer probes (PSNR)");
     auto fig = probe.measure(*gaze, frame, uncorrected);
     if (!fig) {
@@ -205,9 +228,16 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
   // GPU packer's arithmetic, bit for bit), because the code planes change every frame while the
   // picture need not. On llvmpipe a full render costs about a second, a CPU packing milliseconds.
   std::int64_t rendered_frame = -1;
+  // The drawings and the display's changes (a new surface's blend masks) run on a lane of their
+  // own, a core of the unit's (the GPU's work charged at its wall time): the render task only
+  // packs the last finished drawing with each frame's code planes, so a drawing that takes
+  // longer than a frame delays the picture, not the frame.
+  unit::SeatedLane draw_lane(c.unit->clock());
+  std::mutex gl_mutex;  // the EGL context: the lane's drawings, the worker's probes and rebuilds
   unit::FrameSourceOptions fso;
   fso.render_every = std::max<std::int64_t>(1, c.options.render_every);
   fso.rerender_move_mm = kRerenderMoveMm;
+  fso.async = {&draw_lane, egl->get(), &gl_mutex, &c.unit->clock()};
   unit::DisplayFrameSource source(
       *display,
       [&](sched::TimePoint t) -> std::optional<unit::Gaze> {
@@ -229,19 +259,31 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
     }
   } render_wall, take_wall;
   std::int64_t next_probe = 0;
-  int recovery_probes = 0;  // each probe costs seconds of rendering
-  bool rebuild_display = false;
+  int recovery_probes = 0;                   // each probe costs seconds of rendering
+  std::atomic<bool> rebuild_display{false};  // set by the model's lane
+  // A display rebuilt on the drawing lane (its surface's version), and the pipelines it
+  // replaced, kept for the drawings queued with them.
+  std::mutex rebuilt_mu;
+  unit::Stamped<std::unique_ptr<unit::DisplayPipeline>> rebuilt;
+  std::uint64_t rebuilt_version = 0;
+  std::string rebuilt_error;
+  std::vector<std::unique_ptr<unit::DisplayPipeline>> retired;
   std::int64_t recovery_probe_at = -1;
 
   // Diagnostics (worker): the model.
-  auto updateModel = [&]() -> std::expected<void, std::string> {
-    if (pending.empty()) return {};
+  // The model's lane (a core of the unit's): updates, change detection and autocalibration from
+  // the sets decoded since the last one. What it changes (the model's surface, a projector's
+  // pose, the display rebuild it asks for) the render task looks at only from the update's end
+  // in unit time on (model_visible_at); the lane's failures reach the run through model_failure.
+  unit::SeatedLane model_lane(c.unit->clock());
+  std::atomic<std::int64_t> model_visible_at{0};
+  std::mutex model_failure_mu;
+  std::string model_failure;
+  auto updateModel = [&](const std::vector<unit::CodeMaps>& maps,
+                         const std::int64_t at) -> std::expected<void, std::string> {
     StageTimes::Scope timed(times, "model update, change detection, autocalibration");
-    std::vector<unit::CodeMaps> maps(pending.begin(), pending.end());
-    pending.clear();
     auto up = model.update(maps);
     if (!up) return std::unexpected("run: model update: " + up.error());
-    const std::int64_t at = rendered_frame;
     for (int j : up->held_projectors)
       ev.log.push_back(
           formatNumbers("frame %.0f: codes of projector %.0f held (they disagree with the "
@@ -317,30 +359,67 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
         ev.log.push_back("SIGHUP: " + c.options.unit_file + " reloaded");
       }
     }
-    if (rebuild_display) {
-      StageTimes::Scope timed(times, "display rebuild after autocalibration");
+    // What the model's lane changed, from the end of its update in unit time on.
+    const bool model_visible = sched::toNanos(c.unit->clock().now()) >= model_visible_at.load();
+    if (model_visible && rebuild_display) {
+      // A pipeline for the new calibration, made whole (content and surface) on the drawing
+      // lane after its queued work; the frames go on from the old one until it is there.
       rebuild_display = false;
-      auto rebuilt = unit::DisplayPipeline::create(**egl, calib, c.unit->plan(), dopt);
-      if (!rebuilt) return std::unexpected("run: display: " + rebuilt.error());
-      display = std::move(*rebuilt);
-      probe.setDisplay(*display);
-      source.setDisplay(*display);
-      if (auto r = display->setDesktop(card, kDesktopDistanceMm); !r)
-        return std::unexpected("run: " + r.error());
-      shown_version = 0;  // set the surface on the new pipeline below
-      if (ev.autocalibrated_at >= 0 && ev.psnr_back_at < 0) recovery_probe_at = now;
+      draw_lane.post([&, calibrated = calib, sfc = model.surface()] {
+        StageTimes::Scope timed(times, "display rebuild after autocalibration");
+        std::lock_guard gl_lock(gl_mutex);
+        auto gl = unit::GlContextScope::enter(**egl);
+        std::expected<std::unique_ptr<unit::DisplayPipeline>, std::string> pipeline =
+            std::unexpected(gl ? std::string() : "EGL on the drawing lane: " + gl.error());
+        if (gl) {
+          sched::WallChargedScope gpu;
+          pipeline = unit::DisplayPipeline::create(**egl, calibrated, c.unit->plan(), dopt);
+          if (pipeline)
+            if (auto r = (*pipeline)->setDesktop(card, kDesktopDistanceMm); !r)
+              pipeline = std::unexpected(r.error());
+          if (pipeline && sfc)
+            if (auto r = (*pipeline)->setSurface(sfc->mesh); !r)
+              pipeline = std::unexpected(r.error());
+        }
+        std::lock_guard lock(rebuilt_mu);
+        if (!pipeline) {
+          rebuilt_error = "run: display rebuild: " + pipeline.error();
+          return;
+        }
+        rebuilt = {std::move(*pipeline), c.unit->clock().now()};
+        rebuilt_version = sfc ? sfc->version : 0;
+      });
     }
-    if (auto sfc = model.surface(); sfc && sfc->version != shown_version) {
-      StageTimes::Scope timed(times, "new surface to the display (blend masks)");
-      if (auto r = display->setSurface(sfc->mesh); !r) return std::unexpected("run: " + r.error());
+    {
+      std::lock_guard lock(rebuilt_mu);
+      if (!rebuilt_error.empty()) return std::unexpected(rebuilt_error);
+      if (rebuilt.value && rebuilt.readyBy(c.unit->clock().now())) {
+        // Drawings already queued hold the old pipeline: it stays until the run ends.
+        retired.push_back(std::move(display));
+        display = std::move(rebuilt.value);
+        rebuilt = {};
+        probe.setDisplay(*display);
+        source.setDisplay(*display);
+        shown_version = rebuilt_version;
+        if (ev.autocalibrated_at >= 0 && ev.psnr_back_at < 0) recovery_probe_at = now;
+      }
+    }
+    if (auto sfc = model.surface(); model_visible && sfc && sfc->version != shown_version) {
+      // On the drawing lane, before its next drawing (the render task goes on packing).
+      if (auto r = source.changeDisplay([sfc, &times](unit::DisplayPipeline& d) {
+            StageTimes::Scope timed(times, "new surface to the display (blend masks)");
+            return d.setSurface(sfc->mesh);
+          });
+          !r)
+        return std::unexpected("run: " + r.error());
       shown_version = sfc->version;
-      source.invalidate();  // render in full
       if (ev.moved && ev.model_correct_at >= 0 && ev.display_correct_at < 0)
         ev.display_correct_at = now;
     }
     if (!blend && now >= start + 4) {
       if (auto gaze = gazeAt(now)) {
         StageTimes::Scope timed(times, "blend probe");
+        sched::UnchargedScope truth;
         auto b = probe.blend(*gaze, now);
         if (!b) return std::unexpected("run: blend probe: " + b.error());
         blend = std::move(*b);
@@ -351,6 +430,7 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
       ++next_probe;
     }
     if (ev.move_at >= 0 && !ev.moved && now >= ev.move_at) {
+      sched::UnchargedScope physics;  // someone moves the board
       const auto& scene = world.scene();
       vision::Pose pose = scene.objectPose(scene.objectIndex("board"));
       pose.T[0] += kBoardShiftMm;
@@ -364,6 +444,7 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
                         static_cast<double>(now - start), kBoardShiftMm, ev.board_rms_after_move));
     }
     if (ev.knock_at >= 0 && !ev.knocked && now >= ev.knock_at) {
+      sched::UnchargedScope physics;  // someone knocks a projector
       // Before, just after and on recovery from the eye position of the knock: the walking
       // viewer's PSNR changes with where they stand by more than the 1 dB the figure asks for.
       ev.knock_gaze = gazeAt(now);
@@ -387,6 +468,7 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
                                      kKnockDeg, ev.psnr_before_knock, ev.psnr_after_knock));
     }
     if (recovery_probe_at >= 0 && now >= recovery_probe_at && recovery_probes < 3) {
+      sched::UnchargedScope truth;  // the same frame had the projector not moved
       ++recovery_probes;
       recovery_probe_at = -1;
       // The same frame as the unit would have shown it with the projector never moved
@@ -437,7 +519,18 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
     c.progress.update(
         "run", formatNumbers("frame %.0f of %.0f", static_cast<double>(rendered_frame - start),
                              static_cast<double>(end - start)));
-    if (auto r = updateModel(); !r) failure = r.error();
+    // One update at a time: the sets decoded meanwhile wait for the next.
+    if (pending.empty() || !model_lane.idle()) return;
+    auto maps = std::make_shared<std::vector<unit::CodeMaps>>(pending.begin(), pending.end());
+    pending.clear();
+    model_visible_at.store(sched::toNanos(sched::TimePoint::max()));
+    model_lane.post([&, maps, at = rendered_frame] {
+      if (auto r = updateModel(*maps, at); !r) {
+        std::lock_guard lock(model_failure_mu);
+        if (model_failure.empty()) model_failure = r.error();
+      }
+      model_visible_at.store(sched::toNanos(c.unit->clock().now()));
+    });
   };
   using WallClock = std::chrono::steady_clock;
   hooks.on_render = [&](const unit::RenderRequest& req) {
@@ -445,14 +538,24 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
     if (!failure.empty() || stopRequested()) return;
     const auto w0 = WallClock::now();
     rendered_frame = req.frame;
-    auto gl = unit::GlContextScope::enter(**egl);
-    if (!gl) {
-      failure = "run: EGL on the render task's thread: " + gl.error();
-      return;
+    {
+      std::lock_guard lock(model_failure_mu);
+      if (!model_failure.empty()) {
+        failure = model_failure;
+        return;
+      }
     }
-    if (auto r = beforeFrame(req.frame); !r) {
-      failure = r.error();
-      return;
+    {
+      std::lock_guard gl_lock(gl_mutex);
+      auto gl = unit::GlContextScope::enter(**egl);
+      if (!gl) {
+        failure = "run: EGL on the render task's thread: " + gl.error();
+        return;
+      }
+      if (auto r = beforeFrame(req.frame); !r) {
+        failure = r.error();
+        return;
+      }
     }
     {
       StageTimes::Scope timed(times, "frames: GPU draws and CPU packing");
@@ -472,12 +575,19 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
   if (c.options.live_console != nullptr)
     hooks = c.options.live_console->wrap(*c.unit, std::move(hooks),
                                          {[&] { return display.get(); }, &model, end - start});
+  // The first picture before the run (the unit's start-up, as the setup above): the first frames
+  // show it instead of waiting for the drawing lane's first drawing.
+  for (std::int64_t f = start; f < start + (dopt.stereo ? 2 : 1); ++f)
+    if (auto r = source.prime(f, world.clock().frameStart(f)); !r)
+      return std::unexpected("run: display: " + r.error());
   const double run_t0 = c.wallSeconds();
-  times.add("setup: EGL, display pipeline, tracker, stream", run_t0 - t0);
+  times.add("setup: EGL, display pipeline, tracker, stream, first drawing", run_t0 - t0);
   // The render task draws on the worker thread: this thread lets the context go for the run
   // and takes it back for the report's pictures.
   unit::releaseCurrentGlContext();
   auto ran = c.unit->run(end - start, hooks);
+  model_lane.drain();
+  source.finishDrawing();
   if (auto r = (*egl)->makeCurrent(); !r) return std::unexpected("run: EGL: " + r.error());
   if (!ran) return std::unexpected("run: " + ran.error());
   const double run_wall = c.wallSeconds() - run_t0;
@@ -487,6 +597,7 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
   c.absorbRun(c.unit->stats().last_run);
   if (stopRequested())
     ev.log.push_back("stopped by a signal at frame " + std::to_string(rendered_frame - start));
+  if (failure.empty()) failure = model_failure;
   if (!failure.empty()) return std::unexpected(failure);
   c.progress.update("run", "writing the report");
 
@@ -631,6 +742,7 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
               static_cast<double>(fc.renders_changed), static_cast<double>(fc.renders_moved),
               kRerenderMoveMm, static_cast<double>(fc.renders_cadence),
               static_cast<double>(fso.render_every)) +
+          redrawLatency(fc) +
           formatNumbers(
               "The render task (worker thread) made %.0f frames two frames ahead, %.1f ms wall "
               "a frame on average, %.1f ms at most; ",

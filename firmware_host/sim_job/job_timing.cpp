@@ -23,12 +23,7 @@ void JobContext::absorbRun(const sched::ExecutiveStats& run) {
       tasks.push_back(t);
       continue;
     }
-    it->runs += t.runs;
-    it->overruns += t.overruns;
-    it->slips += t.slips;
-    it->deferred += t.deferred;
-    it->max = std::max(it->max, t.max);
-    it->total += t.total;
+    it->merge(t);
   }
 }
 
@@ -72,15 +67,20 @@ std::expected<void, std::string> reportTiming(JobContext& c) {
                 static_cast<unsigned long long>(s.sequence_drops));
   md += line;
   if (!c.tasks.empty()) {
-    md +=
-        "Tasks of the display stage's runs (simulated time):\n\n| task | runs | overruns | "
-        "slips | deferred | max (us) | budget (us) |\n|---|---|---|---|---|---|---|\n";
+    md += std::string("Tasks of the display stage's runs (") +
+          (c.options.clock.cost == sched::ClockCost::Charged
+               ? "charged clock: each run costs the time its work took"
+               : "free clock: work costs nothing, so run times are the waits inside a task") +
+          "):\n\n| task | runs | overruns | slips | deferred | p50 (us) | p99 (us) | max (us) | "
+          "budget (us) |\n|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& t : c.tasks) {
       std::snprintf(
-          line, sizeof line, "| %s | %llu | %llu | %llu | %llu | %.1f | %.0f |\n", t.name.c_str(),
-          static_cast<unsigned long long>(t.runs), static_cast<unsigned long long>(t.overruns),
-          static_cast<unsigned long long>(t.slips), static_cast<unsigned long long>(t.deferred),
-          static_cast<double>(t.max.count()) / 1e3, static_cast<double>(t.budget.count()) / 1e3);
+          line, sizeof line, "| %s | %llu | %llu | %llu | %llu | %.1f | %.1f | %.1f | %.0f |\n",
+          t.name.c_str(), static_cast<unsigned long long>(t.runs),
+          static_cast<unsigned long long>(t.overruns), static_cast<unsigned long long>(t.slips),
+          static_cast<unsigned long long>(t.deferred), t.run_times.percentileUs(0.5),
+          t.run_times.percentileUs(0.99), static_cast<double>(t.max.count()) / 1e3,
+          static_cast<double>(t.budget.count()) / 1e3);
       md += line;
     }
   }

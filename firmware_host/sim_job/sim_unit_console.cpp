@@ -63,17 +63,8 @@ sched::ExecutiveStats combineRuns(const sched::ExecutiveStats& a, const sched::E
   s.ring_dropped += a.ring_dropped;
   s.wake.merge(a.wake);
   // Both runs have the unit's task table, in its order.
-  for (std::size_t i = 0; i < s.tasks.size() && i < a.tasks.size(); ++i) {
-    auto& t = s.tasks[i];
-    const auto& e = a.tasks[i];
-    if (e.runs > 0 && (t.runs == 0 || e.min < t.min)) t.min = e.min;
-    t.runs += e.runs;
-    t.overruns += e.overruns;
-    t.slips += e.slips;
-    t.deferred += e.deferred;
-    t.max = std::max(t.max, e.max);
-    t.total += e.total;
-  }
+  for (std::size_t i = 0; i < s.tasks.size() && i < a.tasks.size(); ++i)
+    s.tasks[i].merge(a.tasks[i]);
   if (s.tasks.empty()) s.tasks = a.tasks;
   return s;
 }

@@ -133,6 +133,7 @@ int runUnitJob(const UnitJobOptions& o) {
   }
   unit::SimUnitOptions uopt;
   uopt.seed = o.seed;
+  uopt.clock = o.clock;
   auto sim = unit::SimUnit::create(c.unit_desc, c.installation, uopt);
   if (!sim) {
     spdlog::error("{}", sim.error());

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "firmware_host/cli/endpoint.hpp"
+#include "sched/simulated_clock.hpp"
 
 namespace procam::console {
 class JobConsole;
@@ -32,6 +33,9 @@ struct UnitJobOptions {
   bool move_board = true;          // half way through the run
   bool knock_projector = true;     // after the board: autocalibration
   std::uint64_t seed = 1;
+  // The unit's clock: charged (work takes the time it takes: the figures say whether the unit
+  // keeps 60 Hz) or free (work costs nothing: the same run, bit for bit, every time).
+  sched::SimulatedClockOptions clock;
   bool progress = false;  // stage and frame progress (logging/progress.hpp)
   cli::HostPort console;  // where runJobWithConsole (console_run.hpp) serves the console
   std::string console_token;

@@ -22,6 +22,7 @@
 #include "hw/sim/sim_triggered_camera.hpp"
 #include "hw/sim/sim_v4l2_device.hpp"
 #include "sched/plan_builder.hpp"
+#include "sched/simulated_clock.hpp"
 
 namespace procam::unit {
 namespace {
@@ -77,6 +78,8 @@ struct SimUnit::Impl final : UnitRunDevices {
 
   hw::UnitDescription unit;
   SimUnitOptions opt;
+  explicit Impl(sched::SimulatedClockOptions clock_options) : clock({}, clock_options) {}
+
   sched::SimulatedClock clock;
   std::unique_ptr<hw::sim::OfficeWorld> world;
   std::unique_ptr<hw::sim::LightTransport> light;
@@ -142,7 +145,7 @@ std::expected<std::unique_ptr<SimUnit>, std::string> SimUnit::create(
   same_devices.unit.clear();
   if (auto ok = hw::sim::checkAgainstUnit(same_devices, unit); !ok)
     return std::unexpected(ok.error());
-  auto impl = std::make_unique<Impl>();
+  auto impl = std::make_unique<Impl>(options.clock);
   impl->unit = std::move(unit);
   impl->opt = options;
   auto world = hw::sim::OfficeWorld::create(std::move(installation));
@@ -352,6 +355,9 @@ std::expected<void, std::string> SimUnit::Impl::reclaimDevices() {
 // the V4L2 buffer (rows are packed: the node's stride is the width).
 void SimUnit::Impl::fill(int c, std::span<std::uint8_t> image, sched::TimePoint start) {
   if (!opt.captures) return;
+  // The office's light reaching the sensor: physics, not the unit's code (the capture task's
+  // dequeue that asks for it is charged).
+  sched::UnchargedScope physics;
   const CameraRig& rig = cams[static_cast<std::size_t>(c)];
   auto img = light->capture(hw::sim::Exposure{rig.world, start, rig.exposure});
   if (!img) {
@@ -433,7 +439,10 @@ void SimUnit::Impl::applyWorldFaults(std::int64_t u) {
 
 void SimUnit::Impl::present(std::int64_t u, const sched::FramePlan& next, sched::TimePoint start,
                             const FrameSource& source, UnitStats& st) {
-  applyWorldFaults(u);
+  {
+    sched::UnchargedScope physics;
+    applyWorldFaults(u);
+  }
   const auto& pclock = world->clock();
   // The projector frame that starts nearest to the unit's next frame.
   const std::int64_t pframe = pclock.frameAt(start + pclock.nominalPeriod() / 4);
@@ -449,6 +458,7 @@ void SimUnit::Impl::present(std::int64_t u, const sched::FramePlan& next, sched:
         // Off the link, the projector is dark in the office.
         if (opt.captures) {
           last_shown[j] = cv::Mat::zeros(world->projector(wj).model.size, CV_32SC1);
+          sched::UnchargedScope physics;
           if (auto r = light->show(wj, pframe, last_shown[j]); !r) fail(r.error());
         }
       }
@@ -467,6 +477,7 @@ void SimUnit::Impl::present(std::int64_t u, const sched::FramePlan& next, sched:
     ++st.presents;
     // The same buffer again is the same picture: the projector repeats what it has.
     if (opt.captures && m.data != last_shown[j].data) {
+      sched::UnchargedScope physics;  // the projector's light in the office
       if (auto r = light->show(wj, pframe, m); !r) fail(r.error());
     }
     last_shown[j] = m;

@@ -59,6 +59,9 @@ struct SimUnitOptions {
   // calls "generic" (its own dlpc350 projectors always get one).
   bool dlpc350_for_all = false;
   SimUnitFaults faults;  // all off by default (sim_unit_faults.hpp)
+  // The unit's clock: free (nothing computed costs time; bit-exact runs) by default, charged for
+  // the jobs that say whether the unit keeps its frame (DESIGN.md I11).
+  sched::SimulatedClockOptions clock;
 };
 
 // The simulated unit's devices below the drivers, lent to another holder (hardware mode's

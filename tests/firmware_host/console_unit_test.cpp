@@ -38,10 +38,26 @@ TEST(ConsoleFeed, TasksAndCountersFromStats) {
   s.frames = 120;
   s.frames_skipped = 3;
   s.invalidated = 7;
-  s.tasks = {{"decode", 4, 1, 2, 0, sched::Nanos(100), sched::Nanos(4000), sched::Nanos(8000),
-              sched::Nanos(2500)},
-             {"render", 0, 3, 0, 1, sched::Nanos(0), sched::Nanos(0), sched::Nanos(0),
-              sched::Nanos(4000)}};
+  s.tasks = {{"decode",
+              4,
+              1,
+              2,
+              0,
+              sched::Nanos(100),
+              sched::Nanos(4000),
+              sched::Nanos(8000),
+              sched::Nanos(2500),
+              {}},
+             {"render",
+              0,
+              3,
+              0,
+              1,
+              sched::Nanos(0),
+              sched::Nanos(0),
+              sched::Nanos(0),
+              sched::Nanos(4000),
+              {}}};
   const auto t = taskViews(s.tasks);
   ASSERT_EQ(t.size(), 2u);
   EXPECT_DOUBLE_EQ(t[0].mean_us, 2.0);  // 8000 ns over 4 runs
@@ -81,13 +97,29 @@ TEST(ConsoleFeed, RunsAddUpToOneUnit) {
   a.invalidated = 7;
   a.wake.add(sched::Nanos(3'400));
   a.wake.add(sched::Nanos(90'000));
-  a.tasks = {{"capture", 20, 1, 2, 0, sched::Nanos(10), sched::Nanos(900), sched::Nanos(4000),
-              sched::Nanos(500)}};
+  a.tasks = {{"capture",
+              20,
+              1,
+              2,
+              0,
+              sched::Nanos(10),
+              sched::Nanos(900),
+              sched::Nanos(4000),
+              sched::Nanos(500),
+              {}}};
   b.frames = 30;
   b.invalidated = 1;
   b.wake.add(sched::Nanos(5'900));
-  b.tasks = {{"capture", 1, 0, 0, 3, sched::Nanos(50), sched::Nanos(400), sched::Nanos(400),
-              sched::Nanos(500)}};
+  b.tasks = {{"capture",
+              1,
+              0,
+              0,
+              3,
+              sched::Nanos(50),
+              sched::Nanos(400),
+              sched::Nanos(400),
+              sched::Nanos(500),
+              {}}};
   b.lock_state = sched::LockState::Locked;
   const sched::ExecutiveStats s = combineRuns(a, b);
   EXPECT_EQ(s.frames, 630);
@@ -163,7 +195,7 @@ TEST(ConsoleClient, StatusTextShowsWhatATechnicianChecks) {
   s.lock_phase_error_us = 3.25;
   s.errors = {"task decode overran its budget 2 time(s)"};
   const std::string text = formatStatusText(
-      statusJson(s), tasksJson({{"decode", 10, 2, 0, 0, 2500, 1200, 3100}}),
+      statusJson(s), tasksJson({{"decode", 10, 2, 0, 0, 2500, 1200, 3100, 1150, 3050}}),
       latencyJson({{}, 10, 0, 1, 2, 9, 11}), countersJson({{750, 12.5, 2, 0, 4, 1, 0}}));
   EXPECT_NE(text.find("unit u1: mode hidden, up 12.5 s, 750 frames"), std::string::npos) << text;
   EXPECT_NE(text.find("frame lock: locked, phase error 3.2 us"), std::string::npos) << text;
@@ -171,6 +203,9 @@ TEST(ConsoleClient, StatusTextShowsWhatATechnicianChecks) {
   EXPECT_NE(text.find("overruns 2, slips 0, invalidated 4, dropped frames 1"), std::string::npos)
       << text;
   EXPECT_NE(text.find("OVER BUDGET"), std::string::npos) << text;
+  EXPECT_NE(text.find("decode          10         2      0   1200.0   1150.0   3050.0  3100.0"),
+            std::string::npos)
+      << text;
   EXPECT_NE(text.find("error: task decode overran its budget 2 time(s)"), std::string::npos)
       << text;
 }

@@ -6,13 +6,16 @@
 // inline for that frame (operator(), on this thread). Needs EGL (skips without it).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <map>
+#include <mutex>
 #include <thread>
 
 #include "firmware_host/display/display_frame_handoff.hpp"
 #include "firmware_host/display/display_frame_source.hpp"
 #include "firmware_host/display/display_gl_thread.hpp"
 #include "firmware_host/sim_unit/sim_unit.hpp"
+#include "firmware_host/unit/seated_lane.hpp"
 #include "tests/firmware_host/display_test_support.hpp"
 
 namespace procam::unit {
@@ -115,6 +118,74 @@ TEST(DisplayRenderTask, DrawsOnTheWorkerAndPresentHandsOverTheInlineFrames) {
   }
   EXPECT_EQ(compared, frames * projectors);
   EXPECT_EQ(inline_source.counts().renders, 3u);  // the same drawing decisions
+}
+
+// Drawing on a lane of its own (the simulated job's way): the render task only packs, every
+// frame, from the last finished drawing (whether it packs in time is the charged job's figure:
+// the first packing of a new drawing has been measured at 28 ms against 3.5 ms, on either clock,
+// and that is not yet understood). On the charged clock a drawing (five 800x600 projectors on
+// llvmpipe) takes frames of unit time, and its picture is packed only from the frame its drawing
+// ended on: the redraw latency is several frames. On the free clock the same drawing costs nothing
+// and is packed from the next frame on.
+std::vector<std::int64_t> redrawLatencies(sched::ClockCost cost) {
+  std::string why;
+  render::EglContext* ctx = test::sharedContext(&why);
+  auto office = test::loadOffice();
+  EXPECT_TRUE(office) << office.error();
+  DisplayOptions dopt;
+  dopt.eye_size = {160, 120};
+  dopt.shading.lit = false;
+  auto display = DisplayPipeline::create(*ctx, office->calibration, office->plan, dopt);
+  EXPECT_TRUE(display) << display.error();
+  EXPECT_TRUE((*display)->setSurface(office->surface));
+  EXPECT_TRUE((*display)->setDesktop(test::smoothPicture(dopt.eye_size), 2000));
+  SimUnitOptions uopt;
+  uopt.captures = false;
+  uopt.clock = {cost, 1.0, 1.0};
+  auto unit = SimUnit::create(test::repoPath("hw/units/default.yaml"),
+                              test::repoPath("hw/installations/office1998.yaml"), uopt);
+  EXPECT_TRUE(unit) << unit.error();
+  const sched::Nanos period = sched::framePeriodForRate((*unit)->unit().timing.frame_rate_hz);
+  const auto gazeAt = [&](sched::TimePoint t) -> std::optional<Gaze> {
+    return Gaze{{1500 + 30.0 * static_cast<double>(t.time_since_epoch() / period), 500, 1650},
+                {1524, 3048, 1200}};
+  };
+  SeatedLane lane((*unit)->clock());
+  std::mutex gl_mutex;
+  FrameSourceOptions fso;
+  fso.render_every = 60;
+  fso.rerender_move_mm = 100;
+  fso.async = {&lane, ctx, &gl_mutex, &(*unit)->clock()};
+  DisplayFrameSource source(**display, gazeAt, fso);
+  DisplayFrameHandoff handoff((*display)->projectorCount());
+  EXPECT_TRUE(source.prime((*unit)->nextFrame(), (*unit)->clock().now()));
+  std::string failure;
+  RunHooks hooks;
+  hooks.on_render = [&](const RenderRequest& r) {
+    if (auto made = source.render(r, handoff); !made && failure.empty()) failure = made.error();
+  };
+  hooks.frame_source = [&](const FrameRequest& r) { return handoff.take(r.projector, r.frame); };
+  releaseCurrentGlContext();  // the lane draws during the run
+  auto ran = (*unit)->run(40, hooks);
+  source.finishDrawing();
+  EXPECT_TRUE(ctx->makeCurrent());
+  EXPECT_TRUE(ran) << ran.error();
+  EXPECT_TRUE(failure.empty()) << failure;
+  EXPECT_GE(source.counts().renders, 3u);
+  EXPECT_EQ(source.counts().packs, 41u);                // every frame the render task was asked for
+  EXPECT_EQ(source.counts().before_first_drawing, 0u);  // primed before the run
+  return source.counts().redraw_latency_frames;
+}
+
+TEST(DisplayRenderTask, DrawingsOnTheirOwnLaneDelayThePictureNotTheFrame) {
+  std::string why;
+  if (test::sharedContext(&why) == nullptr) GTEST_SKIP() << "no EGL: " << why;
+  const auto charged = redrawLatencies(sched::ClockCost::Charged);
+  ASSERT_GE(charged.size(), 2u);
+  EXPECT_GE(*std::max_element(charged.begin() + 1, charged.end()), 3);
+  const auto free = redrawLatencies(sched::ClockCost::Free);
+  ASSERT_GE(free.size(), 2u);
+  EXPECT_LE(*std::max_element(free.begin() + 1, free.end()), 2);
 }
 
 }  // namespace

@@ -97,10 +97,12 @@ TEST(Programs, DaemonRunsTenSimulatedSecondsOnTheDefaultUnit) {
   auto again = runCommand(timing + " --duration 10s --clock free");
   auto hash = [](const std::string& out) { return out.substr(out.find("event trace hash")); };
   EXPECT_EQ(hash(r.out), hash(again.out));
-  // Not yet for the job: refused, not ignored.
-  auto job = runCommand(kProcamd + " --unit " + unit + " --simulate --mode scan --clock charged");
-  EXPECT_EQ(job.exit_code, 2) << job.out;
-  EXPECT_NE(job.out.find("--clock 'charged': expected"), std::string::npos) << job.out;
+  // Hardware runs on CLOCK_MONOTONIC: a simulated clock asked for there is refused, not ignored.
+  auto hw = runCommand(kProcamd + " --unit " + unit + " --mode scan --clock charged");
+  EXPECT_EQ(hw.exit_code, 2) << hw.out;
+  EXPECT_NE(hw.out.find("--clock 'charged': expected to be given with --simulate"),
+            std::string::npos)
+      << hw.out;
 }
 
 }  // namespace

@@ -139,5 +139,57 @@ TEST(ChargedClock, ANotificationDoesNotSendAWaiterBackInTime) {
   EXPECT_GE(woke, computed);
 }
 
+// The simulation's own work done on a unit thread (a camera's exposure, ground truth) is not
+// the unit's: inside an UnchargedScope it costs nothing, nested scopes count once, and what
+// the thread computes outside is charged as before.
+TEST(ChargedClock, UnchargedWorkCostsNothing) {
+  SimulatedClock clock(atNanos(0), charged());
+  auto seat = clock.reserveSeat();
+  seat->enter();
+  const TimePoint t0 = clock.now();
+  {
+    UnchargedScope outer;
+    burnCpu(milliseconds(4));
+    {
+      UnchargedScope inner;
+      burnCpu(milliseconds(4));
+    }
+    burnCpu(milliseconds(4));
+  }
+  EXPECT_LT(clock.now() - t0, milliseconds(1));
+  burnCpu(milliseconds(3));
+  EXPECT_GE(clock.now() - t0, milliseconds(3));
+}
+
+// GPU work is charged its wall time times the GPU scale, whatever CPU the calling thread used:
+// a thread that sleeps 5 ms on the host inside the scope (no CPU at all) is 10 ms on at scale 2.
+TEST(ChargedClock, WallChargedWorkCostsItsWallTimeTimesTheGpuScale) {
+  SimulatedClock clock(atNanos(0), {ClockCost::Charged, 1.0, 2.0});
+  auto seat = clock.reserveSeat();
+  seat->enter();
+  const TimePoint t0 = clock.now();
+  {
+    WallChargedScope gpu;
+    std::this_thread::sleep_for(milliseconds(5));
+  }
+  EXPECT_GE(clock.now() - t0, milliseconds(10));
+  EXPECT_LT(clock.now() - t0, milliseconds(500));
+}
+
+TEST(ChargedClock, ChargeScopesChangeNothingOnTheFreeClock) {
+  SimulatedClock clock(atNanos(5));
+  auto seat = clock.reserveSeat();
+  seat->enter();
+  {
+    WallChargedScope gpu;
+    std::this_thread::sleep_for(milliseconds(2));
+  }
+  {
+    UnchargedScope sim;
+    burnCpu(milliseconds(2));
+  }
+  EXPECT_EQ(toNanos(clock.now()), 5);
+}
+
 }  // namespace
 }  // namespace procam::sched

@@ -240,6 +240,10 @@ TEST(Executive, ChargedWorkBeyondItsBudgetOverruns) {
   EXPECT_GE(charged.overruns, 10u);
   EXPECT_LE(charged.overruns, 20u);
   EXPECT_GE(charged.max, milliseconds(5));
+  // One run in ten computes 5 ms: the median is a no-op's, the 99th percentile the 5 ms.
+  EXPECT_EQ(charged.run_times.count(), charged.runs);
+  EXPECT_LT(charged.run_times.percentileUs(0.5), 1000.0);
+  EXPECT_GE(charged.run_times.percentileUs(0.99), 5000.0);
   const TaskStats free = decodeStats({});
   EXPECT_EQ(free.overruns, 0u);
   EXPECT_EQ(free.max, Nanos(0));

@@ -3,6 +3,7 @@
 #include <thread>
 
 #include "sched/latency_histogram.hpp"
+#include "sched/run_time_histogram.hpp"
 #include "sched/spsc_ring.hpp"
 
 namespace procam::sched {
@@ -29,6 +30,27 @@ TEST(LatencyHistogram, OverflowAndMerge) {
   EXPECT_EQ(a.overflow(), 1u);
   EXPECT_DOUBLE_EQ(a.maxUs(), 50000);
   EXPECT_DOUBLE_EQ(a.minUs(), 0.5);
+}
+
+// Runs from 1 ms to 100 ms, one each: the percentiles within the buckets' 2.3 %, the maximum
+// exact, and a second histogram merged in counts twice.
+TEST(RunTimeHistogram, PercentilesWithinTwoPercentFromMicrosecondsToSeconds) {
+  RunTimeHistogram h;
+  EXPECT_EQ(h.percentileUs(0.99), 0.0);
+  for (int ms = 1; ms <= 100; ++ms) h.add(std::chrono::milliseconds(ms));
+  EXPECT_EQ(h.count(), 100u);
+  EXPECT_NEAR(h.percentileUs(0.5), 50'000, 50'000 * 0.024);
+  EXPECT_NEAR(h.percentileUs(0.99), 99'000, 99'000 * 0.024);
+  EXPECT_EQ(h.percentileUs(1.0), 100'000);
+  EXPECT_EQ(h.maxUs(), 100'000);
+  h.add(Nanos(300));               // under a microsecond
+  h.add(std::chrono::seconds(2));  // a long render
+  EXPECT_LE(h.percentileUs(0.0), 1.0);
+  EXPECT_EQ(h.maxUs(), 2e6);
+  RunTimeHistogram twice = h;
+  twice.merge(h);
+  EXPECT_EQ(twice.count(), 2 * h.count());
+  EXPECT_EQ(twice.percentileUs(0.5), h.percentileUs(0.5));
 }
 
 TEST(SpscRing, DropsWhenFullAndKeepsOrder) {

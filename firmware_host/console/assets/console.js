@@ -216,13 +216,15 @@ function drawTasks(doc) {
     ctx.fillRect(pad, y + 3, x(t.mean_us) - pad, rowH - 12); // mean run time
     ctx.fillStyle = '#000';
     ctx.fillRect(x(t.max_us) - 1, y, 2, rowH - 6);           // worst run
+    ctx.fillStyle = '#1565c0';
+    ctx.fillRect(x(t.p99_us) - 1, y, 2, rowH - 6);           // 99th percentile
     if (t.overruns || t.slips) {
       ctx.fillStyle = '#c62828';
       ctx.fillText(t.overruns + ' over, ' + t.slips + ' slip', x(t.budget_us) + 4, y + rowH * 0.6);
     }
   });
   ctx.fillStyle = '#333';
-  ctx.fillText('grey: budget, bar: mean, tick: max (' + maxUs.toFixed(0) + ' us full scale)', pad, h - 2);
+  ctx.fillText('grey: budget, bar: mean, blue tick: p99, black tick: max (' + maxUs.toFixed(0) + ' us full scale)', pad, h - 2);
   c.dataset.tasks = tasks.length;
   markDrawn('tasks');
 }
