@@ -5,11 +5,16 @@
 // detection reports a drift and autocalibration re-estimates its pose from the codes, with no
 // board). The viewer's image is measured against the desired image at points of the walk.
 //
-// Threads: SimUnit::run makes this thread the executive's real-time thread. The display is made
-// in the unit's render task, on the executive's worker thread (DESIGN.md): the EGL context is
-// current there while it draws, and the frames go through a lock-free hand-off from which the
-// present task's frame source only takes the words of the frame it presents. On the lockstep
-// simulated clock compute takes no simulated time, so the timing figures are the task table's.
+// Threads: SimUnit::run makes this thread the executive's real-time thread. The frames are made
+// in the unit's render task, on the executive's worker thread (DESIGN.md), by packing the last
+// finished drawing with each frame's code planes; the drawings themselves, a new surface's
+// blend masks and display rebuilds run on a drawing lane, model updates on a model lane
+// (unit::SeatedLane: each a core of the unit's on the charged clock). The frames go through a
+// lock-free hand-off from which the present task's frame source only takes the words of the
+// frame it presents. On the free clock compute takes no simulated time, so the timing figures
+// are the task table's; on the charged clock they are what the work took. Every thread here
+// is seated on the lockstep clock, so the job's own bookkeeping (events, stage times) is never
+// touched by two of them at once.
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -270,7 +275,6 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
   std::vector<std::unique_ptr<unit::DisplayPipeline>> retired;
   std::int64_t recovery_probe_at = -1;
 
-  // Diagnostics (worker): the model.
   // The model's lane (a core of the unit's): updates, change detection and autocalibration from
   // the sets decoded since the last one. What it changes (the model's surface, a projector's
   // pose, the display rebuild it asks for) the render task looks at only from the update's end
