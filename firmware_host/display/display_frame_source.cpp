@@ -102,27 +102,20 @@ void DisplayFrameSource::postDrawing(const Gaze& gaze, std::int64_t frame) {
   // replaces it.
   options_.async.lane->post([this, gaze, frame, generation = generation_, display = display_] {
     Stamped<std::optional<Finished>> result;
-    std::string error;
     const auto t0 = std::chrono::steady_clock::now();
-    {
-      std::lock_guard gl_lock(*options_.async.gl_mutex);
-      auto gl = GlContextScope::enter(*options_.async.gl);
-      if (!gl) {
-        error = "display frame source: EGL on the drawing lane: " + gl.error();
-      } else {
-        sched::WallChargedScope gpu;
-        auto d = display->renderDrives(gaze, frame);
-        if (d)
+    auto drawn = runGpuWork(
+        *options_.async.gl, *options_.async.gl_mutex, [&]() -> std::expected<void, std::string> {
+          auto d = display->renderDrives(gaze, frame);
+          if (!d) return std::unexpected(d.error());
           result.value = Finished{{frame, gaze, std::move(d->drive)}, generation};
-        else
-          error = d.error();
-      }
-    }
+          return {};
+        });
     result.ready_at = options_.async.clock->now();  // the end of the drawing, in unit time
     std::lock_guard lock(async_mu_);
     counts_.render_s +=
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (!error.empty() && async_error_.empty()) async_error_ = error;
+    if (!drawn && async_error_.empty())
+      async_error_ = "display frame source: drawing lane: " + drawn.error();
     finished_ = std::move(result);
   });
 }
@@ -136,19 +129,12 @@ std::expected<void, std::string> DisplayFrameSource::changeDisplay(
     return r;
   }
   options_.async.lane->post([this, change = std::move(change), display = display_] {
-    std::string error;
-    {
-      std::lock_guard gl_lock(*options_.async.gl_mutex);
-      auto gl = GlContextScope::enter(*options_.async.gl);
-      sched::WallChargedScope gpu;
-      if (!gl)
-        error = "display frame source: EGL on the drawing lane: " + gl.error();
-      else if (auto r = change(*display); !r)
-        error = r.error();
-    }
-    if (error.empty()) return;
+    auto changed =
+        runGpuWork(*options_.async.gl, *options_.async.gl_mutex, [&] { return change(*display); });
+    if (changed) return;
     std::lock_guard lock(async_mu_);
-    if (async_error_.empty()) async_error_ = error;
+    if (async_error_.empty())
+      async_error_ = "display frame source: drawing lane: " + changed.error();
   });
   invalidate();
   return {};
@@ -163,14 +149,16 @@ std::expected<void, std::string> DisplayFrameSource::prime(std::int64_t frame,
   auto d = display_->renderDrives(*gaze, frame);
   if (!d) return std::unexpected(d.error());
   const auto eye = static_cast<std::size_t>(display_->eyeOf(frame));
-  // One packing too, whose result is dropped: the first one of a pipeline costs several frames
-  // (its buffers and tables), which the run's first frame must not pay.
-  if (auto w = display_->packWords(d->drive, frame); !w) return std::unexpected(w.error());
   drives_[eye] = {frame, *gaze, std::move(d->drive)};
   drawn_generation_[eye] = generation_;
   ++counts_.renders;
   ++counts_.renders_changed;
   return {};
+}
+
+DisplayFrameSource::Counts DisplayFrameSource::counts() const {
+  std::lock_guard lock(async_mu_);
+  return counts_;
 }
 
 void DisplayFrameSource::finishDrawing() {

@@ -108,7 +108,8 @@ class DisplayFrameSource {
     std::uint64_t before_first_drawing = 0;
     std::vector<std::int64_t> redraw_latency_frames;
   };
-  const Counts& counts() const { return counts_; }
+  // A copy under the drawing lane's lock (the lane adds its drawings' time).
+  Counts counts() const;
   std::uint64_t renders() const { return counts_.renders; }
 
  private:
@@ -142,7 +143,7 @@ class DisplayFrameSource {
     Drawn drawn;
     std::uint64_t generation = 0;
   };
-  std::mutex async_mu_;
+  mutable std::mutex async_mu_;
   Stamped<std::optional<Finished>> finished_;
   std::string async_error_;
 };

@@ -6,6 +6,8 @@
 // leaves it bound). So the job's thread lets the context go before the run and takes it back
 // after, and the render task takes it for each frame it makes and lets it go at the end.
 #include <expected>
+#include <functional>
+#include <mutex>
 #include <string>
 
 #include "render/egl_context.hpp"
@@ -30,5 +32,13 @@ class GlContextScope {
 
 // Releases whatever EGL context is current on the calling thread (a no-op when none is).
 void releaseCurrentGlContext();
+
+// Runs `work` as GPU work on the calling thread: holding `mutex` (every thread that shares the
+// context holds it while the context is current), with `context` current, and charged its wall
+// time on a charged simulated clock (sched::WallChargedScope). Fails with EGL's error or the
+// work's.
+std::expected<void, std::string> runGpuWork(
+    const render::EglContext& context, std::mutex& mutex,
+    const std::function<std::expected<void, std::string>()>& work);
 
 }  // namespace procam::unit

@@ -371,26 +371,22 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
       rebuild_display = false;
       draw_lane.post([&, calibrated = calib, sfc = model.surface()] {
         StageTimes::Scope timed(times, "display rebuild after autocalibration");
-        std::lock_guard gl_lock(gl_mutex);
-        auto gl = unit::GlContextScope::enter(**egl);
-        std::expected<std::unique_ptr<unit::DisplayPipeline>, std::string> pipeline =
-            std::unexpected(gl ? std::string() : "EGL on the drawing lane: " + gl.error());
-        if (gl) {
-          sched::WallChargedScope gpu;
-          pipeline = unit::DisplayPipeline::create(**egl, calibrated, c.unit->plan(), dopt);
-          if (pipeline)
-            if (auto r = (*pipeline)->setDesktop(card, kDesktopDistanceMm); !r)
-              pipeline = std::unexpected(r.error());
-          if (pipeline && sfc)
-            if (auto r = (*pipeline)->setSurface(sfc->mesh); !r)
-              pipeline = std::unexpected(r.error());
-        }
+        std::unique_ptr<unit::DisplayPipeline> pipeline;
+        auto built = unit::runGpuWork(**egl, gl_mutex, [&]() -> std::expected<void, std::string> {
+          auto p = unit::DisplayPipeline::create(**egl, calibrated, c.unit->plan(), dopt);
+          if (!p) return std::unexpected(p.error());
+          if (auto r = (*p)->setDesktop(card, kDesktopDistanceMm); !r) return r;
+          if (sfc)
+            if (auto r = (*p)->setSurface(sfc->mesh); !r) return r;
+          pipeline = std::move(*p);
+          return {};
+        });
         std::lock_guard lock(rebuilt_mu);
-        if (!pipeline) {
-          rebuilt_error = "run: display rebuild: " + pipeline.error();
+        if (!built) {
+          rebuilt_error = "run: display rebuild: " + built.error();
           return;
         }
-        rebuilt = {std::move(*pipeline), c.unit->clock().now()};
+        rebuilt = {std::move(pipeline), c.unit->clock().now()};
         rebuilt_version = sfc ? sfc->version : 0;
       });
     }

@@ -21,19 +21,29 @@
 namespace procam::unit {
 namespace {
 
+// The shipped office's display (its calibration, plan and surface), a smooth picture on a
+// desktop 2 m before a 160x120 eye.
+std::expected<std::unique_ptr<DisplayPipeline>, std::string> officeDisplay(
+    render::EglContext& ctx) {
+  auto office = test::loadOffice();
+  if (!office) return std::unexpected(office.error());
+  DisplayOptions dopt;
+  dopt.eye_size = {160, 120};
+  dopt.shading.lit = false;
+  auto display = DisplayPipeline::create(ctx, office->calibration, office->plan, dopt);
+  if (!display) return display;
+  if (auto r = (*display)->setSurface(office->surface); !r) return std::unexpected(r.error());
+  if (auto r = (*display)->setDesktop(test::smoothPicture(dopt.eye_size), 2000); !r)
+    return std::unexpected(r.error());
+  return display;
+}
+
 TEST(DisplayRenderTask, DrawsOnTheWorkerAndPresentHandsOverTheInlineFrames) {
   std::string why;
   render::EglContext* ctx = test::sharedContext(&why);
   if (ctx == nullptr) GTEST_SKIP() << "no EGL: " << why;
-  auto office = test::loadOffice();
-  ASSERT_TRUE(office) << office.error();
-  DisplayOptions dopt;
-  dopt.eye_size = {160, 120};
-  dopt.shading.lit = false;
-  auto display = DisplayPipeline::create(*ctx, office->calibration, office->plan, dopt);
+  auto display = officeDisplay(*ctx);
   ASSERT_TRUE(display) << display.error();
-  ASSERT_TRUE((*display)->setSurface(office->surface));
-  ASSERT_TRUE((*display)->setDesktop(test::smoothPicture(dopt.eye_size), 2000));
 
   SimUnitOptions uopt;
   uopt.captures = false;  // the words are checked at the hand-over, not in the office's light
@@ -130,15 +140,11 @@ TEST(DisplayRenderTask, DrawsOnTheWorkerAndPresentHandsOverTheInlineFrames) {
 std::vector<std::int64_t> redrawLatencies(sched::ClockCost cost) {
   std::string why;
   render::EglContext* ctx = test::sharedContext(&why);
-  auto office = test::loadOffice();
-  EXPECT_TRUE(office) << office.error();
-  DisplayOptions dopt;
-  dopt.eye_size = {160, 120};
-  dopt.shading.lit = false;
-  auto display = DisplayPipeline::create(*ctx, office->calibration, office->plan, dopt);
-  EXPECT_TRUE(display) << display.error();
-  EXPECT_TRUE((*display)->setSurface(office->surface));
-  EXPECT_TRUE((*display)->setDesktop(test::smoothPicture(dopt.eye_size), 2000));
+  auto display = officeDisplay(*ctx);
+  if (!display) {
+    ADD_FAILURE() << display.error();
+    return {};
+  }
   SimUnitOptions uopt;
   uopt.captures = false;
   uopt.clock = {cost, 1.0, 1.0};
