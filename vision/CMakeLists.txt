@@ -33,3 +33,11 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
 endif()
 target_compile_definitions(procam_vision PRIVATE PROCAM_TRIANGULATION_AVX2=${PROCAM_TRIANGULATION_AVX2})
 message(STATUS "triangulation table AVX2+FMA kernel: ${PROCAM_TRIANGULATION_AVX2}")
+
+# The decoders' per-pixel loops (vision/decode_kernels.cpp) are written to be vectorised by the
+# compiler; GCC 12 at -O2 (the CI and job build) leaves them scalar (its very-cheap cost model
+# refuses loops that need a tail), which made the hidden scan's streaming decode several times
+# slower in the job than in the release benchmark. -O3 for that file in every build; without
+# the precompiled headers, which GCC 12 cannot use at another -O level.
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/decode_kernels.cpp
+                            PROPERTIES COMPILE_OPTIONS "-O3" SKIP_PRECOMPILE_HEADERS ON)

@@ -5,12 +5,10 @@
 #include <numbers>
 #include <vector>
 
+#include "vision/finite_point.hpp"
+
 namespace procam::vision {
 namespace {
-
-bool finite3(const cv::Vec3f& p) {
-  return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]);
-}
 
 double rayAngle(const cv::Vec3f& a, const cv::Vec3f& b) {
   const double c = a.dot(b) / (cv::norm(a) * cv::norm(b));
@@ -28,9 +26,9 @@ double estimatePixelPitch(const cv::Mat& points) {
     const auto* r0 = points.ptr<cv::Vec3f>(y);
     const auto* r1 = points.ptr<cv::Vec3f>(y + 1);
     for (int x = 0; x + 1 < points.cols; x += step) {
-      if (!finite3(r0[x])) continue;
-      if (finite3(r0[x + 1])) angles.push_back(rayAngle(r0[x], r0[x + 1]));
-      if (finite3(r1[x])) angles.push_back(rayAngle(r0[x], r1[x]));
+      if (!isFinitePoint(r0[x])) continue;
+      if (isFinitePoint(r0[x + 1])) angles.push_back(rayAngle(r0[x], r0[x + 1]));
+      if (isFinitePoint(r1[x])) angles.push_back(rayAngle(r0[x], r1[x]));
     }
   }
   angles.erase(std::remove_if(angles.begin(), angles.end(), [](double a) { return !(a > 0); }),
@@ -99,7 +97,7 @@ LocalPlanes fitLocalPlanes(const cv::Mat& points, const LocalPlaneOptions& o) {
     auto* crow = out.curvature.ptr<float>(y);
     for (int x = 0; x < points.cols; ++x) {
       const cv::Vec3f& c = prow[x];
-      if (!finite3(c)) continue;
+      if (!isFinitePoint(c)) continue;
       // Neighbours on the centre's surface: the window may reach r pixels away, so the allowed
       // gap grows with the pixel distance.
       const double lim = o.discontinuity_factor * out.pitch_rad * cv::norm(c);
@@ -110,7 +108,7 @@ LocalPlanes fitLocalPlanes(const cv::Mat& points, const LocalPlaneOptions& o) {
         const auto* q = points.ptr<cv::Vec3f>(v);
         for (int u = std::max(0, x - r); u <= std::min(points.cols - 1, x + r); ++u) {
           const cv::Vec3f& p = q[u];
-          if (!finite3(p)) continue;
+          if (!isFinitePoint(p)) continue;
           const cv::Vec3f d = p - c;
           const double steps = std::max(std::abs(u - x), std::abs(v - y));
           if (d.dot(d) > lim * lim * steps * steps) continue;

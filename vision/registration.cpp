@@ -6,15 +6,12 @@
 #include <unordered_map>
 
 #include "vision/device_pose.hpp"
+#include "vision/finite_point.hpp"
 #include "vision/icp_kdtree.hpp"
 #include "vision/local_plane.hpp"
 
 namespace procam::vision {
 namespace {
-
-bool finite3(const cv::Vec3f& p) {
-  return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]);
-}
 
 std::expected<void, std::string> checkView(const CodedView& v, const char* name) {
   if (v.col.type() != CV_32F || v.row.type() != CV_32F || v.points.type() != CV_32FC3 ||
@@ -35,7 +32,7 @@ std::unordered_map<std::int64_t, Cell> binByCode(const CodedView& v, double cell
     for (int x = 0; x < v.col.cols; ++x) {
       const float c = v.col.at<float>(y, x), r = v.row.at<float>(y, x);
       const cv::Vec3f& p = v.points.at<cv::Vec3f>(y, x);
-      if (!std::isfinite(c) || !std::isfinite(r) || !finite3(p)) continue;
+      if (!std::isfinite(c) || !std::isfinite(r) || !isFinitePoint(p)) continue;
       const std::int64_t key = (std::int64_t(std::floor(r / cell)) << 32) ^
                                std::int64_t(std::uint32_t(std::floor(c / cell)));
       Cell& b = bins[key];
@@ -139,7 +136,7 @@ PointCloud cloudWithNormals(const cv::Mat& points) {
     for (int x = 0; x < points.cols; ++x) {
       const cv::Vec3f& p = points.at<cv::Vec3f>(y, x);
       const cv::Vec3f& n = planes.normals.at<cv::Vec3f>(y, x);
-      if (!finite3(p) || !finite3(n)) continue;
+      if (!isFinitePoint(p) || !isFinitePoint(n)) continue;
       c.points.push_back(p);
       c.normals.push_back(n);
     }

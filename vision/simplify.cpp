@@ -8,14 +8,11 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "vision/finite_point.hpp"
 #include "vision/simplify_deviation.hpp"
 
 namespace procam::vision {
 namespace {
-
-bool finite3(const cv::Vec3f& p) {
-  return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]);
-}
 
 // A quadtree leaf: the pixels [x0, x0 + sx] x [y0, y0 + sy] (sx, sy cells, corners shared with
 // the neighbours).
@@ -36,7 +33,8 @@ std::vector<Tri> cellTriangles(const cv::Mat& P, int x, int y, double pitch, dou
   auto pt = [&](cv::Point p) { return P.at<cv::Vec3f>(p.y, p.x); };
   auto ok = [&](cv::Point p, cv::Point q) {
     const double s = (p.x != q.x && p.y != q.y) ? std::sqrt(2.0) : 1.0;
-    return finite3(pt(p)) && finite3(pt(q)) && sameSurface(pt(p), pt(q), pitch, factor * s);
+    return isFinitePoint(pt(p)) && isFinitePoint(pt(q)) &&
+           sameSurface(pt(p), pt(q), pitch, factor * s);
   };
   auto tri = [&](cv::Point p, cv::Point q, cv::Point r) {
     return ok(p, q) && ok(q, r) && ok(r, p);
@@ -49,7 +47,7 @@ std::vector<Tri> cellTriangles(const cv::Mat& P, int x, int y, double pitch, dou
   if (d0.size() != d1.size()) return d0.size() > d1.size() ? d0 : d1;
   if (d0.empty()) return d0;
   auto len = [&](cv::Point p, cv::Point q) {
-    return finite3(pt(p)) && finite3(pt(q)) ? cv::norm(pt(p) - pt(q)) : 1e300;
+    return isFinitePoint(pt(p)) && isFinitePoint(pt(q)) ? cv::norm(pt(p) - pt(q)) : 1e300;
   };
   return len(a, d) <= len(b, c) ? d0 : d1;
 }
@@ -71,7 +69,7 @@ class Simplifier {
     for (int y = 0; y < h_; ++y)
       for (int x = 0; x < w_; ++x) {
         const cv::Vec3f& p = at(x, y);
-        const bool ok = finite3(p);
+        const bool ok = isFinitePoint(p);
         invalid.at<uchar>(y, x) = ok ? 0 : 1;
         if (x + 1 < w_) hb.at<uchar>(y, x) = ok && joined(p, at(x + 1, y), 1.0) ? 0 : 1;
         if (y + 1 < h_) vb.at<uchar>(y, x) = ok && joined(p, at(x, y + 1), 1.0) ? 0 : 1;
@@ -134,7 +132,8 @@ class Simplifier {
   const cv::Vec3f& at(int x, int y) const { return P_.at<cv::Vec3f>(y, x); }
   cv::Vec3d atd(cv::Point p) const { return cv::Vec3d(at(p.x, p.y)); }
   bool joined(const cv::Vec3f& a, const cv::Vec3f& b, double scale) const {
-    return finite3(a) && finite3(b) && sameSurface(a, b, pitch_, o_.discontinuity_factor * scale);
+    return isFinitePoint(a) && isFinitePoint(b) &&
+           sameSurface(a, b, pitch_, o_.discontinuity_factor * scale);
   }
   void report(double f) const {
     if (o_.progress) o_.progress(f);

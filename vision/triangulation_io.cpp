@@ -8,6 +8,7 @@
 
 #include "vision/atomic_file.hpp"
 #include "vision/calib_format.hpp"
+#include "vision/finite_point.hpp"
 #include "vision/ply_io.hpp"
 
 namespace procam::vision {
@@ -68,7 +69,7 @@ std::expected<std::size_t, std::string> writePly(const std::filesystem::path& pa
   for (int y = 0; y < points.rows; ++y)
     for (int x = 0; x < points.cols; ++x) {
       const cv::Vec3f p = points.at<cv::Vec3f>(y, x);
-      if (std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2])) ++count;
+      if (isFinitePoint(p)) ++count;
     }
   std::vector<std::string> properties = {"float x", "float y", "float z"};
   if (extras.colour)
@@ -81,7 +82,7 @@ std::expected<std::size_t, std::string> writePly(const std::filesystem::path& pa
   for (int y = 0; y < points.rows; ++y)
     for (int x = 0; x < points.cols; ++x) {
       const cv::Vec3f p = points.at<cv::Vec3f>(y, x);
-      if (!(std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]))) continue;
+      if (!isFinitePoint(p)) continue;
       for (int k = 0; k < 3; ++k) plyAppend(out, p[k]);
       if (extras.colour) {
         if (extras.colour->type() == CV_8UC3) {

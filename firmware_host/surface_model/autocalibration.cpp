@@ -8,6 +8,7 @@
 #include <opencv2/calib3d.hpp>
 
 #include "vision/device_pose.hpp"
+#include "vision/finite_point.hpp"
 
 namespace procam::unit {
 namespace {
@@ -106,10 +107,6 @@ std::expected<PoseRecovery, std::string> solve(const std::string& what, const Co
   return r;
 }
 
-bool finite3(const cv::Vec3f& p) {
-  return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]);
-}
-
 }  // namespace
 
 std::expected<PoseRecovery, std::string> recoverProjectorPose(const SurfaceModel& model,
@@ -142,7 +139,7 @@ std::expected<PoseRecovery, std::string> recoverProjectorPose(const SurfaceModel
       for (int x = 0; x < world.cols; x += o.pixel_step) {
         const cv::Vec3f X = world.at<cv::Vec3f>(y, x);
         const float u = m.col.at<float>(y, x), v = m.row.at<float>(y, x);
-        if (!finite3(X) || !std::isfinite(u) || !std::isfinite(v)) continue;
+        if (!vision::isFinitePoint(X) || !std::isfinite(u) || !std::isfinite(v)) continue;
         c.world.emplace_back(X[0], X[1], X[2]);
         c.image.emplace_back(u, v);
       }
@@ -179,7 +176,7 @@ std::expected<std::vector<CodeMaps>, std::string> codesAgreeingWithPose(
           const cv::Vec3f X = world.at<cv::Vec3f>(y, x);
           float& u = kept.col.at<float>(y, x);
           float& v = kept.row.at<float>(y, x);
-          if (!finite3(X) || !std::isfinite(u) || !std::isfinite(v)) continue;
+          if (!vision::isFinitePoint(X) || !std::isfinite(u) || !std::isfinite(v)) continue;
           if (reprojection(dev.model, world_to_device, {X[0], X[1], X[2]}, {u, v}) <= gate_px)
             continue;
           u = v = std::numeric_limits<float>::quiet_NaN();

@@ -5,15 +5,13 @@
 #include <cmath>
 #include <limits>
 
+#include "vision/finite_point.hpp"
+
 namespace procam::unit::detail {
 namespace {
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 constexpr std::size_t kMaxPairs = 32;
-
-bool finite(const cv::Vec3f& p) {
-  return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]);
-}
 
 struct Candidate {
   cv::Vec3f p;
@@ -35,7 +33,7 @@ cv::Vec3f fuseOne(std::span<const PairPoints> pairs, std::size_t i, const FuseLi
   for (const PairPoints& pp : pairs) {
     if (n == kMaxPairs) break;
     const cv::Vec3f p = pp.points->ptr<cv::Vec3f>(0)[i];
-    if (!finite(p) || p[2] <= 0) continue;
+    if (!vision::isFinitePoint(p) || p[2] <= 0) continue;
     if (pp.gap && !pp.gap->empty()) {
       const float g = pp.gap->ptr<float>(0)[i];
       if (!(g <= limits.max_gap_mm)) continue;
@@ -112,7 +110,7 @@ void fusePixels(std::span<const PairPoints> pairs, const vision::Pose& camera_to
   auto one = [&](std::size_t i) {
     const cv::Vec3f p = fuseOne(pairs, i, limits);
     cp[i] = p;
-    wp[i] = finite(p) ? cv::Vec3f(camera_to_world.apply(cv::Vec3d(p))) : p;
+    wp[i] = vision::isFinitePoint(p) ? cv::Vec3f(camera_to_world.apply(cv::Vec3d(p))) : p;
   };
   if (pixels.empty()) {
     const std::size_t total = cam_points.total();
@@ -132,7 +130,7 @@ cv::Mat ownedPoints(int camera, const UnitCalibration& calibration,
   const auto* w = world.ptr<cv::Vec3f>(0);
   const double tol2 = tolerance_mm * tolerance_mm;
   for (std::size_t i = 0; i < out.total(); ++i) {
-    if (!finite(w[i])) continue;
+    if (!vision::isFinitePoint(w[i])) continue;
     const cv::Vec3d X(w[i]);
     for (int e = 0; e < camera; ++e) {
       const auto& dev = calibration.cameras[static_cast<std::size_t>(e)];
@@ -143,7 +141,7 @@ cv::Mat ownedPoints(int camera, const UnitCalibration& calibration,
       const int u = static_cast<int>(std::lround(px.x)), v = static_cast<int>(std::lround(px.y));
       if (u < 0 || v < 0 || u >= other.cols || v >= other.rows) continue;
       const cv::Vec3f q = other.at<cv::Vec3f>(v, u);
-      if (!finite(q)) continue;
+      if (!vision::isFinitePoint(q)) continue;
       const cv::Vec3d d = cv::Vec3d(q) - X;
       if (d.dot(d) <= tol2) {
         o[i] = {kNaN, kNaN, kNaN};
@@ -161,14 +159,14 @@ cv::Mat medianAlongRays(const cv::Mat& cam_points, double tolerance_mm) {
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
       const cv::Vec3f p = cam_points.at<cv::Vec3f>(y, x);
-      if (!finite(p)) continue;
+      if (!vision::isFinitePoint(p)) continue;
       std::size_t n = 0;
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx) {
           const int u = x + dx, v = y + dy;
           if (u < 0 || v < 0 || u >= w || v >= h) continue;
           const cv::Vec3f q = cam_points.at<cv::Vec3f>(v, u);
-          if (finite(q) && std::abs(q[2] - p[2]) <= tolerance_mm) z[n++] = q[2];
+          if (vision::isFinitePoint(q) && std::abs(q[2] - p[2]) <= tolerance_mm) z[n++] = q[2];
         }
       if (n < 3) continue;  // too few neighbours on this surface to judge the point by
       std::nth_element(z.begin(), z.begin() + static_cast<std::ptrdiff_t>(n / 2),
