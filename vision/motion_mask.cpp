@@ -1,9 +1,11 @@
 #include "vision/motion_mask.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <type_traits>
 #include <vector>
 
 namespace procam::vision {
@@ -19,16 +21,65 @@ constexpr int kBins = 32;
 constexpr std::size_t kMinBinPixels = 64;
 constexpr double kQuantisationVar = 1.0 / 12.0;
 
+// motionThreshold at a pixel's level: for 8-bit images computed once per level for the whole
+// image instead of twice per pixel (the same doubles, so the same decisions; a capture's check
+// against its references was most of the hidden scan's time per capture).
+template <typename T>
+class LevelThresholds {
+ public:
+  LevelThresholds(const NoiseModel& noise, const MotionOptions& o) : noise_(noise), o_(o) {
+    if constexpr (kTabled)
+      for (int l = 0; l < 256; ++l)
+        table_[static_cast<std::size_t>(l)] = motionThreshold(noise, o, static_cast<double>(l));
+  }
+  double operator()(T level) const {
+    if constexpr (kTabled)
+      return table_[level];
+    else
+      return motionThreshold(noise_, o_, static_cast<double>(level));
+  }
+
+ private:
+  static constexpr bool kTabled = std::is_same_v<T, std::uint8_t>;
+  const NoiseModel& noise_;
+  const MotionOptions& o_;
+  std::array<double, kTabled ? 256 : 1> table_{};
+};
+
 cv::Mat asFloat(const cv::Mat& m) {
   cv::Mat f;
   m.convertTo(f, CV_32F);
   return f;
 }
 
+// The pixels of one level bin: their differences as floats (any input), or, for integer
+// captures, as a count per difference (the same order statistics without sorting).
 struct Bin {
   std::vector<float> abs_diff;
+  std::vector<std::uint32_t> count;  // [d]: pixels whose difference is d
+  std::size_t n = 0;
   double level_sum = 0;
 };
+
+// The sum of the squares of the bin's `keep` smallest differences (integers when counted, so
+// the sum is exact in any order, and equal to the sorted floats' sum).
+double smallestSquares(Bin& bin, std::size_t keep) {
+  double sq = 0;
+  if (bin.count.empty()) {
+    std::nth_element(bin.abs_diff.begin(), bin.abs_diff.begin() + static_cast<long>(keep),
+                     bin.abs_diff.end());
+    for (std::size_t i = 0; i < keep; ++i)
+      sq += static_cast<double>(bin.abs_diff[i]) * bin.abs_diff[i];
+    return sq;
+  }
+  std::size_t left = keep;
+  for (std::size_t d = 0; d < bin.count.size() && left > 0; ++d) {
+    const std::size_t take = std::min<std::size_t>(left, bin.count[d]);
+    sq += static_cast<double>(take) * static_cast<double>(d * d);
+    left -= take;
+  }
+  return sq;
+}
 
 void collect(const cv::Mat& a, const cv::Mat& b, double bin_width, std::vector<Bin>& bins) {
   const cv::Mat fa = asFloat(a), fb = asFloat(b);
@@ -39,6 +90,7 @@ void collect(const cv::Mat& a, const cv::Mat& b, double bin_width, std::vector<B
       const double level = 0.5 * (pa[x] + pb[x]);
       const int i = std::clamp(static_cast<int>(level / bin_width), 0, kBins - 1);
       bins[static_cast<std::size_t>(i)].abs_diff.push_back(std::abs(pa[x] - pb[x]));
+      ++bins[static_cast<std::size_t>(i)].n;
       bins[static_cast<std::size_t>(i)].level_sum += level;
     }
   }
@@ -54,13 +106,14 @@ double maxLevel(const cv::Mat& m) {
 template <typename T>
 void markChange(const cv::Mat& a, const cv::Mat& b, const NoiseModel& noise, const MotionOptions& o,
                 cv::Mat& mask) {
+  const LevelThresholds<T> threshold(noise, o);
   for (int y = 0; y < a.rows; ++y) {
     const T* pa = a.ptr<T>(y);
     const T* pb = b.ptr<T>(y);
     std::uint8_t* m = mask.ptr<std::uint8_t>(y);
     for (int x = 0; x < a.cols; ++x) {
       const double va = pa[x], vb = pb[x];
-      if (std::abs(va - vb) > motionThreshold(noise, o, std::max(va, vb))) m[x] = 255;
+      if (std::abs(va - vb) > threshold(std::max(pa[x], pb[x]))) m[x] = 255;
     }
   }
 }
@@ -69,6 +122,7 @@ template <typename T>
 std::size_t markOutside(const cv::Mat& v, const cv::Mat& white, const cv::Mat& black,
                         const NoiseModel& noise, const MotionOptions& o, cv::Mat& mask) {
   std::size_t marked = 0;
+  const LevelThresholds<T> threshold(noise, o);
   for (int y = 0; y < v.rows; ++y) {
     const T* pv = v.ptr<T>(y);
     const T* pw = white.ptr<T>(y);
@@ -77,7 +131,7 @@ std::size_t markOutside(const cv::Mat& v, const cv::Mat& white, const cv::Mat& b
     for (int x = 0; x < v.cols; ++x) {
       if (m[x]) continue;
       const double c = pv[x], w = pw[x], b = pb[x];
-      if (c > w + motionThreshold(noise, o, w) || c < b - motionThreshold(noise, o, b)) {
+      if (c > w + threshold(pw[x]) || c < b - threshold(pb[x])) {
         m[x] = 255;
         ++marked;
       }
@@ -165,6 +219,53 @@ double NoiseModel::sigma(double level) const {
   return std::sqrt(std::max(read_var + gain * std::max(level, 0.0), kQuantisationVar));
 }
 
+namespace {
+
+NoiseModel fitNoise(std::vector<Bin>& bins);
+
+// estimateNoise(code, reference) of an integer capture, with the reference (white where the
+// plane lights the pixel, black elsewhere) taken per pixel and the differences counted: the
+// same bins, levels and order statistics as through float images, a tenth of the time.
+template <typename T>
+NoiseModel noiseFromCode(const cv::Mat& code, const cv::Mat& white, const cv::Mat& black) {
+  const auto reference = [](T c, T w, T b) {
+    return 2u * c >= static_cast<unsigned>(w) + b ? w : b;  // c >= 0.5 * (w + b)
+  };
+  unsigned top = 0;
+  for (int y = 0; y < code.rows; ++y) {
+    const T* pc = code.ptr<T>(y);
+    const T* pw = white.ptr<T>(y);
+    const T* pb = black.ptr<T>(y);
+    for (int x = 0; x < code.cols; ++x)
+      top = std::max({top, static_cast<unsigned>(pc[x]),
+                      static_cast<unsigned>(reference(pc[x], pw[x], pb[x]))});
+  }
+  // A pixel's level is half the sum of its two values: its bin, per sum, as the float path's
+  // division gives it.
+  const double bin_width = (top + 1.0) / kBins;
+  std::vector<std::uint8_t> bin_of(2 * static_cast<std::size_t>(top) + 1);
+  for (std::size_t sum = 0; sum < bin_of.size(); ++sum)
+    bin_of[sum] = static_cast<std::uint8_t>(
+        std::clamp(static_cast<int>(0.5 * static_cast<double>(sum) / bin_width), 0, kBins - 1));
+  std::vector<Bin> bins(kBins);
+  for (Bin& bin : bins) bin.count.assign(static_cast<std::size_t>(top) + 1, 0u);
+  for (int y = 0; y < code.rows; ++y) {
+    const T* pc = code.ptr<T>(y);
+    const T* pw = white.ptr<T>(y);
+    const T* pb = black.ptr<T>(y);
+    for (int x = 0; x < code.cols; ++x) {
+      const unsigned a = pc[x], r = reference(pc[x], pw[x], pb[x]);
+      Bin& bin = bins[bin_of[a + r]];
+      ++bin.count[a > r ? a - r : r - a];
+      ++bin.n;
+      bin.level_sum += 0.5 * static_cast<double>(a + r);
+    }
+  }
+  return fitNoise(bins);
+}
+
+}  // namespace
+
 NoiseModel estimateNoise(const cv::Mat& a, const cv::Mat& b, const cv::Mat& a2, const cv::Mat& b2) {
   NoiseModel model;
   if (!sameShape(a, b)) return model;
@@ -175,21 +276,23 @@ NoiseModel estimateNoise(const cv::Mat& a, const cv::Mat& b, const cv::Mat& a2, 
   std::vector<Bin> bins(kBins);
   collect(a, b, bin_width, bins);
   if (second) collect(a2, b2, bin_width, bins);
+  return fitNoise(bins);
+}
 
+namespace {
+
+NoiseModel fitNoise(std::vector<Bin>& bins) {
+  NoiseModel model;
   // Per bin: the robust variance of one capture (half that of the difference of two).
   struct Point {
     double level, var, weight;
   };
   std::vector<Point> points;
   for (Bin& bin : bins) {
-    const std::size_t n = bin.abs_diff.size();
+    const std::size_t n = bin.n;
     if (n < kMinBinPixels) continue;
     const auto keep = static_cast<std::size_t>(kKeep * static_cast<double>(n));
-    std::nth_element(bin.abs_diff.begin(), bin.abs_diff.begin() + static_cast<long>(keep),
-                     bin.abs_diff.end());
-    double sq = 0;
-    for (std::size_t i = 0; i < keep; ++i)
-      sq += static_cast<double>(bin.abs_diff[i]) * bin.abs_diff[i];
+    const double sq = smallestSquares(bin, keep);
     const double var =
         sq / static_cast<double>(std::max<std::size_t>(keep, 1)) / kTrimmedNormalSquare / 2.0;
     points.push_back({bin.level_sum / static_cast<double>(n), var, static_cast<double>(n)});
@@ -234,8 +337,12 @@ NoiseModel estimateNoise(const cv::Mat& a, const cv::Mat& b, const cv::Mat& a2, 
   }
 }
 
+}  // namespace
+
 NoiseModel estimateNoiseFromCode(const cv::Mat& code, const cv::Mat& white, const cv::Mat& black) {
   if (!sameShape(code, white) || !sameShape(code, black)) return {};
+  if (code.depth() == CV_8U) return noiseFromCode<std::uint8_t>(code, white, black);
+  if (code.depth() == CV_16U) return noiseFromCode<std::uint16_t>(code, white, black);
   cv::Mat c = asFloat(code), w = asFloat(white), b = asFloat(black);
   cv::Mat lit = c >= 0.5 * (w + b);
   cv::Mat ref = b.clone();
@@ -314,9 +421,10 @@ std::vector<float> stripeEdgeDistance(const cv::Mat& plane, Axis axis) {
   return d;
 }
 
-cv::Mat codeFootprint(const cv::Mat& coord, double max_px) {
+cv::Mat codeFootprint(const cv::Mat& coord, double max_px, const cv::Mat& only) {
   cv::Mat out(coord.size(), CV_32F, cv::Scalar(static_cast<float>(max_px)));
   if (coord.type() != CV_32FC1) return out;
+  const bool selected = !only.empty() && only.size() == coord.size() && only.type() == CV_8UC1;
   const auto at = [&](int y, int x) {
     return x >= 0 && y >= 0 && x < coord.cols && y < coord.rows
                ? coord.at<float>(y, x)
@@ -339,6 +447,7 @@ cv::Mat codeFootprint(const cv::Mat& coord, double max_px) {
   };
   for (int y = 0; y < coord.rows; ++y)
     for (int x = 0; x < coord.cols; ++x) {
+      if (selected && only.at<std::uint8_t>(y, x) == 0) continue;
       const float c = coord.at<float>(y, x);
       if (!std::isfinite(c)) continue;
       bool okx = false, oky = false, linx = false, liny = false;

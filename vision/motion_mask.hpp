@@ -113,8 +113,9 @@ std::vector<float> stripeEdgeDistance(const cv::Mat& plane, Axis axis);
 // NaN invalid): the gradient's magnitude from central differences (one-sided beside an invalid
 // neighbour), at least 0.5; at most max_px unless both axes' differences are central and
 // linear (second difference within half the first plus one projector pixel); max_px where no
-// neighbour is valid. CV_32F.
-cv::Mat codeFootprint(const cv::Mat& coord, double max_px);
+// neighbour is valid. CV_32F. With `only` (CV_8U, coord's size) computed at its nonzero pixels
+// alone, max_px elsewhere: the motion check needs it where pixels changed.
+cv::Mat codeFootprint(const cv::Mat& coord, double max_px, const cv::Mat& only = {});
 
 // The between test with the edges taken from the decoded codes: ORs into `mask` the pixels
 // selected by `only` (CV_8U) and decoded (`coord` finite) whose coordinate lies at least

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <opencv2/imgproc.hpp>
+
 namespace procam::unit {
 namespace {
 
@@ -124,18 +126,24 @@ bool HiddenScanStream::finishMotion(Pair& p, int projector) {
   if (!references_ || !motion_.enabled || !m.ready) return true;
   const auto decoded = static_cast<std::size_t>(cv::countNonZero(result_.mask));
   if (!m.kept.empty()) {
+    // Only the changed pixels are tested: their footprints alone, and every kept capture
+    // within the rectangle around them (the footprint looks at neighbours, so it is taken on
+    // the whole map).
     const double cap = motion_.max_footprint_projector_pixels;
-    const cv::Mat foot_col = vision::codeFootprint(result_.col, cap);
+    const cv::Mat foot_col = vision::codeFootprint(result_.col, cap, m.changed);
     const cv::Mat foot_row =
-        result_.row.empty() ? cv::Mat() : vision::codeFootprint(result_.row, cap);
+        result_.row.empty() ? cv::Mat() : vision::codeFootprint(result_.row, cap, m.changed);
+    const cv::Rect box = cv::boundingRect(m.changed);
     const auto& edges = edges_[static_cast<std::size_t>(projector)];
+    cv::Mat mask_box = m.mask(box);
     for (const Motion::Waiting& k : m.kept) {
       const PlaneEdges& e = edges[k.index];
       const bool cols = e.axis == vision::Axis::kCols;
       if (e.distance.empty() || (!cols && result_.row.empty())) continue;
-      vision::markBetweenAwayFromEdges(k.image, m.white, m.black, m.changed,
-                                       cols ? result_.col : result_.row, cols ? foot_col : foot_row,
-                                       e.distance, m.noise, motion_, m.mask);
+      vision::markBetweenAwayFromEdges(k.image(box), m.white(box), m.black(box), m.changed(box),
+                                       (cols ? result_.col : result_.row)(box),
+                                       (cols ? foot_col : foot_row)(box), e.distance, m.noise,
+                                       motion_, mask_box);
     }
     m.kept.clear();
   }

@@ -104,6 +104,16 @@ TEST(MotionNoise, CodesOutsideTheirReferencesAreFlagged) {
   const cv::Mat code = noisy(code_level, read, gain, rng);
   const vision::NoiseModel noise = vision::estimateNoiseFromCode(code, white, black);
   EXPECT_NEAR(noise.sigma(150), std::sqrt(read + gain * 150), 0.25 * std::sqrt(read + gain * 150));
+  // Integer captures take a counting path; the same images as floats take the sorting one: the
+  // same model to the last bit (the hidden scan's noise estimate must not change with speed).
+  cv::Mat code_f, white_f, black_f;
+  code.convertTo(code_f, CV_32F);
+  white.convertTo(white_f, CV_32F);
+  black.convertTo(black_f, CV_32F);
+  const vision::NoiseModel by_floats = vision::estimateNoiseFromCode(code_f, white_f, black_f);
+  EXPECT_EQ(noise.gain, by_floats.gain);
+  EXPECT_EQ(noise.read_var, by_floats.read_var);
+  EXPECT_EQ(noise.samples, by_floats.samples);
   cv::Mat mask;
   const std::size_t marked = vision::markOutsideReferences(code, white, black, noise, {}, mask);
   EXPECT_EQ(cv::countNonZero(mask(cv::Rect(80, 0, 20, 100))), 2000);
