@@ -106,6 +106,9 @@ unit::RunHooks JobConsole::wrap(unit::SimUnit& unit, unit::RunHooks job,
     if (first) afterFrame(r, products);
     return words;
   };
+  // The job's own tasks, as they are (the console looks at captures and frames only).
+  h.on_render = shared->on_render;
+  h.on_decode = shared->on_decode;
   return h;
 }
 

@@ -510,10 +510,27 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
   };
 
   unit::RunHooks hooks;
+  // The capture task only keeps each capture (its image is already the capture's own copy);
+  // the decode task decodes what was kept, in order. A decode task that falls this far behind
+  // drops the oldest (the pair's set restarts, as after a lost frame).
+  constexpr std::size_t kMaxQueuedCaptures = 16;
+  std::deque<unit::MatchedCapture> to_decode;
+  std::uint64_t decode_dropped = 0;
   hooks.on_capture = [&](const unit::MatchedCapture& m) {
-    StageTimes::Scope timed(times, "hidden-scan decode");
-    stream->consume(m);
+    if (to_decode.size() == kMaxQueuedCaptures) {
+      to_decode.pop_front();
+      ++decode_dropped;
+    }
+    to_decode.push_back(m);
   };
+  const auto decodeKept = [&] {
+    StageTimes::Scope timed(times, "hidden-scan decode");
+    while (!to_decode.empty()) {
+      stream->consume(to_decode.front());
+      to_decode.pop_front();
+    }
+  };
+  hooks.on_decode = decodeKept;
   hooks.on_diagnostics = [&](const unit::UnitStats&) {
     if (!failure.empty() || stopRequested()) return;
     c.progress.update(
@@ -586,6 +603,7 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
   // and takes it back for the report's pictures.
   unit::releaseCurrentGlContext();
   auto ran = c.unit->run(end - start, hooks);
+  decodeKept();  // what the run's last capture task collected after the last decode task
   model_lane.drain();
   source.finishDrawing();
   if (auto r = (*egl)->makeCurrent(); !r) return std::unexpected("run: EGL: " + r.error());
@@ -718,10 +736,12 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
   times.add("report figures and pictures", c.wallSeconds() - pictures_t0);
   const auto& sc = stream->counters();
   changes += formatNumbers(
-      "\nHidden scanning: %.0f captures decoded, %.0f invalid ones rejected, %.0f code "
-      "sets completed, %.0f restarted.\n",
+      "\nHidden scanning (in the decode task): %.0f captures decoded, %.0f invalid ones "
+      "rejected, %.0f code sets completed, %.0f restarted; %.0f captures dropped waiting for "
+      "the decode task.\n",
       static_cast<double>(sc.accepted), static_cast<double>(sc.rejected),
-      static_cast<double>(sc.completed), static_cast<double>(sc.restarted));
+      static_cast<double>(sc.completed), static_cast<double>(sc.restarted),
+      static_cast<double>(decode_dropped));
   changes += "\nEvents:\n\n";
   for (const auto& l : ev.log) changes += "- " + l + "\n";
   c.report.section("Following the office", changes);

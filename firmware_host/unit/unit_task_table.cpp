@@ -22,6 +22,7 @@ std::expected<UnitTaskNames, std::string> unitTaskNames(const hw::UnitDescriptio
                            ": tasks: expected a 'capture' task and a 'present' task (or an "
                            "essential real-time one): the tasks the unit binds");
   n.diagnostics = has("diagnostics");
+  n.decode = has("decode");
   if (const auto r = find("render"); r != tasks.end()) {
     if (r->thread != sched::TaskThread::Worker)
       return std::unexpected(unit.source_file +

@@ -3,9 +3,9 @@
 // hardware unit: "capture" (drain fired triggers, dequeue and match camera frames), the display
 // hand-off ("present", else the table's first essential real-time task), "render" when listed
 // and the run has a render hook (RenderTask below: the display's frames, made ahead of the
-// present task), and, when listed, "diagnostics" (controller health, counters). The other tasks
-// (decode, triangulate, model) keep their budgets in the plan's timing and run as the modes bind
-// them.
+// present task), "decode" when listed and the run has a decode hook (the captures the capture
+// task queued), and, when listed, "diagnostics" (controller health, counters). The other tasks
+// (triangulate, model) keep their budgets in the plan's timing and run as the modes bind them.
 #include <cstdint>
 #include <expected>
 #include <functional>
@@ -21,6 +21,7 @@ struct UnitTaskNames {
   std::string capture = "capture";
   std::string present = "present";
   bool diagnostics = false;  // the table has a "diagnostics" task
+  bool decode = false;       // the table has a "decode" task
   std::string render;        // "render" when the table has that worker task, else ""
 };
 

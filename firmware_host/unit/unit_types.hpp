@@ -64,6 +64,9 @@ struct RunHooks {
   std::function<void(const UnitStats&)> on_diagnostics;  // in the diagnostics task
   // In the table's "render" task (worker), when set; empty: the task stays a no-op.
   std::function<void(const RenderRequest&)> on_render;
+  // In the table's "decode" task (worker), when set: the work on the captures on_capture kept
+  // (the capture task only dequeues and matches, within its own budget). Empty: a no-op.
+  std::function<void()> on_decode;
 };
 
 struct UnitStats {
