@@ -1,5 +1,6 @@
 #include "firmware_host/logging/progress.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <mutex>
 #include <string>
@@ -44,6 +45,29 @@ InfoPace& pace() {
   return p;
 }
 
+// Off a terminal, a count's info lines: the stage's last tenth logged.
+struct TenthPace {
+  std::mutex mutex;
+  std::string stage;
+  std::int64_t tenth = -1;
+
+  spdlog::level::level_enum levelFor(std::string_view now_stage, std::int64_t now_tenth) {
+    std::lock_guard lock(mutex);
+    if (now_stage != stage) {
+      stage = now_stage;
+      tenth = -1;
+    }
+    if (now_tenth <= tenth) return spdlog::level::debug;
+    tenth = now_tenth;
+    return spdlog::level::info;
+  }
+};
+
+TenthPace& tenths() {
+  static TenthPace p;
+  return p;
+}
+
 }  // namespace
 
 void progress(std::string_view stage, std::string_view text) {
@@ -55,6 +79,24 @@ void progress(std::string_view stage, std::string_view text) {
     return;
   }
   logger.log(pace().levelFor(stage), "{}", what);
+}
+
+void progressCount(std::string_view stage, std::string_view what, std::int64_t done,
+                   std::int64_t total, double elapsed_s) {
+  done = std::clamp<std::int64_t>(done, 0, std::max<std::int64_t>(total, 0));
+  const double share = total > 0 ? static_cast<double>(done) / static_cast<double>(total) : 1.0;
+  std::string text =
+      fmt::format("{} {} of {} ({:.0f} %), {:.1f} s", what, done, total, 100.0 * share, elapsed_s);
+  if (done > 0 && done < total)
+    text += fmt::format(", about {:.0f} s left", elapsed_s * (1.0 - share) / share);
+  spdlog::logger& logger = *spdlog::default_logger_raw();
+  const std::string line = stage.empty() ? text : "[" + std::string(stage) + "] " + text;
+  if (StderrSink* sink = terminalSink(logger)) {
+    if (logger.should_log(spdlog::level::info)) sink->drawProgress(logger.name() + ": " + line);
+    return;
+  }
+  const std::int64_t tenth = total > 0 ? 10 * done / total : 10;
+  logger.log(tenths().levelFor(stage, tenth), "{}", line);
 }
 
 bool progressDrawn() {

@@ -533,9 +533,7 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
   hooks.on_decode = decodeKept;
   hooks.on_diagnostics = [&](const unit::UnitStats&) {
     if (!failure.empty() || stopRequested()) return;
-    c.progress.update(
-        "run", formatNumbers("frame %.0f of %.0f", static_cast<double>(rendered_frame - start),
-                             static_cast<double>(end - start)));
+    c.progress.count("run", "frame", rendered_frame - start, end - start);
     // One update at a time: the sets decoded meanwhile wait for the next.
     if (pending.empty() || !model_lane.idle()) return;
     auto maps = std::make_shared<std::vector<unit::CodeMaps>>(pending.begin(), pending.end());

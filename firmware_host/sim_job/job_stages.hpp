@@ -1,5 +1,6 @@
 #pragma once
 // The stages of procamd's simulated job (unit_job.hpp) and what they hand each other.
+#include <chrono>
 #include <memory>
 #include <optional>
 #include <string>
@@ -26,11 +27,18 @@ class JobProgress {
  public:
   explicit JobProgress(bool enabled) : enabled_(enabled) {}
   void update(const std::string& stage, const std::string& text);
+  // `done` of `total` `what`s through `stage`, with the stage's elapsed wall time and an
+  // estimate of what is left (logging::progressCount).
+  void count(const std::string& stage, const std::string& what, std::int64_t done,
+             std::int64_t total);
   void done();
 
  private:
   bool enabled_;
   bool open_ = false;
+  std::string stage_;  // the stage of the last update, and when it began
+  std::chrono::steady_clock::time_point stage_began_{};
+  void enter(const std::string& stage);
 };
 
 struct JobContext {

@@ -13,9 +13,26 @@
 
 namespace procam::host {
 
+void JobProgress::enter(const std::string& stage) {
+  if (stage == stage_) return;
+  stage_ = stage;
+  stage_began_ = std::chrono::steady_clock::now();
+}
+
 void JobProgress::update(const std::string& stage, const std::string& text) {
   if (!enabled_) return;
+  enter(stage);
   logging::progress(stage, text);
+  open_ = true;
+}
+
+void JobProgress::count(const std::string& stage, const std::string& what, std::int64_t done,
+                        std::int64_t total) {
+  if (!enabled_) return;
+  enter(stage);
+  const double elapsed =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - stage_began_).count();
+  logging::progressCount(stage, what, done, total, elapsed);
   open_ = true;
 }
 

@@ -163,6 +163,25 @@ TEST_F(LoggingTest, OffATerminalProgressIsInfoOncePerStageAndDebugOtherwise) {
   EXPECT_EQ(text.find('\r'), std::string::npos);
 }
 
+// A count through a stage says how far, how long and about how long still; off a terminal it
+// is an info line at each tenth of the stage (the job's 600 frames in ten lines, not 20 or 600).
+TEST_F(LoggingTest, OffATerminalACountIsALineATenthWithElapsedAndWhatIsLeft) {
+  spdlog::set_default_logger(makeLogger("procamd", Output::Pipe, file()));
+  for (std::int64_t frame = 0; frame <= 600; frame += 30)
+    progressCount("pipe-run", "frame", frame, 600, 0.05 * static_cast<double>(frame));
+  const std::string text = written();
+  std::size_t lines = 0;
+  for (char ch : text) lines += ch == '\n';
+  EXPECT_EQ(lines, 11u) << text;  // 0 %, 10 %, ..., 100 %
+  EXPECT_NE(text.find("procamd: [pipe-run] frame 0 of 600 (0 %), 0.0 s\n"), std::string::npos)
+      << text;
+  EXPECT_NE(text.find("procamd: [pipe-run] frame 120 of 600 (20 %), 6.0 s, about 24 s left\n"),
+            std::string::npos)
+      << text;
+  EXPECT_EQ(text.find("frame 150 of 600"), std::string::npos) << text;  // 25 %: no new tenth
+  EXPECT_NE(text.find("frame 600 of 600 (100 %), 30.0 s\n"), std::string::npos) << text;
+}
+
 TEST_F(LoggingTest, JournalStreamIsDeviceColonInodeInDecimal) {
   EXPECT_TRUE(journalStreamNames("2049:131077", 2049, 131077));
   EXPECT_FALSE(journalStreamNames("2049:131078", 2049, 131077));
