@@ -70,6 +70,7 @@ void readDocument(MapReader& top, const std::string& folder, UnitDescription& u)
   if (auto realtime = section(top, "realtime")) readRealtime(*realtime, u.realtime);
   if (auto simulation = section(top, "simulation"))
     readSimulation(*simulation, folder, u.simulation);
+  if (auto target = section(top, "target")) readTarget(*target, u.target);
 
   names.clear();
   const bool listed =

@@ -48,6 +48,15 @@ struct SimulationDescription {
   std::string installation;
 };
 
+// The machine the unit's figures on a charged simulated clock stand for (DESIGN.md I11): its CPU
+// and GPU against the machine the simulation runs on, and where those factors came from.
+struct TargetDescription {
+  std::string name = "this machine";  // e.g. "a Cortex-A72 board at 1.5 GHz"
+  double cpu_scale = 1.0;             // unit seconds per host CPU second
+  double gpu_scale = 1.0;             // unit seconds per host second of GL work
+  std::string source;                 // how the factors were measured or whose figure they are
+};
+
 struct UnitDescription {
   std::string name;
   std::string description;
@@ -60,6 +69,7 @@ struct UnitDescription {
   sched::FrameLockConfig lock;  // nominal_period follows timing.frame_rate_hz
   sched::RealtimeOptions realtime;
   SimulationDescription simulation;
+  TargetDescription target;
 };
 
 std::expected<UnitDescription, std::string> loadUnitFile(const std::string& path);

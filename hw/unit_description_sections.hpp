@@ -21,6 +21,7 @@ void readRealtime(MapReader& m, sched::RealtimeOptions& r);
 void readTask(MapReader& m, sched::TaskSpec& task);
 // `folder`: the unit file's, which the section's paths are relative to.
 void readSimulation(MapReader& m, const std::string& folder, SimulationDescription& s);
+void readTarget(MapReader& m, TargetDescription& t);
 
 double framePeriodMicros(const sched::UnitTiming& t);
 // The shortest slot of the grid (I1 makes slots floor(P/S) or one nanosecond longer).

@@ -95,6 +95,16 @@ void readTask(MapReader& m, sched::TaskSpec& task) {
   m.finish();
 }
 
+void readTarget(MapReader& m, TargetDescription& t) {
+  m.string("name", t.name, "a name for the target machine, e.g. \"a Cortex-A72 board\"");
+  // A factor of 100 stands for a machine a hundred times slower: beyond it the simulation's
+  // figures would be guesses.
+  m.number("cpu_scale", t.cpu_scale, 0.01, 100);
+  m.number("gpu_scale", t.gpu_scale, 0.01, 100);
+  m.string("source", t.source, "where the scales came from (a benchmark, a datasheet)");
+  m.finish();
+}
+
 void readSimulation(MapReader& m, const std::string& folder, SimulationDescription& s) {
   const std::string expected =
       "a path to an installation file (YAML), relative to the unit file's folder, e.g. "

@@ -73,7 +73,10 @@ int runDaemon(const DaemonOptions& o) {
   const std::int64_t frames =
       std::max<std::int64_t>(1, (o.duration.count() + period.count() / 2) / period.count());
 
-  sched::SimulatedClock clock(sched::TimePoint{}, o.clock);
+  sched::SimulatedClockOptions clock_options = o.clock;
+  clock_options.cpu_scale = unit->target.cpu_scale;  // the machine the figures stand for
+  clock_options.gpu_scale = unit->target.gpu_scale;
+  sched::SimulatedClock clock(sched::TimePoint{}, clock_options);
   sched::Executive exec(clock, std::move(cfg), nullptr);
   // A progress line on a terminal only, as it always was: the run takes seconds, a pipe or the
   // journal is better without its frame count.
@@ -90,7 +93,9 @@ int runDaemon(const DaemonOptions& o) {
   std::printf("running %lld frames (%.3f s simulated) on the simulated clock, %s\n",
               static_cast<long long>(frames), static_cast<double>(frames * period.count()) / 1e9,
               o.clock.cost == sched::ClockCost::Charged
-                  ? "charged (work costs its CPU time)"
+                  ? fmt::format("charged (work costs its CPU time, x{:.2f} for the target, {})",
+                                clock_options.cpu_scale, unit->target.name)
+                        .c_str()
                   : "free (work costs nothing: the same trace every run)");
   exec.run(frames);
   if (progress) printProgress(frames, frames);

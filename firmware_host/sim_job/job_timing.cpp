@@ -27,6 +27,20 @@ void JobContext::absorbRun(const sched::ExecutiveStats& run) {
   }
 }
 
+namespace {
+
+// What a charged run's figures stand for (the unit file's target section).
+std::string targetText(const hw::TargetDescription& t) {
+  char line[160];
+  std::snprintf(line, sizeof line,
+                "charged clock: each run costs the time its work took, CPU x%.2f and GPU x%.2f "
+                "for the target, ",
+                t.cpu_scale, t.gpu_scale);
+  return line + t.name + (t.source.empty() ? std::string() : " (" + t.source + ")");
+}
+
+}  // namespace
+
 std::expected<void, std::string> reportTiming(JobContext& c) {
   const auto& plan = c.unit->plan();
   const auto violations = sched::validatePlan(plan, c.unit_desc.timing);
@@ -69,7 +83,7 @@ std::expected<void, std::string> reportTiming(JobContext& c) {
   if (!c.tasks.empty()) {
     md += std::string("Tasks of the display stage's runs (") +
           (c.options.clock.cost == sched::ClockCost::Charged
-               ? "charged clock: each run costs the time its work took"
+               ? targetText(c.unit_desc.target)
                : "free clock: work costs nothing, so run times are the waits inside a task") +
           "):\n\n| task | runs | overruns | slips | deferred | p50 (us) | p99 (us) | max (us) | "
           "budget (us) |\n|---|---|---|---|---|---|---|---|---|\n";

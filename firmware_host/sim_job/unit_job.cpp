@@ -151,6 +151,8 @@ int runUnitJob(const UnitJobOptions& o) {
   unit::SimUnitOptions uopt;
   uopt.seed = o.seed;
   uopt.clock = o.clock;
+  uopt.clock.cpu_scale = c.unit_desc.target.cpu_scale;  // the machine the figures stand for
+  uopt.clock.gpu_scale = c.unit_desc.target.gpu_scale;
   auto sim = unit::SimUnit::create(c.unit_desc, c.installation, uopt);
   if (!sim) {
     spdlog::error("{}", sim.error());

@@ -60,4 +60,12 @@ realtime:
   fifo: false
 
 simulation:
-  installation: ../installations/office1998.yaml   # the office it runs in (relative to this file)
+  installation: ../installations/office1998.yaml
+
+# What a charged simulated clock's figures stand for (procamd --simulate --clock charged): the
+# machine the simulation runs on, as it is.
+target:
+  name: the machine running the simulation
+  cpu_scale: 1.0
+  gpu_scale: 1.0
+  source: no target measured yet; the figures are this machine's own   # the office it runs in (relative to this file)

@@ -226,5 +226,24 @@ TEST(ParseUnitText, TimingVectorsFollowTheFileOrder) {
   EXPECT_EQ(u->timing.tasks[1].thread, sched::TaskThread::Realtime);
 }
 
+// The target a charged run's figures stand for: the machine the simulation runs on unless the
+// unit file names another, with the factors and where they came from.
+TEST(ParseUnitText, TheTargetMachineIsThisOneUnlessNamed) {
+  auto plain = parseUnitText(kMinimal, "t.yaml");
+  ASSERT_TRUE(plain) << plain.error();
+  EXPECT_EQ(plain->target.cpu_scale, 1.0);
+  EXPECT_EQ(plain->target.gpu_scale, 1.0);
+  std::string text = kMinimal;
+  text +=
+      "target:\n  name: a quad-core board\n  cpu_scale: 3.5\n  gpu_scale: 8\n"
+      "  source: render_bench and decode benches on both machines\n";
+  auto u = parseUnitText(text, "t.yaml");
+  ASSERT_TRUE(u) << u.error();
+  EXPECT_EQ(u->target.name, "a quad-core board");
+  EXPECT_EQ(u->target.cpu_scale, 3.5);
+  EXPECT_EQ(u->target.gpu_scale, 8.0);
+  EXPECT_EQ(u->target.source, "render_bench and decode benches on both machines");
+}
+
 }  // namespace
 }  // namespace procam::hw
