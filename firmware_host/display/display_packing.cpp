@@ -151,6 +151,73 @@ const std::vector<std::uint8_t>& levelTable(const render::PackedSlotTable::Group
   return it->second;
 }
 
+// The code bits a frame's slots look at, gathered into a small index: what the coded slots add
+// to a pixel's word and how many of the group's planes its embedded codes take depend on those
+// bits alone, so both are tables over them (at most kMaxCodeBits of them; plans use one or two).
+constexpr int kMaxCodeBits = 6;
+
+struct CodeTables {
+  std::array<int, kMaxCodeBits> index{};  // bit i of the compact value is code bit index[i]
+  int bits = 0;
+  std::vector<std::uint32_t> word;  // [compact]: the coded slots' bits
+  std::vector<int> embedded;        // [compact]: the group's planes the embedded codes take
+  std::uint32_t compact(std::uint32_t code) const {
+    std::uint32_t v = 0;
+    for (int i = 0; i < bits; ++i) v |= ((code >> index[static_cast<std::size_t>(i)]) & 1u) << i;
+    return v;
+  }
+};
+
+// Every frame's packing of one LED group (the plans' usual case), by tables: the same words as
+// the general loop below, for a fraction of its time. False (nothing written) when the frame's
+// slots look at more code bits than the tables take.
+template <typename CodeSlot>
+bool packOneGroup(const cv::Mat& drive, const cv::Mat& codes, bool r, bool g, bool b,
+                  const std::vector<std::uint8_t>& level, const std::vector<std::uint32_t>& lit,
+                  const std::vector<std::uint32_t>& embed, const std::vector<CodeSlot>& coded,
+                  std::uint32_t white, cv::Mat& out) {
+  CodeTables t;
+  auto add = [&](std::uint32_t bit_index) {
+    for (int i = 0; i < t.bits; ++i)
+      if (t.index[static_cast<std::size_t>(i)] == static_cast<int>(bit_index)) return true;
+    if (t.bits == kMaxCodeBits) return false;
+    t.index[static_cast<std::size_t>(t.bits++)] = static_cast<int>(bit_index);
+    return true;
+  };
+  for (const CodeSlot& s : coded)
+    if (!add(static_cast<std::uint32_t>(s.index))) return false;
+  for (std::uint32_t m : embed)
+    if (!add(static_cast<std::uint32_t>(__builtin_ctz(m)))) return false;
+  const std::size_t n = std::size_t{1} << t.bits;
+  t.word.assign(n, 0u);
+  t.embedded.assign(n, 0);
+  for (std::uint32_t v = 0; v < n; ++v) {
+    std::uint32_t code = 0;  // a code with the compact value v
+    for (int i = 0; i < t.bits; ++i)
+      if (v & (1u << i)) code |= 1u << t.index[static_cast<std::size_t>(i)];
+    for (const CodeSlot& s : coded)
+      if ((((code >> s.index) & 1u) != 0) != s.inverted) t.word[v] |= s.bit;
+    for (std::uint32_t m : embed) t.embedded[v] += (code & m) ? 1 : 0;
+  }
+  const int top = static_cast<int>(lit.size()) - 1;
+  for (int y = 0; y < drive.rows; ++y) {
+    const auto* d = drive.ptr<cv::Vec3b>(y);
+    const auto* c = codes.empty() ? nullptr : codes.ptr<std::uint32_t>(y);
+    auto* o = out.ptr<std::uint32_t>(y);
+    const std::uint8_t* row_level = level.data() + static_cast<std::size_t>((y & 7) << 3) * kSums;
+    for (int x = 0; x < drive.cols; ++x) {
+      const std::uint32_t v = c ? t.compact(c[x]) : 0u;
+      const int sum = (r ? d[x][2] : 0) + (g ? d[x][1] : 0) + (b ? d[x][0] : 0);
+      const int taken = t.embedded[v];
+      const int q =
+          row_level[static_cast<std::size_t>(x & 7) * kSums + static_cast<std::size_t>(sum)] -
+          taken;
+      o[x] = white | t.word[v] | lit[static_cast<std::size_t>(std::clamp(q, 0, top))];
+    }
+  }
+  return true;
+}
+
 }  // namespace
 
 std::expected<cv::Mat, std::string> packDriveWords(const cv::Mat& drive,
@@ -213,6 +280,10 @@ std::expected<cv::Mat, std::string> packDriveWords(const cv::Mat& drive,
     }
   }
   cv::Mat out(drive.size(), CV_32SC1);
+  if (groups.size() == 1 &&
+      packOneGroup(drive, codes, groups[0].r, groups[0].g, groups[0].b, *groups[0].level,
+                   groups[0].lit, groups[0].embed, coded, white, out))
+    return out;
   for (int y = 0; y < drive.rows; ++y) {
     const auto* d = drive.ptr<cv::Vec3b>(y);
     const auto* c = codes.empty() ? nullptr : codes.ptr<std::uint32_t>(y);

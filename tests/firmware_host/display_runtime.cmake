@@ -3,3 +3,7 @@
 procam_add_test(NAME display_runtime_tests LABEL sim
   SOURCES ${CMAKE_CURRENT_LIST_DIR}/display_runtime_test.cpp
   LIBS display_test_support procam_host)
+# The render task's per-frame packing (issue 16: <= 2 ms a frame for five 800x600 projectors).
+procam_add_test(NAME display_pack_bench LABEL bench
+  SOURCES ${CMAKE_CURRENT_LIST_DIR}/display_pack_bench.cpp
+  LIBS display_test_support procam_host)

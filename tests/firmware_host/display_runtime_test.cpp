@@ -64,6 +64,36 @@ TEST(DisplayWordPacking, EqualsTheBytePackerOverTheDefaultPlansCycle) {
   EXPECT_EQ(checked, static_cast<int>(office->plan.frames.size() * 5));
 }
 
+// One LED group (the plans' usual case) is packed by tables over the code bits the frame looks
+// at: the same words with embedded code planes, and through the general loop when the frame
+// looks at more code bits than the tables take (here 8 embedded planes).
+TEST(DisplayWordPacking, OneLedGroupByTablesEqualsTheBytePacker) {
+  const std::uint8_t white_leds = sched::kLedRed | sched::kLedGreen | sched::kLedBlue;
+  for (int embedded : {2, 8}) {
+    std::vector<sched::Slot> slots;
+    const int display = 24 - 4 - embedded;
+    for (int i = 0; i < display; ++i)
+      slots.push_back({SlotRole::Display, white_leds, static_cast<std::int16_t>(i)});
+    slots.push_back({SlotRole::Pattern, white_leds, 9});
+    slots.push_back({SlotRole::Complement, white_leds, 9});
+    for (int e = 0; e < embedded; ++e)
+      slots.push_back({SlotRole::Pattern, white_leds, static_cast<std::int16_t>(e)});
+    slots.push_back({SlotRole::White, white_leds, -1});
+    slots.push_back({SlotRole::Black, white_leds, -1});
+    const cv::Size size(40, 29);
+    for (std::int64_t frame : {0, 5, 63, 64, 777}) {
+      const cv::Mat drive = randomDrive(size, static_cast<std::uint64_t>(frame) + 3);
+      const cv::Mat codes = randomCodes(size, 10, static_cast<std::uint64_t>(frame) + 4);
+      auto bytes = packDriveImage(drive, slots, frame, codes);
+      ASSERT_TRUE(bytes) << bytes.error();
+      auto words = packDriveWords(drive, slots, frame, codes);
+      ASSERT_TRUE(words) << words.error();
+      EXPECT_EQ(differing(*words, rendererFrameWords(*bytes)), 0)
+          << "frame " << frame << ", " << embedded << " embedded";
+    }
+  }
+}
+
 TEST(DisplayWordPacking, EqualsTheBytePackerWithColourGroupsAndEmbeddedPlanes) {
   // 7 green and 6 red display planes, a hidden pair, two embedded code planes in the green
   // group, a white and a black reference, a dark slot: 21 slots.
