@@ -4,6 +4,9 @@
 
 #include <algorithm>
 #include <array>
+#include <random>
+
+#include "sched/simulated_clock.hpp"
 
 namespace procam::sched {
 
@@ -16,6 +19,9 @@ struct Executive::TaskSlot {
   std::atomic<std::int64_t> min_ns{0}, max_ns{0}, total_ns{0};
   RunTimeHistogram
       run_times;  // under collector_mu_: the worker adds, the ring feeds real-time runs
+  // Modelled clock: the task's cost percentiles and its own generator (touched by its thread).
+  const std::vector<double>* cost = nullptr;
+  std::mt19937_64 cost_rng;
   // Worker side only: releases waiting to run. Optional tasks keep just the newest (older ones
   // are deferred); essential tasks queue up to kQueue so that none is dropped.
   static constexpr int kQueue = 8;
@@ -49,6 +55,10 @@ Executive::Executive(Clock& clock, ExecutiveConfig config, TriggerSink* triggers
   for (const auto& spec : cfg_.unit.tasks) {
     auto slot = std::make_unique<TaskSlot>();
     slot->spec = spec;
+    if (cfg_.costs != nullptr) {
+      slot->cost = cfg_.costs->task(spec.name);
+      slot->cost_rng.seed(cfg_.cost_seed * 0x9e3779b97f4a7c15ull + tasks_.size() + 1);
+    }
     tasks_.push_back(std::move(slot));
   }
   for (std::size_t i = 0; i < tasks_.size(); ++i)
@@ -225,6 +235,9 @@ void Executive::runTask(TaskSlot& t, std::size_t index, const Release& r) {
   const Nanos period = nominal_period_ * t.spec.period_frames;
   if (start - r.at >= 2 * period) t.slips.fetch_add(1, std::memory_order_relaxed);
   if (t.fn) t.fn(TaskContext{r.frame, r.at, clock_});
+  if (t.cost != nullptr)
+    chargeModelledTime(
+        CostProfile::draw(*t.cost, std::uniform_real_distribution<double>(0.0, 1.0)(t.cost_rng)));
   const Nanos ran = clock_.now() - start;
   const auto runs = t.runs.fetch_add(1, std::memory_order_relaxed);
   if (ran > t.spec.budget) t.overruns.fetch_add(1, std::memory_order_relaxed);

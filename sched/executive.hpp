@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "sched/clock.hpp"
+#include "sched/cost_profile.hpp"
 #include "sched/frame_grid.hpp"
 #include "sched/frame_lock.hpp"
 #include "sched/realtime.hpp"
@@ -40,6 +41,10 @@ struct ExecutiveConfig {
   FrameLockConfig lock;
   RealtimeOptions realtime;  // applied to the real-time thread on the monotonic clock only
   WakeLatency* injected_latency = nullptr;  // simulated clock: delay of every real-time wake
+  // Modelled clock: each task run is charged a cost drawn from its task's percentiles (tasks the
+  // profile lacks cost nothing), from a generator per task seeded with cost_seed.
+  const CostProfile* costs = nullptr;
+  std::uint64_t cost_seed = 1;
 };
 
 class Executive {

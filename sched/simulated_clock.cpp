@@ -122,7 +122,7 @@ class SimSignal final : public Signal {
       p->ready_ns = clock_.localNanos(*p);
       // Charged: not before the end of its own computation. Free: the deadline as given (a past
       // one makes it the earliest waiter, as it always has).
-      p->wake_at = clock_.options_.cost == ClockCost::Charged
+      p->wake_at = clock_.options_.cost != ClockCost::Free
                        ? std::max(deadline, atNanos(p->ready_ns))
                        : deadline;
       p->order = clock_.order_++;
@@ -155,21 +155,22 @@ SimulatedClock::SimulatedClock(TimePoint start, SimulatedClockOptions options)
     : options_(options), now_ns_(toNanos(start)) {}
 
 TimePoint SimulatedClock::now() const {
-  if (options_.cost == ClockCost::Charged)
+  if (options_.cost != ClockCost::Free)
     if (const Participant* p = current(); p != nullptr && p->running)
       return atNanos(localNanos(*p));
   return atNanos(now_ns_.load(std::memory_order_acquire));
 }
 
 std::int64_t SimulatedClock::localNanos(const Participant& p) const {
-  if (options_.cost != ClockCost::Charged || !p.running)
+  if (options_.cost == ClockCost::Free || !p.running)
     return now_ns_.load(std::memory_order_acquire);
+  if (options_.cost == ClockCost::Modelled) return p.run_start_ns + p.adjust_ns;
   return p.run_start_ns + scaled(threadCpuNanos() - p.cpu_start_ns, options_.cpu_scale) +
          p.adjust_ns;
 }
 
 void SimulatedClock::beginRun(Participant* p) {
-  if (options_.cost != ClockCost::Charged) return;
+  if (options_.cost == ClockCost::Free) return;
   p->run_start_ns = std::max(now_ns_.load(std::memory_order_relaxed), p->ready_ns);
   p->cpu_start_ns = threadCpuNanos();
   p->wall_start_ns = wallNanos();
@@ -309,6 +310,14 @@ WallChargedScope::~WallChargedScope() {
   const auto& o = clock_->options();
   p_->adjust_ns += scaled(wallNanos() - wall_from, o.gpu_scale) -
                    scaled(threadCpuNanos() - cpu_from, o.cpu_scale);
+}
+
+void chargeModelledTime(Nanos cost) {
+  SimulatedClock::Participant* p = tl_participant;
+  if (p == nullptr || tl_clock == nullptr || !p->running ||
+      tl_clock->options().cost != ClockCost::Modelled || cost <= Nanos(0))
+    return;
+  p->adjust_ns += cost.count();
 }
 
 }  // namespace procam::sched

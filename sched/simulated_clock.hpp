@@ -13,7 +13,10 @@
 // own core of the target: they run in parallel in unit time (a worker's 33 ms computation does not
 // delay the real-time thread's next wake), while the host still runs one at a time in the order
 // of their unit times. Charged runs are not reproducible bit for bit (measured costs vary); free
-// mode is, and stays the default here.
+// mode is, and stays the default here. Modelled mode keeps charged mode's rules but a thread's
+// clock moves only by what it is told it computed (chargeModelledTime: the executive draws each
+// task run's cost from a cost profile a charged run recorded), so a realistic trace is the same
+// from the same seed and profile.
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
@@ -26,8 +29,9 @@ namespace procam::sched {
 
 // What computing costs on the clock.
 enum class ClockCost {
-  Free,     // nothing: time moves only at waits
-  Charged,  // the seated thread's CPU time, times cpu_scale
+  Free,      // nothing: time moves only at waits
+  Charged,   // the seated thread's CPU time, times cpu_scale
+  Modelled,  // what chargeModelledTime says (the executive draws it from a cost profile)
 };
 
 struct SimulatedClockOptions {
@@ -84,6 +88,10 @@ class SimulatedClock final : public Clock {
   Participant* holder_ = nullptr;
   std::uint64_t order_ = 0;
 };
+
+// Modelled mode: the calling seated thread's computation took `cost` (its clock moves on by it,
+// with the rules of charged mode). Does nothing off a modelled simulated clock.
+void chargeModelledTime(Nanos cost);
 
 // Inside the scope the calling thread's computation costs nothing on its charged clock: for the
 // simulation's own work done on a unit thread (a simulated camera's exposure rendered when the

@@ -9,12 +9,14 @@
 #include "firmware_host/logging/log.hpp"
 #include "firmware_host/logging/progress.hpp"
 #include "hw/unit_description.hpp"
+#include "sched/cost_profile.hpp"
 #include "sched/executive.hpp"
 #include "sched/frame_grid.hpp"
 #include "sched/plan_builder.hpp"
 #include "sched/plan_validator.hpp"
 #include "sched/simulated_clock.hpp"
 #include "sched/wake_latency.hpp"
+#include "vision/atomic_file.hpp"
 
 namespace procam::host {
 namespace {
@@ -68,6 +70,8 @@ int runDaemon(const DaemonOptions& o) {
   cfg.lock = unit->lock;
   cfg.realtime = unit->realtime;
   cfg.injected_latency = latency.get();
+  cfg.costs = o.costs;
+  cfg.cost_seed = o.seed;
   const sched::Nanos period = sched::framePeriodForRate(unit->timing.frame_rate_hz);
   // Nearest whole frame: 10 s at 60 Hz is 600 frames although 600 * 16,666,667 ns > 10 s.
   const std::int64_t frames =
@@ -90,15 +94,26 @@ int runDaemon(const DaemonOptions& o) {
     // A unit file without a diagnostics task runs without the progress line, as it always has.
     if (!bound) spdlog::warn("no progress line: {}", bound.error());
   }
+  const std::string cost =
+      o.clock.cost == sched::ClockCost::Charged
+          ? fmt::format("charged (work costs its CPU time, x{:.2f} for the target, {})",
+                        clock_options.cpu_scale, unit->target.name)
+      : o.clock.cost == sched::ClockCost::Modelled
+          ? "modelled (each task run costs what the cost profile draws: the same trace from the "
+            "same seed and profile)"
+          : "free (work costs nothing: the same trace every run)";
   std::printf("running %lld frames (%.3f s simulated) on the simulated clock, %s\n",
               static_cast<long long>(frames), static_cast<double>(frames * period.count()) / 1e9,
-              o.clock.cost == sched::ClockCost::Charged
-                  ? fmt::format("charged (work costs its CPU time, x{:.2f} for the target, {})",
-                                clock_options.cpu_scale, unit->target.name)
-                        .c_str()
-                  : "free (work costs nothing: the same trace every run)");
+              cost.c_str());
   exec.run(frames);
   if (progress) printProgress(frames, frames);
+  if (!o.record_costs.empty()) {
+    const auto text = sched::CostProfile::fromStats(exec.stats().tasks).text();
+    if (auto w = vision::writeBytesAtomically(o.record_costs, text); !w) {
+      spdlog::error("--record-costs: {}", w.error());
+      return cli::kExitFailure;
+    }
+  }
   std::fputs(exec.stats().report().c_str(), stdout);
   return cli::kExitOk;
 }

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <string>
 
+#include "sched/cost_profile.hpp"
 #include "sched/simulated_clock.hpp"
 #include "sched/time.hpp"
 
@@ -19,6 +20,8 @@ struct DaemonOptions {
   // What computing costs on the simulated clock (issue 16): charged by default for the timing
   // figures, free for runs that must repeat bit for bit.
   sched::SimulatedClockOptions clock{sched::ClockCost::Charged, 1.0};
+  const sched::CostProfile* costs = nullptr;  // --clock modelled
+  std::string record_costs;                   // where to write the run's task costs, or ""
 };
 
 // Returns the process exit code: 0 ran, 1 the plan violates the unit's limits, 2 bad input.

@@ -23,6 +23,7 @@
 #include "firmware_host/sim_job/console_run.hpp"
 #include "firmware_host/sim_job/unit_job.hpp"
 #include "hw/unit_description.hpp"
+#include "sched/cost_profile.hpp"
 
 namespace {
 
@@ -71,6 +72,7 @@ int main(int argc, char** argv) {
       "SIGINT/SIGTERM stop cleanly (the report is still written); SIGHUP reloads the unit file.");
   constexpr auto kMax = std::numeric_limits<std::uint64_t>::max();
   std::string unit_file, mode, calib, out, histogram, console_token, board, content;
+  std::string costs_file, record_costs;
   std::optional<std::string> installation;
   std::optional<std::array<double, 3>> look_at;
   bool simulate = false;
@@ -108,12 +110,20 @@ int main(int argc, char** argv) {
               cli::parseDuration, cli::byDefault("10s"))
       .option("--clock", "COST",
               "--simulate: charged (work costs the CPU time it takes: whether the unit keeps "
-              "its frame) or free (work costs nothing: the same trace every run); default "
-              "charged in --mode timing, free in the job and the console until their pipeline "
-              "fits the frame (issue 16)",
+              "its frame), free (work costs nothing: the same trace every run) or modelled "
+              "(each task run costs what --costs FILE draws for it: realistic and the same from "
+              "the same seed); default charged in --mode timing, free in the job and the "
+              "console until their pipeline fits the frame (issue 16)",
               clock_cost,
-              cli::oneOf<sched::ClockCost>(
-                  {{"charged", sched::ClockCost::Charged}, {"free", sched::ClockCost::Free}}))
+              cli::oneOf<sched::ClockCost>({{"charged", sched::ClockCost::Charged},
+                                            {"free", sched::ClockCost::Free},
+                                            {"modelled", sched::ClockCost::Modelled}}))
+      .option("--costs", "FILE",
+              "--clock modelled: what each task costs, as --record-costs wrote it", costs_file)
+      .option("--record-costs", "FILE",
+              "--simulate: when the run ends, write what each task cost (run-time percentiles of "
+              "the display stage, or of --mode timing's run) for --clock modelled",
+              record_costs)
       .option("--latency-histogram", "FILE",
               "--mode timing: inject wake latency drawn from a cyclictest histogram file",
               histogram)
@@ -157,6 +167,15 @@ int main(int argc, char** argv) {
     return args.refuse("--clock", "to be given with --simulate (hardware runs on CLOCK_MONOTONIC)");
   if (!args.has("--clock"))
     clock_cost = mode == "timing" ? sched::ClockCost::Charged : sched::ClockCost::Free;
+  if (clock_cost == sched::ClockCost::Modelled && costs_file.empty())
+    return args.refuse("--clock",
+                       "charged or free, or modelled together with --costs FILE (a profile "
+                       "--record-costs wrote)");
+  if (!costs_file.empty() && clock_cost != sched::ClockCost::Modelled)
+    return args.refuse("--costs", "to be given with --clock modelled");
+  if (!record_costs.empty() && (!simulate || mode == "console"))
+    return args.refuse("--record-costs",
+                       "to be given with --simulate and a mode that ends (not --mode console)");
   // The log the jobs below write to (docs/ARCHITECTURE.md, "Logging"); the option messages
   // above and below stay the parser's own stderr lines.
   if (auto logged = logging::setupLogging("procamd"); !logged) {
@@ -167,6 +186,16 @@ int main(int argc, char** argv) {
   host::installDaemonSignalHandlers();
   // A line that rewrites itself on a terminal, stage lines in a pipe or the journal.
   const bool progress = true;
+  std::optional<sched::CostProfile> costs;
+  if (!costs_file.empty()) {
+    auto read = sched::CostProfile::read(costs_file);
+    if (!read) {
+      spdlog::error("--costs: {}", read.error());
+      return cli::kExitBadInput;
+    }
+    costs = std::move(*read);
+  }
+  const sched::CostProfile* task_costs = costs ? &*costs : nullptr;
 
   if (mode == "console" && simulate) {
     host::ConsoleRunOptions copt;
@@ -180,6 +209,7 @@ int main(int argc, char** argv) {
     copt.out_dir = out;
     copt.seed = seed;
     copt.clock.cost = clock_cost;
+    copt.costs = task_costs;
     return host::runConsoleUnit(copt);
   }
   // Without --simulate: the unit's real devices (docs/procamd.md, "Hardware mode").
@@ -209,6 +239,8 @@ int main(int argc, char** argv) {
     opts.seed = seed;
     opts.progress = progress;
     opts.clock.cost = clock_cost;
+    opts.costs = task_costs;
+    opts.record_costs = record_costs;
     return host::runDaemon(opts);
   }
 
@@ -233,6 +265,8 @@ int main(int argc, char** argv) {
   job.render_every = render_every;
   job.seed = seed;
   job.clock.cost = clock_cost;
+  job.costs = task_costs;
+  job.record_costs = record_costs;
   job.progress = progress;
   if (args.has("--console") || args.has("--console-token")) {
     if (job.mode != host::JobMode::Run && job.mode != host::JobMode::All) {

@@ -103,6 +103,7 @@ int runConsoleUnit(const ConsoleRunOptions& o) {
   unit::SimUnitOptions uopt;
   uopt.seed = o.seed;
   uopt.clock = o.clock;
+  uopt.costs = o.costs;
   uopt.clock.cpu_scale = desc->target.cpu_scale;
   uopt.clock.gpu_scale = desc->target.gpu_scale;
   auto sim = unit::SimUnit::create(std::move(*desc), std::move(*inst), uopt);

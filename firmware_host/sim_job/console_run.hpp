@@ -19,6 +19,7 @@ struct ConsoleRunOptions {
   std::filesystem::path out_dir = "out";    // the calibration board's print
   std::uint64_t seed = 1;
   sched::SimulatedClockOptions clock;  // as UnitJobOptions's
+  const sched::CostProfile* costs = nullptr;
 };
 
 int runConsoleUnit(const ConsoleRunOptions& options);

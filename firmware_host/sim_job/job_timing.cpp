@@ -82,9 +82,12 @@ std::expected<void, std::string> reportTiming(JobContext& c) {
   md += line;
   if (!c.tasks.empty()) {
     md += std::string("Tasks of the display stage's runs (") +
-          (c.options.clock.cost == sched::ClockCost::Charged
-               ? targetText(c.unit_desc.target)
-               : "free clock: work costs nothing, so run times are the waits inside a task") +
+          (c.options.clock.cost == sched::ClockCost::Charged ? targetText(c.unit_desc.target)
+           : c.options.clock.cost == sched::ClockCost::Modelled
+               ? std::string("modelled clock: each task run costs what the cost profile draws "
+                             "for its task; the drawing and model lanes' work costs nothing")
+               : std::string("free clock: work costs nothing, so run times are the waits inside "
+                             "a task")) +
           "):\n\n| task | runs | overruns | slips | deferred | p50 (us) | p99 (us) | max (us) | "
           "budget (us) |\n|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& t : c.tasks) {

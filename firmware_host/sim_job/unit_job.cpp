@@ -10,6 +10,8 @@
 #include "firmware_host/logging/progress.hpp"
 #include "firmware_host/rig_calibration/unit_calibration_io.hpp"
 #include "firmware_host/sim_job/job_stages.hpp"
+#include "sched/cost_profile.hpp"
+#include "vision/atomic_file.hpp"
 
 namespace procam::host {
 
@@ -151,6 +153,7 @@ int runUnitJob(const UnitJobOptions& o) {
   unit::SimUnitOptions uopt;
   uopt.seed = o.seed;
   uopt.clock = o.clock;
+  uopt.costs = o.costs;
   uopt.clock.cpu_scale = c.unit_desc.target.cpu_scale;  // the machine the figures stand for
   uopt.clock.gpu_scale = c.unit_desc.target.gpu_scale;
   auto sim = unit::SimUnit::create(c.unit_desc, c.installation, uopt);
@@ -164,6 +167,11 @@ int runUnitJob(const UnitJobOptions& o) {
 
   auto done = runStages(c);
   c.progress.done();
+  if (done && !o.record_costs.empty()) {
+    const auto text = sched::CostProfile::fromStats(c.tasks).text();
+    if (auto w = vision::writeBytesAtomically(o.record_costs, text); !w)
+      done = std::unexpected("--record-costs: " + w.error());
+  }
   if (auto r = reportTiming(c); !r && done) done = std::unexpected(r.error());
   if (!done) c.report.section("Stopped by an error", done.error() + "\n");
   if (stopRequested()) c.report.section("Stopped", "A signal asked the unit to stop.\n");

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "firmware_host/cli/endpoint.hpp"
+#include "sched/cost_profile.hpp"
 #include "sched/simulated_clock.hpp"
 
 namespace procam::console {
@@ -36,8 +37,10 @@ struct UnitJobOptions {
   // The unit's clock: charged (work takes the time it takes: the figures say whether the unit
   // keeps 60 Hz) or free (work costs nothing: the same run, bit for bit, every time).
   sched::SimulatedClockOptions clock;
-  bool progress = false;  // stage and frame progress (logging/progress.hpp)
-  cli::HostPort console;  // where runJobWithConsole (console_run.hpp) serves the console
+  const sched::CostProfile* costs = nullptr;  // --clock modelled: what each task costs
+  std::string record_costs;  // where to write the display stage's task costs, or ""
+  bool progress = false;     // stage and frame progress (logging/progress.hpp)
+  cli::HostPort console;     // where runJobWithConsole (console_run.hpp) serves the console
   std::string console_token;
   // The diagnostics console's backend for the job (console_run.hpp serves it): the display
   // stage hands it its run's hooks (console::JobConsole::wrap). nullptr: no console.

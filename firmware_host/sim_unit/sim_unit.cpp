@@ -237,7 +237,8 @@ std::expected<void, std::string> SimUnit::Impl::build() {
   late_wake = PeriodicLateWake(opt.faults.late_wake_every, opt.faults.late_wake);
   loop = std::make_unique<UnitRunLoop>(
       unit, clock, *this, *composer,
-      UnitRunOptions{opt.captures, opt.faults.late_wake_every > 0 ? &late_wake : nullptr});
+      UnitRunOptions{opt.captures, opt.faults.late_wake_every > 0 ? &late_wake : nullptr, opt.costs,
+                     opt.seed});
   connectLoop();
   return {};
 }

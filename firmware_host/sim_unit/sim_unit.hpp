@@ -35,6 +35,7 @@
 #include "hw/sim/light_transport.hpp"
 #include "hw/sim/office_world.hpp"
 #include "hw/unit_description.hpp"
+#include "sched/cost_profile.hpp"
 #include "sched/simulated_clock.hpp"
 #include "sched/slot_plan.hpp"
 #include "sched/task_stats.hpp"
@@ -62,6 +63,8 @@ struct SimUnitOptions {
   // The unit's clock: free (nothing computed costs time; bit-exact runs) by default, charged for
   // the jobs that say whether the unit keeps its frame (DESIGN.md I11).
   sched::SimulatedClockOptions clock;
+  // Modelled clock: what each task costs (a charged run's recording); the unit's seed draws.
+  const sched::CostProfile* costs = nullptr;
 };
 
 // The simulated unit's devices below the drivers, lent to another holder (hardware mode's

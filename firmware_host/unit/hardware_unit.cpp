@@ -31,7 +31,7 @@ void HardwareUnit::requestStop() {
 
 void HardwareUnit::Impl::connectLoop() {
   loop = std::make_unique<UnitRunLoop>(unit, *clock, *this, *composer,
-                                       UnitRunOptions{opt.keep_images, nullptr});
+                                       UnitRunOptions{opt.keep_images, nullptr, nullptr, 1});
   for (std::size_t c = 0; c < cams.size(); ++c) {
     RunCamera rc;
     rc.name = unit.cameras[c].name;

@@ -75,6 +75,8 @@ std::expected<void, std::string> UnitRunLoop::execute(const sched::SlotPlan& p, 
   ec.lock = unit_.lock;
   ec.realtime = unit_.realtime;
   ec.injected_latency = opt_.injected_latency;
+  ec.costs = opt_.costs;
+  ec.cost_seed = opt_.cost_seed + static_cast<std::uint64_t>(st_.runs);
   // The first run starts on the unit's nominal grid two frames from now: the daemon does not know
   // the projectors' phase until the frame lock has their edges (when the lock then pulls the
   // grid back, that frame's triggers fire late and are tagged so). Later runs go on on the last

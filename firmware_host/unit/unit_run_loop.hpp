@@ -74,6 +74,9 @@ class UnitRunDevices {
 struct UnitRunOptions {
   bool keep_images = true;  // copy each capture's pixels into MatchedCapture (and the trace)
   sched::WakeLatency* injected_latency = nullptr;  // simulated clock only (sched::ExecutiveConfig)
+  // Modelled clock: the tasks' costs, drawn from a seed that moves on with each run.
+  const sched::CostProfile* costs = nullptr;
+  std::uint64_t cost_seed = 1;
 };
 
 // A camera error (dequeue, release, restart): counted, the newest kept for the report.

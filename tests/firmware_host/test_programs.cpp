@@ -2,6 +2,7 @@
 // simulated default unit.
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <sstream>
 
 #include "tests/support/run_command.hpp"
@@ -97,6 +98,27 @@ TEST(Programs, DaemonRunsTenSimulatedSecondsOnTheDefaultUnit) {
   auto again = runCommand(timing + " --duration 10s --clock free");
   auto hash = [](const std::string& out) { return out.substr(out.find("event trace hash")); };
   EXPECT_EQ(hash(r.out), hash(again.out));
+  // A charged run's task costs, recorded, drive a modelled run: the same trace from the same
+  // seed and profile, through the whole program; a profile is required and checked.
+  const std::string costs = ::testing::TempDir() + "procamd_costs.txt";
+  auto recorded = runCommand(timing + " --duration 2s --record-costs " + costs);
+  ASSERT_EQ(recorded.exit_code, 0) << recorded.out;
+  const std::string modelled = timing + " --duration 2s --clock modelled --costs " + costs;
+  auto m1 = runCommand(modelled);
+  auto m2 = runCommand(modelled);
+  ASSERT_EQ(m1.exit_code, 0) << m1.out;
+  EXPECT_NE(m1.out.find("on the simulated clock, modelled"), std::string::npos) << m1.out;
+  EXPECT_EQ(hash(m1.out), hash(m2.out));
+  auto no_profile = runCommand(timing + " --clock modelled");
+  EXPECT_EQ(no_profile.exit_code, 2) << no_profile.out;
+  EXPECT_NE(no_profile.out.find("modelled together with --costs FILE"), std::string::npos)
+      << no_profile.out;
+  { std::ofstream(costs) << "task render 1 2 3\n"; }
+  auto bad_profile = runCommand(modelled);
+  EXPECT_EQ(bad_profile.exit_code, 2) << bad_profile.out;
+  EXPECT_NE(bad_profile.out.find(costs + ":1: task 'render': 3 run times, expected 101"),
+            std::string::npos)
+      << bad_profile.out;
   // Hardware runs on CLOCK_MONOTONIC: a simulated clock asked for there is refused, not ignored.
   auto hw = runCommand(kProcamd + " --unit " + unit + " --mode scan --clock charged");
   EXPECT_EQ(hw.exit_code, 2) << hw.out;

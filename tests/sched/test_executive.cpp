@@ -5,6 +5,7 @@
 
 #include <fstream>
 
+#include "sched/cost_profile.hpp"
 #include "sched/executive.hpp"
 #include "sched/plan_builder.hpp"
 #include "sched/plan_validator.hpp"
@@ -247,6 +248,79 @@ TEST(Executive, ChargedWorkBeyondItsBudgetOverruns) {
   const TaskStats free = decodeStats({});
   EXPECT_EQ(free.overruns, 0u);
   EXPECT_EQ(free.max, Nanos(0));
+}
+
+// A profile whose decode task costs `lo` to `hi` us, evenly over its percentiles.
+CostProfile decodeCosts(double lo, double hi) {
+  std::string text = "task decode";
+  for (int i = 0; i < CostProfile::kPoints; ++i)
+    text += " " + std::to_string(lo + (hi - lo) * i / (CostProfile::kPoints - 1));
+  auto p = CostProfile::parse(text + "\n", "test");
+  EXPECT_TRUE(p) << p.error();
+  return p ? *p : CostProfile{};
+}
+
+std::pair<TaskStats, std::uint64_t> modelledRun(const CostProfile& costs, std::uint64_t seed) {
+  SimulatedClock clock(TimePoint{}, {ClockCost::Modelled, 1.0, 1.0});
+  auto cfg = config(PlanKind::DisplayOnly);
+  cfg.costs = &costs;
+  cfg.cost_seed = seed;
+  Executive exec(clock, cfg, nullptr);
+  exec.run(200);
+  const auto s = exec.stats();
+  for (const auto& t : s.tasks)
+    if (t.name == "decode") return {t, s.trace_hash};
+  return {TaskStats{}, s.trace_hash};
+}
+
+// The modelled clock charges each run what the profile draws for its task, nothing of the host's
+// time: a decode costing 1 to 3 ms against its 2 ms budget overruns about one run in two,
+// the same ones from the same seed (the same trace), other ones from another seed.
+TEST(Executive, ModelledCostsBindLikeChargedOnesAndRepeatFromTheirSeed) {
+  const CostProfile costs = decodeCosts(1000, 3000);
+  const auto [a, hash_a] = modelledRun(costs, 7);
+  const auto [b, hash_b] = modelledRun(costs, 7);
+  const auto [c, hash_c] = modelledRun(costs, 8);
+  ASSERT_EQ(a.runs, 200u);
+  EXPECT_GT(a.overruns, 70u);
+  EXPECT_LT(a.overruns, 130u);
+  EXPECT_GE(a.run_times.percentileUs(0.0), 1000 * 0.97);
+  EXPECT_LE(a.run_times.maxUs(), 3000.0);
+  EXPECT_EQ(hash_a, hash_b);
+  EXPECT_EQ(a.overruns, b.overruns);
+  EXPECT_NE(hash_a, hash_c);
+  // A task the profile lacks, and any task on the charged or free clock, is not drawn for.
+  const auto [none, hash_none] = modelledRun(decodeCosts(0, 0), 7);
+  EXPECT_EQ(none.overruns, 0u);
+}
+
+TEST(CostProfile, RecordedPercentilesReadBackAndBadLinesAreNamed) {
+  TaskStats t;
+  t.name = "render";
+  for (int ms = 1; ms <= 10; ++ms) t.run_times.add(std::chrono::milliseconds(ms));
+  const CostProfile p = CostProfile::fromStats({t, TaskStats{}});  // an unrun task is left out
+  auto back = CostProfile::parse(p.text(), "costs.txt");
+  ASSERT_TRUE(back) << back.error();
+  ASSERT_NE(back->task("render"), nullptr);
+  EXPECT_EQ(back->task("decode"), nullptr);
+  EXPECT_NEAR(back->task("render")->back(), 10'000, 1e-3);
+  EXPECT_NEAR(toMicros(CostProfile::draw(*back->task("render"), 1.0)), 10'000, 1e-3);
+  auto bad = CostProfile::parse("task render 1 2 3\n", "costs.txt");
+  ASSERT_FALSE(bad);
+  EXPECT_EQ(bad.error(),
+            "costs.txt:1: task 'render': 3 run times, expected 101 (the percentiles 0 to 100)");
+  bad = CostProfile::parse("# a profile\ntasks render\n", "costs.txt");
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error().find("costs.txt:2: 'tasks': expected 'task NAME'"), std::string::npos)
+      << bad.error();
+  std::string falling = "task x";
+  for (int i = 0; i < CostProfile::kPoints; ++i) falling += i == 50 ? " 1" : " 5";
+  bad = CostProfile::parse(falling, "costs.txt");
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error().find("value '1': expected run times in us, non-negative and "
+                             "non-decreasing"),
+            std::string::npos)
+      << bad.error();
 }
 
 std::uint64_t hashOfRun(std::int64_t frames, std::uint64_t seed) {
