@@ -3,6 +3,7 @@
 #include <time.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -24,6 +25,10 @@ struct SimulatedClock::Participant {
   // What the charge scopes took off (uncharged work) or put on (wall-charged work) this run, the
   // runs begun so far (a scope that spans a wait counts from the last one) and the scope depth.
   std::int64_t adjust_ns = 0;
+  mutable std::int64_t reads = 0;  // this run's readings of the thread's CPU clock
+  // The latest time read this run: a reading cheaper than the median read cost must not make
+  // the thread's clock go back.
+  mutable std::int64_t last_local_ns = 0;
   std::uint64_t runs = 0;
   int scope_depth = 0;
   // The earliest it may resume: the end of what it computed before it waited (a notification
@@ -44,6 +49,22 @@ std::int64_t nanosOf(clockid_t id) {
 }
 std::int64_t threadCpuNanos() {
   return nanosOf(CLOCK_THREAD_CPUTIME_ID);
+}
+
+// What one reading of the thread's CPU clock costs the reading thread (a system call: about a
+// microsecond on this project's VM, more than many a task's work): the median of consecutive
+// readings' differences, measured once. The clock takes it off every charged reading, so that
+// charging is not charged.
+std::int64_t cpuReadCostNs() {
+  static const std::int64_t cost = [] {
+    std::array<std::int64_t, 257> t{};
+    for (auto& v : t) v = threadCpuNanos();
+    std::array<std::int64_t, 256> d{};
+    for (std::size_t i = 0; i < d.size(); ++i) d[i] = t[i + 1] - t[i];
+    std::nth_element(d.begin(), d.begin() + 128, d.end());
+    return std::max<std::int64_t>(d[128], 0);
+  }();
+  return cost;
 }
 std::int64_t wallNanos() {
   return nanosOf(CLOCK_MONOTONIC);
@@ -165,16 +186,24 @@ std::int64_t SimulatedClock::localNanos(const Participant& p) const {
   if (options_.cost == ClockCost::Free || !p.running)
     return now_ns_.load(std::memory_order_acquire);
   if (options_.cost == ClockCost::Modelled) return p.run_start_ns + p.adjust_ns;
-  return p.run_start_ns + scaled(threadCpuNanos() - p.cpu_start_ns, options_.cpu_scale) +
-         p.adjust_ns;
+  ++p.reads;
+  const std::int64_t local =
+      p.run_start_ns +
+      scaled(threadCpuNanos() - p.cpu_start_ns - p.reads * cpuReadCostNs(), options_.cpu_scale) +
+      p.adjust_ns;
+  p.last_local_ns = std::max(p.last_local_ns, local);
+  return p.last_local_ns;
 }
 
 void SimulatedClock::beginRun(Participant* p) {
   if (options_.cost == ClockCost::Free) return;
   p->run_start_ns = std::max(now_ns_.load(std::memory_order_relaxed), p->ready_ns);
+  if (options_.cost == ClockCost::Charged) cpuReadCostNs();  // measured before any run counts
   p->cpu_start_ns = threadCpuNanos();
   p->wall_start_ns = wallNanos();
   p->adjust_ns = 0;
+  p->reads = 0;
+  p->last_local_ns = p->run_start_ns;
   ++p->runs;
   p->running = true;
 }
@@ -289,7 +318,8 @@ UnchargedScope::~UnchargedScope() {
   closeScope();
   if (p_ == nullptr || !p_->running) return;
   const std::int64_t from = p_->runs == run_ ? cpu0_ : p_->cpu_start_ns;
-  p_->adjust_ns -= scaled(threadCpuNanos() - from, tl_clock->options().cpu_scale);
+  // Everything between the two readings, and the halves of both outside it.
+  p_->adjust_ns -= scaled(threadCpuNanos() - from + cpuReadCostNs(), tl_clock->options().cpu_scale);
 }
 
 WallChargedScope::WallChargedScope() {

@@ -98,6 +98,7 @@ struct SimUnit::Impl final : UnitRunDevices {
   std::unique_ptr<UnitRunLoop> loop;
 
   std::vector<cv::Mat> last_shown;
+  std::vector<bool> to_show;  // present(): the projectors whose new frame the office takes
   std::vector<bool> absent;
   std::string run_failure;  // the first failure of the simulation during a run
 
@@ -233,6 +234,7 @@ std::expected<void, std::string> SimUnit::Impl::build() {
   if (!comp) return std::unexpected(file + ": " + comp.error());
   composer = std::make_unique<CpuFrameComposer>(std::move(*comp));
   last_shown.resize(unit.projectors.size());
+  to_show.assign(unit.projectors.size(), false);
   absent.assign(unit.projectors.size(), false);
   late_wake = PeriodicLateWake(opt.faults.late_wake_every, opt.faults.late_wake);
   loop = std::make_unique<UnitRunLoop>(
@@ -440,10 +442,7 @@ void SimUnit::Impl::applyWorldFaults(std::int64_t u) {
 
 void SimUnit::Impl::present(std::int64_t u, const sched::FramePlan& next, sched::TimePoint start,
                             const FrameSource& source, UnitStats& st) {
-  {
-    sched::UnchargedScope physics;
-    applyWorldFaults(u);
-  }
+  applyWorldFaults(u);  // a few checks a frame (charged, as the unit's own bookkeeping would be)
   const auto& pclock = world->clock();
   // The projector frame that starts nearest to the unit's next frame.
   const std::int64_t pframe = pclock.frameAt(start + pclock.nominalPeriod() / 4);
@@ -459,8 +458,7 @@ void SimUnit::Impl::present(std::int64_t u, const sched::FramePlan& next, sched:
         // Off the link, the projector is dark in the office.
         if (opt.captures) {
           last_shown[j] = cv::Mat::zeros(world->projector(wj).model.size, CV_32SC1);
-          sched::UnchargedScope physics;
-          if (auto r = light->show(wj, pframe, last_shown[j]); !r) fail(r.error());
+          to_show[j] = true;
         }
       }
       continue;
@@ -477,11 +475,17 @@ void SimUnit::Impl::present(std::int64_t u, const sched::FramePlan& next, sched:
     }
     ++st.presents;
     // The same buffer again is the same picture: the projector repeats what it has.
-    if (opt.captures && m.data != last_shown[j].data) {
-      sched::UnchargedScope physics;  // the projector's light in the office
-      if (auto r = light->show(wj, pframe, m); !r) fail(r.error());
-    }
+    if (opt.captures && m.data != last_shown[j].data) to_show[j] = true;
     last_shown[j] = m;
+  }
+  // The projectors' light in the office: physics, not the unit's work, in one uncharged scope
+  // after the frames are handed over (a scope reads the thread's CPU clock twice, a system call
+  // of about a microsecond here, part of which the clock cannot help charging).
+  sched::UnchargedScope physics;
+  for (std::size_t j = 0; j < to_show.size(); ++j) {
+    if (!to_show[j]) continue;
+    to_show[j] = false;
+    if (auto r = light->show(projector_world[j], pframe, last_shown[j]); !r) fail(r.error());
   }
 }
 

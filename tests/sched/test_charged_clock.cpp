@@ -191,5 +191,24 @@ TEST(ChargedClock, ChargeScopesChangeNothingOnTheFreeClock) {
   EXPECT_EQ(toNanos(clock.now()), 5);
 }
 
+// Reading the clock is not the unit's work: a thread that reads its own time a thousand times
+// (a system call each: about a microsecond on this project's VM) is charged a small part of it.
+TEST(ChargedClock, ReadingTheClockIsNotCharged) {
+  SimulatedClock clock(atNanos(0), charged());
+  auto seat = clock.reserveSeat();
+  seat->enter();
+  const TimePoint t0 = clock.now();
+  TimePoint last = t0;
+  for (int i = 0; i < 1000; ++i) {
+    const TimePoint t = clock.now();
+    EXPECT_GE(t, last);  // never back
+    last = t;
+  }
+  const Nanos charged_for_reading = clock.now() - t0;
+  // Uncompensated the readings cost about 1.3 ms here; about 0.1 ms is left (the loop, and
+  // readings dearer than the median), and half the uncompensated figure allows for the host.
+  EXPECT_LT(charged_for_reading, std::chrono::microseconds(650));
+}
+
 }  // namespace
 }  // namespace procam::sched
