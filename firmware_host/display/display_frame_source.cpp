@@ -61,19 +61,36 @@ bool DisplayFrameSource::makeFrame(std::int64_t frame, sched::TimePoint start) {
     words_.clear();
     return true;
   }
-  auto w = display_->packWords(drawn.drive, frame);
+  std::vector<cv::Mat> words = freeWordSet();
+  auto w = display_->packWordsInto(drawn.drive, frame, words);
   counts_.pack_s += std::chrono::duration<double>(Clock::now() - t1).count();
   if (!w) {
     error_ = w.error();
     return false;
   }
-  words_ = std::move(*w);
+  words_ = std::move(words);
   ++counts_.packs;
   if (asynchronous() && last_packed_drawing_[eye] != drawn.frame) {
     last_packed_drawing_[eye] = drawn.frame;
     counts_.redraw_latency_frames.push_back(frame - drawn.frame);
   }
   return true;
+}
+
+namespace {
+
+// Whether this header is the only holder of its buffer (the others release theirs on other
+// threads: the reference count is read as they write it, atomically).
+bool onlyHolder(const cv::Mat& m) {
+  return m.u != nullptr && __atomic_load_n(&m.u->refcount, __ATOMIC_ACQUIRE) == 1;
+}
+
+}  // namespace
+
+std::vector<cv::Mat> DisplayFrameSource::freeWordSet() {
+  for (auto& set : word_sets_)
+    if (std::all_of(set.begin(), set.end(), onlyHolder)) return set;  // headers: shared buffers
+  return {};  // every set is still out: fresh buffers this frame
 }
 
 void DisplayFrameSource::invalidate() {
@@ -151,6 +168,12 @@ std::expected<void, std::string> DisplayFrameSource::prime(std::int64_t frame,
   const auto eye = static_cast<std::size_t>(display_->eyeOf(frame));
   drives_[eye] = {frame, *gaze, std::move(d->drive)};
   drawn_generation_[eye] = generation_;
+  while (word_sets_.size() < kWordSets) {
+    std::vector<cv::Mat> set(static_cast<std::size_t>(display_->projectorCount()));
+    for (int j = 0; j < display_->projectorCount(); ++j)
+      set[static_cast<std::size_t>(j)] = cv::Mat::zeros(display_->projectorSize(j), CV_32SC1);
+    word_sets_.push_back(std::move(set));
+  }
   ++counts_.renders;
   ++counts_.renders_changed;
   return {};

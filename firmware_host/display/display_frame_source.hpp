@@ -119,6 +119,10 @@ class DisplayFrameSource {
     std::vector<cv::Mat> drive;
   };
   bool makeFrame(std::int64_t frame, sched::TimePoint start);
+  // A set of word buffers no one else holds any more (the hand-off, the projectors and the
+  // office let theirs go), reused so that a frame is not written into fresh pages; fresh ones
+  // when every set is still out.
+  std::vector<cv::Mat> freeWordSet();
   bool asynchronous() const { return options_.async.lane != nullptr; }
   // Asynchronous side: takes a drawing finished by `now`, and posts one to the lane.
   void adoptFinishedDrawing(sched::TimePoint now);
@@ -130,6 +134,10 @@ class DisplayFrameSource {
   std::array<Drawn, 2> drives_;  // per eye (mono: [0])
   std::int64_t frame_ = -1;
   std::vector<cv::Mat> words_;
+  // prime() makes and touches them on its thread: the first frames of a run would otherwise
+  // write fresh pages of the worker's heap (several times a frame's packing on this VM).
+  static constexpr std::size_t kWordSets = 12;
+  std::vector<std::vector<cv::Mat>> word_sets_;
   std::string error_;
   Counts counts_;
   // Asynchronous drawing. The worker's side: whether a drawing is on its way, the display's

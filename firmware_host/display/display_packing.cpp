@@ -223,6 +223,16 @@ bool packOneGroup(const cv::Mat& drive, const cv::Mat& codes, bool r, bool g, bo
 std::expected<cv::Mat, std::string> packDriveWords(const cv::Mat& drive,
                                                    const std::vector<sched::Slot>& slots,
                                                    std::int64_t frame, const cv::Mat& codes) {
+  cv::Mat out;
+  if (auto r = packDriveWordsInto(drive, slots, frame, codes, out); !r)
+    return std::unexpected(r.error());
+  return out;
+}
+
+std::expected<void, std::string> packDriveWordsInto(const cv::Mat& drive,
+                                                    const std::vector<sched::Slot>& slots,
+                                                    std::int64_t frame, const cv::Mat& codes,
+                                                    cv::Mat& out) {
   if (auto ok = checkPackInputs(drive, codes); !ok) return std::unexpected(ok.error());
   auto table = render::PackedSlotTable::make(slots);
   if (!table) return std::unexpected(table.error());
@@ -279,11 +289,11 @@ std::expected<cv::Mat, std::string> packDriveWords(const cv::Mat& drive,
         break;
     }
   }
-  cv::Mat out(drive.size(), CV_32SC1);
+  out.create(drive.size(), CV_32SC1);
   if (groups.size() == 1 &&
       packOneGroup(drive, codes, groups[0].r, groups[0].g, groups[0].b, *groups[0].level,
                    groups[0].lit, groups[0].embed, coded, white, out))
-    return out;
+    return {};
   for (int y = 0; y < drive.rows; ++y) {
     const auto* d = drive.ptr<cv::Vec3b>(y);
     const auto* c = codes.empty() ? nullptr : codes.ptr<std::uint32_t>(y);
@@ -303,7 +313,7 @@ std::expected<cv::Mat, std::string> packDriveWords(const cv::Mat& drive,
       o[x] = w;
     }
   }
-  return out;
+  return {};
 }
 
 }  // namespace procam::unit

@@ -45,5 +45,11 @@ std::expected<cv::Mat, std::string> packDriveImage(const cv::Mat& drive,
 std::expected<cv::Mat, std::string> packDriveWords(const cv::Mat& drive,
                                                    const std::vector<sched::Slot>& slots,
                                                    std::int64_t frame, const cv::Mat& codes);
+// The same into `out`, reallocated only when it is not already the drive's size in CV_32SC1
+// (the run stage reuses its buffers: a fresh 800x600 frame is first touched page by page).
+std::expected<void, std::string> packDriveWordsInto(const cv::Mat& drive,
+                                                    const std::vector<sched::Slot>& slots,
+                                                    std::int64_t frame, const cv::Mat& codes,
+                                                    cv::Mat& out);
 
 }  // namespace procam::unit

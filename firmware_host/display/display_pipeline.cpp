@@ -243,28 +243,39 @@ std::expected<DisplayDrives, std::string> DisplayPipeline::renderDrives(const Ga
 
 std::expected<std::vector<cv::Mat>, std::string> DisplayPipeline::packWords(
     const std::vector<cv::Mat>& drive, std::int64_t frame) const {
+  std::vector<cv::Mat> out;
+  if (auto r = packWordsInto(drive, frame, out); !r) return std::unexpected(r.error());
+  return out;
+}
+
+std::expected<void, std::string> DisplayPipeline::packWordsInto(const std::vector<cv::Mat>& drive,
+                                                                std::int64_t frame,
+                                                                std::vector<cv::Mat>& out) const {
   if (drive.size() != projectors_.size())
     return std::unexpected("display: pack: " + std::to_string(drive.size()) +
                            " drive images, expected one per projector (" +
                            std::to_string(projectors_.size()) + ")");
   const sched::FramePlan& fp = plan_.frame(frame);
-  std::vector<cv::Mat> out;
+  out.resize(projectors_.size());
   for (int j = 0; j < projectorCount(); ++j) {
     const Projector& p = projectors_[static_cast<std::size_t>(j)];
     const cv::Mat& d = drive[static_cast<std::size_t>(j)];
+    cv::Mat& words = out[static_cast<std::size_t>(j)];
     if (d.empty() || p.renderer_index < 0) {
-      out.emplace_back(p.size, CV_32SC1, cv::Scalar(0));  // dark: no plane lit
+      words.create(p.size, CV_32SC1);
+      words.setTo(cv::Scalar(0));  // dark: no plane lit
       continue;
     }
     if (d.size() != p.size)
       return std::unexpected("display: pack: projector '" + p.name + "': drive image " +
                              std::to_string(d.cols) + "x" + std::to_string(d.rows) + ", expected " +
                              std::to_string(p.size.width) + "x" + std::to_string(p.size.height));
-    auto words = packDriveWords(d, fp.projectors[static_cast<std::size_t>(j)], frame, codeWords(j));
-    if (!words) return std::unexpected("display: projector '" + p.name + "': " + words.error());
-    out.push_back(std::move(*words));
+    if (auto r = packDriveWordsInto(d, fp.projectors[static_cast<std::size_t>(j)], frame,
+                                    codeWords(j), words);
+        !r)
+      return std::unexpected("display: projector '" + p.name + "': " + r.error());
   }
-  return out;
+  return {};
 }
 
 std::expected<DisplayFrame, std::string> DisplayPipeline::renderFrame(const Gaze& gaze,

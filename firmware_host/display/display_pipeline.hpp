@@ -114,6 +114,10 @@ class DisplayPipeline {
   // source hands over, also for test patterns and baselines that bypass the renderer.
   std::expected<std::vector<cv::Mat>, std::string> packWords(const std::vector<cv::Mat>& drive,
                                                              std::int64_t frame) const;
+  // The same into `out` (one Mat a projector), reusing buffers of the right size and type.
+  std::expected<void, std::string> packWordsInto(const std::vector<cv::Mat>& drive,
+                                                 std::int64_t frame,
+                                                 std::vector<cv::Mat>& out) const;
 
   int projectorCount() const { return static_cast<int>(projectors_.size()); }
   cv::Size projectorSize(int projector) const;
