@@ -52,17 +52,27 @@ std::int64_t threadCpuNanos() {
 }
 
 // What one reading of the thread's CPU clock costs the reading thread (a system call: about a
-// microsecond on this project's VM, more than many a task's work): the median of consecutive
-// readings' differences, measured once. The clock takes it off every charged reading, so that
-// charging is not charged.
+// microsecond on this project's VM, several on a sandboxed CI host; more than many a task's work),
+// measured once and taken off every charged reading, so that charging is not charged. The mean
+// over readings spanning at least 2 ms of the thread's time, not the median of neighbouring
+// readings' differences: where the clock ticks coarser than one reading (some hosts update a
+// thread's time only now and then) most differences read 0 and a median would compensate nothing.
 std::int64_t cpuReadCostNs() {
   static const std::int64_t cost = [] {
-    std::array<std::int64_t, 257> t{};
-    for (auto& v : t) v = threadCpuNanos();
-    std::array<std::int64_t, 256> d{};
-    for (std::size_t i = 0; i < d.size(); ++i) d[i] = t[i + 1] - t[i];
-    std::nth_element(d.begin(), d.begin() + 128, d.end());
-    return std::max<std::int64_t>(d[128], 0);
+    constexpr std::int64_t kSpanNs = 2'000'000;
+    constexpr std::int64_t kMaxReadings = 1'000'000;
+    // Counted from one tick of the thread's clock to another, so a coarse clock measures whole
+    // ticks.
+    const std::int64_t before = threadCpuNanos();
+    std::int64_t first = before;
+    while (first == before) first = threadCpuNanos();
+    std::int64_t last = first;
+    std::int64_t readings = 0;
+    while (last - first < kSpanNs && readings < kMaxReadings) {
+      last = threadCpuNanos();
+      ++readings;
+    }
+    return readings > 0 ? (last - first) / readings : 0;
   }();
   return cost;
 }

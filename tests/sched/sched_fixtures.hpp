@@ -10,17 +10,19 @@
 
 namespace procam::sched::test {
 
+// The calling thread's CPU time.
+inline std::int64_t threadCpuNanos() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
 // Spins until the calling thread has used `amount` of CPU time: real work for the charged clock,
 // the same charge however loaded the host is.
 inline void burnCpu(Nanos amount) {
-  auto cpu = [] {
-    timespec ts{};
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-    return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-  };
-  const std::int64_t until = cpu() + amount.count();
+  const std::int64_t until = threadCpuNanos() + amount.count();
   volatile std::uint64_t sink = 0;
-  while (cpu() < until)
+  while (threadCpuNanos() < until)
     for (int i = 0; i < 1000; ++i) sink = sink + static_cast<std::uint64_t>(i);
 }
 

@@ -6,6 +6,8 @@
 // thread's CPU time, and still far below the computations whose effect is checked.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <thread>
 #include <vector>
 
@@ -191,23 +193,39 @@ TEST(ChargedClock, ChargeScopesChangeNothingOnTheFreeClock) {
   EXPECT_EQ(toNanos(clock.now()), 5);
 }
 
-// Reading the clock is not the unit's work: a thread that reads its own time a thousand times
-// (a system call each: about a microsecond on this project's VM) is charged a small part of it.
+// Reading the clock is not the unit's work: a thread that reads its own time many times (a
+// system call each: about a microsecond on this project's VM, several on a sandboxed host) is
+// charged a small part of what the readings cost it. Read until they have cost 20 ms of the
+// thread's CPU time, so that a host whose thread clock ticks coarsely still measures it; the best
+// of three tries, as a VM can count stolen time as the thread's.
 TEST(ChargedClock, ReadingTheClockIsNotCharged) {
   SimulatedClock clock(atNanos(0), charged());
   auto seat = clock.reserveSeat();
   seat->enter();
-  const TimePoint t0 = clock.now();
-  TimePoint last = t0;
-  for (int i = 0; i < 1000; ++i) {
-    const TimePoint t = clock.now();
-    EXPECT_GE(t, last);  // never back
-    last = t;
+  double best_fraction = 1e9;
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    const std::int64_t cpu_before = test::threadCpuNanos();
+    const TimePoint t0 = clock.now();
+    TimePoint last = t0;
+    int readings = 0;
+    while (test::threadCpuNanos() - cpu_before < 20'000'000) {
+      for (int i = 0; i < 100; ++i, ++readings) {
+        const TimePoint t = clock.now();
+        EXPECT_GE(t, last);  // never back
+        last = t;
+      }
+    }
+    const std::int64_t spent = test::threadCpuNanos() - cpu_before;
+    const std::int64_t charged_for_reading = toNanos(clock.now()) - toNanos(t0);
+    // The loop's own readings of the thread clock (one per hundred) are charged as work.
+    best_fraction = std::min(best_fraction,
+                             static_cast<double>(charged_for_reading) / static_cast<double>(spent));
+    EXPECT_GT(readings, 100);
   }
-  const Nanos charged_for_reading = clock.now() - t0;
-  // Uncompensated the readings cost about 1.3 ms here; about 0.1 ms is left (the loop, and
-  // readings dearer than the median), and half the uncompensated figure allows for the host.
-  EXPECT_LT(charged_for_reading, std::chrono::microseconds(650));
+  // Uncompensated the fraction is 1; about a tenth is left here (the loop, and readings dearer
+  // than the mean).
+  std::printf("readings charged %.3f of what they cost the thread\n", best_fraction);
+  EXPECT_LT(best_fraction, 0.5);
 }
 
 }  // namespace
