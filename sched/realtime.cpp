@@ -1,6 +1,7 @@
 #include "sched/realtime.hpp"
 
 #include <fcntl.h>
+#include <malloc.h>
 #include <pthread.h>
 #include <sched.h>
 #include <sys/mman.h>
@@ -25,6 +26,11 @@ __attribute__((noinline)) void prefaultStack(std::size_t bytes) {
 }
 
 }  // namespace
+
+bool keepHeapResident() {
+  // -1 is the largest threshold there is: never trim.
+  return mallopt(M_TRIM_THRESHOLD, -1) == 1 && mallopt(M_MMAP_MAX, 0) == 1;
+}
 
 RealtimeSession::~RealtimeSession() {
   if (dma_fd_ >= 0) close(dma_fd_);

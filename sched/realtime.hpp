@@ -16,6 +16,16 @@ struct RealtimeOptions {
   std::size_t prefault_stack_bytes = 256 * 1024;
 };
 
+// The process's heap keeps the memory it has been given: no trimming back to the system and no
+// separate mapping per large block (glibc's mallopt M_TRIM_THRESHOLD, M_MMAP_MAX), so once the
+// first frames have allocated their buffers a buffer freed and allocated again (a capture's
+// copy, a set's maps) reuses resident pages instead of faulting in fresh ones: about 75 faults,
+// 0.2-0.4 ms, for each 640x480 image on this project's VM. The recipe of real-time Linux
+// applications (the Linux Foundation's "HOWTO build a basic cyclic application", with
+// mlockall); procamd applies it before anything else, on the simulated clock too, so that
+// what a charged clock charges is what a unit would pay. False when glibc refused it.
+bool keepHeapResident();
+
 // Holds what the set-up acquired (the cpu_dma_latency file stays open while it lives).
 class RealtimeSession {
  public:

@@ -64,6 +64,13 @@ class Stream {
     }
     slots_.resize(static_cast<std::size_t>(slots));
     for (auto& s : slots_) s.create(size, type);
+    // Written once here, where a unit sets up, so that its first set does not fault their pages
+    // in while it decodes on the frame's time (a fault is several microseconds on a VM: a
+    // 640x480 set's first references cost 3 ms that way, later ones 0.1 ms).
+    for (cv::Mat* m : {&range_, &sum_, &margin_}) m->setTo(0);
+    for (auto& axis : code_)
+      for (cv::Mat& m : axis) m.setTo(0);
+    for (auto& s : slots_) s.setTo(0);
     have_.assign(frames, false);
     used_.assign(frames, false);
     scratch_.reserve(kChunk);

@@ -24,6 +24,7 @@
 #include "firmware_host/sim_job/unit_job.hpp"
 #include "hw/unit_description.hpp"
 #include "sched/cost_profile.hpp"
+#include "sched/realtime.hpp"
 
 namespace {
 
@@ -51,6 +52,7 @@ std::optional<std::string> installationFile(const std::optional<std::string>& gi
 
 int main(int argc, char** argv) {
   using namespace procam;
+  sched::keepHeapResident();  // before the first allocation it is to keep
   cli::ArgParser args(
       "procamd",
       "The projector-camera unit daemon. With --simulate it runs the unit in the simulated\n"

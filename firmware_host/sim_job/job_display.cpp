@@ -523,14 +523,12 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
     }
     to_decode.push_back(m);
   };
-  const auto decodeKept = [&] {
+  // A set's heavier steps wait for what is left of a decode run's budget (hidden_scan_stream.hpp).
+  hooks.on_decode = [&](const unit::DecodeRun& run) {
     StageTimes::Scope timed(times, "hidden-scan decode");
-    while (!to_decode.empty()) {
-      stream->consume(to_decode.front());
-      to_decode.pop_front();
-    }
+    for (; !to_decode.empty(); to_decode.pop_front()) stream->accept(to_decode.front());
+    stream->runQueued(*run.clock, run.budget_end);
   };
-  hooks.on_decode = decodeKept;
   hooks.on_diagnostics = [&](const unit::UnitStats&) {
     if (!failure.empty() || stopRequested()) return;
     c.progress.count("run", "frame", rendered_frame - start, end - start);
@@ -601,7 +599,9 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
   // and takes it back for the report's pictures.
   unit::releaseCurrentGlContext();
   auto ran = c.unit->run(end - start, hooks);
-  decodeKept();  // what the run's last capture task collected after the last decode task
+  // What the run's last capture task collected after the last decode task, and every step left.
+  for (; !to_decode.empty(); to_decode.pop_front()) stream->accept(to_decode.front());
+  stream->runQueued();
   model_lane.drain();
   source.finishDrawing();
   if (auto r = (*egl)->makeCurrent(); !r) return std::unexpected("run: EGL: " + r.error());

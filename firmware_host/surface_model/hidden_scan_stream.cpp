@@ -49,8 +49,7 @@ std::expected<HiddenScanStream, std::string> HiddenScanStream::create(
     for (const UnitCodeSet& set : s.codes_) {
       auto dec = vision::StreamingDecoder::create(set.spec, set.frames, cs, depth, options);
       if (!dec) return std::unexpected("hidden scan: " + dec.error());
-      s.pairs_.push_back(
-          Pair{std::move(*dec), std::vector<bool>(set.frames.size(), false), -1, -1, Motion{}});
+      s.pairs_.emplace_back(std::move(*dec), set.frames.size());
     }
   return s;
 }
@@ -72,6 +71,9 @@ std::expected<HiddenScanStream, std::string> HiddenScanStream::forUnit(
 }
 
 void HiddenScanStream::restart(Pair& p) {
+  // The given-up set's queued steps (its noise) would read what clearSet lets go.
+  const auto pair = static_cast<std::size_t>(&p - pairs_.data());
+  std::erase_if(steps_, [pair](const Step& st) { return st.pair == pair; });
   p.decoder.reset();
   clearSet(p);
 }
@@ -84,12 +86,15 @@ void HiddenScanStream::clearSet(Pair& p) {
   m.waiting.clear();
   m.kept.clear();
   m.ready = false;
+  p.noise_queued = false;
+  p.completing = false;
 }
 
 // Frames 0 and 1 of a set with references are white and black, frame 2 its first (coarsest)
-// code plane (sim_unit_codes.hpp).
-void HiddenScanStream::checkMotion(Pair& p, std::size_t index, const cv::Mat& image) {
+// code plane (sim_unit_codes.hpp). Code captures that come before the noise is measured wait.
+void HiddenScanStream::checkMotion(std::size_t pair, std::size_t index, const cv::Mat& image) {
   if (!references_ || !motion_.enabled) return;
+  Pair& p = pairs_[pair];
   Motion& m = p.motion;
   if (index == 0)
     m.white = image.clone();
@@ -101,17 +106,9 @@ void HiddenScanStream::checkMotion(Pair& p, std::size_t index, const cv::Mat& im
     m.waiting.push_back({index, image.clone()});
   else
     checkCode(p, index, image);
-  if (m.ready || m.white.empty() || m.black.empty() || m.first.empty()) return;
-  m.ready = true;
-  m.noise = vision::estimateNoiseFromCode(m.first, m.white, m.black);
-  m.mask = cv::Mat::zeros(m.white.size(), CV_8UC1);
-  m.changed = cv::Mat::zeros(m.white.size(), CV_8UC1);
-  if (!m.prev_white.empty())
-    vision::markReferenceChange(m.prev_white, m.prev_black, m.white, m.black, m.noise, motion_,
-                                m.changed);
-  checkCode(p, 2, m.first);
-  for (const Motion::Waiting& w : m.waiting) checkCode(p, w.index, w.image);
-  m.waiting.clear();
+  if (p.noise_queued || m.white.empty() || m.black.empty() || m.first.empty()) return;
+  p.noise_queued = true;
+  steps_.push_back({StepKind::Noise, pair});
 }
 
 void HiddenScanStream::checkCode(Pair& p, std::size_t index, const cv::Mat& image) {
@@ -121,33 +118,91 @@ void HiddenScanStream::checkCode(Pair& p, std::size_t index, const cv::Mat& imag
   if (cv::countNonZero(m.changed) > 0) m.kept.push_back({index, image.clone()});
 }
 
-bool HiddenScanStream::finishMotion(Pair& p, int projector) {
+std::vector<HiddenScanStream::Step> HiddenScanStream::motionSteps(std::size_t pair) {
+  const Pair& p = pairs_[pair];
+  std::vector<Step> next;
+  if (references_ && motion_.enabled && p.motion.ready && !p.motion.kept.empty()) {
+    next.push_back({StepKind::Footprint, pair});
+    for (std::size_t k = 0; k < p.motion.kept.size(); ++k)
+      next.push_back({StepKind::Kept, pair, k});
+  }
+  next.push_back({StepKind::HandOn, pair});
+  return next;
+}
+
+void HiddenScanStream::runStep(const Step& step) {
+  Pair& p = pairs_[step.pair];
+  Motion& m = p.motion;
+  std::vector<Step> next;
+  switch (step.kind) {
+    case StepKind::Noise:
+      m.noise = vision::estimateNoiseFromCode(m.first, m.white, m.black);
+      next.push_back({StepKind::Change, step.pair});
+      break;
+    case StepKind::Change:
+      // From here on code captures are tested as they come; those that came before wait for
+      // their own steps (the masks are unions: the order does not matter).
+      m.ready = true;
+      m.mask = cv::Mat::zeros(m.white.size(), CV_8UC1);
+      m.changed = cv::Mat::zeros(m.white.size(), CV_8UC1);
+      if (!m.prev_white.empty())
+        vision::markReferenceChange(m.prev_white, m.prev_black, m.white, m.black, m.noise, motion_,
+                                    m.changed);
+      next.push_back({StepKind::Check, step.pair, kFirstPlane});
+      for (std::size_t w = 0; w < m.waiting.size(); ++w)
+        next.push_back({StepKind::Check, step.pair, w});
+      break;
+    case StepKind::Check:
+      if (step.item == kFirstPlane)
+        checkCode(p, 2, m.first);
+      else
+        checkCode(p, m.waiting[step.item].index, m.waiting[step.item].image);
+      break;
+    case StepKind::Finish:
+      if (auto r = p.decoder.finish(p.result); !r) {
+        ++counters_.errors;
+        last_error_ = r.error();
+        restart(p);
+        break;
+      }
+      next = motionSteps(step.pair);
+      break;
+    case StepKind::Footprint: {
+      // Only the changed pixels' footprints (the footprint looks at neighbours, so it is taken
+      // on the whole map).
+      const double cap = motion_.max_footprint_projector_pixels;
+      p.foot_col = vision::codeFootprint(p.result.col, cap, m.changed);
+      p.foot_row =
+          p.result.row.empty() ? cv::Mat() : vision::codeFootprint(p.result.row, cap, m.changed);
+      break;
+    }
+    case StepKind::Kept: {
+      // Every kept capture within the rectangle around the changed pixels.
+      const Motion::Waiting& k = m.kept[step.item];
+      const PlaneEdges& e = edges_[pairProjector(step.pair)][k.index];
+      const bool cols = e.axis == vision::Axis::kCols;
+      if (e.distance.empty() || (!cols && p.result.row.empty())) break;
+      const cv::Rect box = cv::boundingRect(m.changed);
+      cv::Mat mask_box = m.mask(box);
+      vision::markBetweenAwayFromEdges(k.image(box), m.white(box), m.black(box), m.changed(box),
+                                       (cols ? p.result.col : p.result.row)(box),
+                                       (cols ? p.foot_col : p.foot_row)(box), e.distance, m.noise,
+                                       motion_, mask_box);
+      break;
+    }
+    case StepKind::HandOn:
+      handOn(step.pair);
+      break;
+  }
+  steps_.insert(steps_.begin(), next.begin(), next.end());
+}
+
+bool HiddenScanStream::applyMotion(Pair& p) {
   Motion& m = p.motion;
   if (!references_ || !motion_.enabled || !m.ready) return true;
-  const auto decoded = static_cast<std::size_t>(cv::countNonZero(result_.mask));
-  if (!m.kept.empty()) {
-    // Only the changed pixels are tested: their footprints alone, and every kept capture
-    // within the rectangle around them (the footprint looks at neighbours, so it is taken on
-    // the whole map).
-    const double cap = motion_.max_footprint_projector_pixels;
-    const cv::Mat foot_col = vision::codeFootprint(result_.col, cap, m.changed);
-    const cv::Mat foot_row =
-        result_.row.empty() ? cv::Mat() : vision::codeFootprint(result_.row, cap, m.changed);
-    const cv::Rect box = cv::boundingRect(m.changed);
-    const auto& edges = edges_[static_cast<std::size_t>(projector)];
-    cv::Mat mask_box = m.mask(box);
-    for (const Motion::Waiting& k : m.kept) {
-      const PlaneEdges& e = edges[k.index];
-      const bool cols = e.axis == vision::Axis::kCols;
-      if (e.distance.empty() || (!cols && result_.row.empty())) continue;
-      vision::markBetweenAwayFromEdges(k.image(box), m.white(box), m.black(box), m.changed(box),
-                                       (cols ? result_.col : result_.row)(box),
-                                       (cols ? foot_col : foot_row)(box), e.distance, m.noise,
-                                       motion_, mask_box);
-    }
-    m.kept.clear();
-  }
-  const std::size_t dropped = vision::applyMotionMask(m.mask, result_);
+  const auto decoded = static_cast<std::size_t>(cv::countNonZero(p.result.mask));
+  m.kept.clear();
+  const std::size_t dropped = vision::applyMotionMask(m.mask, p.result);
   const bool first = m.prev_white.empty();
   m.prev_white = m.white;
   m.prev_black = m.black;
@@ -158,15 +213,65 @@ bool HiddenScanStream::finishMotion(Pair& p, int projector) {
   ++counters_.motion_checked;
   if (first) ++counters_.without_neighbour;
   counters_.motion_masked += dropped;
-  if (!m.changed.empty() && !result_.mask.empty()) {  // what survived the mask is accepted
+  if (!m.changed.empty() && !p.result.mask.empty()) {  // what survived the mask is accepted
     cv::Mat kept;
-    cv::bitwise_and(m.changed, result_.mask, kept);
+    cv::bitwise_and(m.changed, p.result.mask, kept);
     counters_.motion_changes_accepted += static_cast<std::uint64_t>(cv::countNonZero(kept));
   }
   return true;
 }
 
+void HiddenScanStream::handOn(std::size_t pair) {
+  Pair& p = pairs_[pair];
+  const bool hand_on = applyMotion(p);
+  const DecodedSet set{static_cast<int>(pairCamera(pair)), static_cast<int>(pairProjector(pair)),
+                       p.first, p.last, &p.result};
+  clearSet(p);  // the decoder started the next set when it finished this one
+  if (!hand_on) return;
+  ++counters_.completed;
+  if (on_set_) on_set_(set);
+}
+
+void HiddenScanStream::runFrontStep() {
+  const Step step = steps_.front();
+  steps_.pop_front();
+  runStep(step);
+}
+
+void HiddenScanStream::runStepsOf(std::size_t pair) {
+  // A step's next steps go to the front, so the first of the pair's is always the one to run.
+  for (;;) {
+    const auto it = std::find_if(steps_.begin(), steps_.end(),
+                                 [pair](const Step& st) { return st.pair == pair; });
+    if (it == steps_.end()) return;
+    const Step step = *it;
+    steps_.erase(it);
+    runStep(step);
+  }
+}
+
+void HiddenScanStream::runQueued(const sched::Clock& clock, sched::TimePoint until) {
+  bool first = true;
+  while (!steps_.empty()) {
+    const sched::TimePoint now = clock.now();
+    const auto kind = static_cast<std::size_t>(steps_.front().kind);
+    if (now >= until || (!first && now + step_cost_[kind] > until)) return;
+    first = false;
+    runFrontStep();
+    step_cost_[kind] = clock.now() - now;
+  }
+}
+
+void HiddenScanStream::runQueued() {
+  while (!steps_.empty()) runFrontStep();
+}
+
 void HiddenScanStream::consume(const MatchedCapture& c) {
+  accept(c);
+  runQueued();
+}
+
+void HiddenScanStream::accept(const MatchedCapture& c) {
   if (!c.valid) {
     ++counters_.rejected;
     return;
@@ -189,7 +294,10 @@ void HiddenScanStream::consume(const MatchedCapture& c) {
     return;
   }
   const auto index = static_cast<std::size_t>(it - codes.frames.begin());
-  Pair& p = pairs_[static_cast<std::size_t>(c.camera * projectors_ + c.projector)];
+  const auto pair = static_cast<std::size_t>(c.camera * projectors_ + c.projector);
+  Pair& p = pairs_[pair];
+  // The previous set's completion first: its decoder, its references (the neighbour's).
+  if (p.completing) runStepsOf(pair);
   if (p.first >= 0 && (p.have[index] || c.frame - p.first >= cycle_ || c.frame < p.last)) {
     ++counters_.restarted;
     restart(p);
@@ -209,23 +317,13 @@ void HiddenScanStream::consume(const MatchedCapture& c) {
     return;
   }
   ++counters_.accepted;
-  checkMotion(p, index, c.image);
+  checkMotion(pair, index, c.image);
   p.have[index] = true;
   if (p.first < 0) p.first = c.frame;
   p.last = c.frame;
   if (!p.decoder.complete()) return;
-  if (auto r = p.decoder.finish(result_); !r) {
-    ++counters_.errors;
-    last_error_ = r.error();
-    restart(p);
-    return;
-  }
-  const bool hand_on = finishMotion(p, c.projector);
-  const DecodedSet set{c.camera, c.projector, p.first, p.last, &result_};
-  clearSet(p);  // the decoder starts the next set by itself
-  if (!hand_on) return;
-  ++counters_.completed;
-  if (on_set_) on_set_(set);
+  p.completing = true;
+  steps_.push_back({StepKind::Finish, pair});
 }
 
 }  // namespace procam::unit

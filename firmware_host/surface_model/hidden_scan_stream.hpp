@@ -17,6 +17,13 @@
 // decoded pixels dropped is not handed on (the light changed during it, not a person). A pair's
 // first set has no neighbour: it is checked against its own references only. Plans without
 // references are handed on unchecked.
+// Time (issue 16). A capture's own work (its decoding into the set, its tests against the set's
+// references) is done when it is accepted; a set's heavier steps (the camera's noise from its
+// first code plane, the set's finish, the changed pixels' tests and the hand-on) are queued and
+// run a step at a time in what is left of the decode task's budget (runQueued), so one set's
+// completion (1-4 ms) is spread over the frames before the pair's next set instead of landing
+// on one decode run. A pair's queued steps are run at once, in order, before the pair takes a
+// capture of its next set; consume() runs every step at once, as before.
 // A pixel whose references differ from the previous set's changed before this set began (a
 // board moved: change detection's input, to be modelled now) or during it (motion). They are
 // told apart inside the set, once it is decoded: such a pixel is kept when every code capture
@@ -27,7 +34,9 @@
 // second tested the planes whose stripes were wide for the projector's whole image in the
 // camera, which on the board (2-4 projector pixels a camera pixel, the camera's blur) dropped 569
 // of wall_north's 1,570 changed board pixels in procamd's job as straddling edges.
+#include <array>
 #include <cstdint>
+#include <deque>
 #include <expected>
 #include <functional>
 #include <string>
@@ -38,6 +47,7 @@
 #include "firmware_host/unit/plan_runner.hpp"
 #include "firmware_host/unit/unit_codes.hpp"
 #include "firmware_host/unit/unit_types.hpp"
+#include "sched/clock.hpp"
 #include "vision/decoder.hpp"
 #include "vision/motion_mask.hpp"
 
@@ -80,6 +90,16 @@ class HiddenScanStream {
       const PlanRunner& unit, const vision::DecodeOptions& options, OnSet on_set,
       const vision::MotionOptions& motion = {});
 
+  // The capture's own work now; the set's heavier steps queued.
+  void accept(const MatchedCapture& capture);
+  // Runs queued steps, oldest first, while each fits before `until` on `clock` (a step's cost is
+  // taken as the last of its kind, measured on that clock; on a clock that does not charge work
+  // every step fits). The first step of a call runs whenever `until` has not passed.
+  void runQueued(const sched::Clock& clock, sched::TimePoint until);
+  // Every queued step.
+  void runQueued();
+  std::size_t queuedSteps() const { return steps_.size(); }
+  // accept() and then every queued step: a set is handed on in the call that completes it.
   void consume(const MatchedCapture& capture);
   const HiddenScanCounters& counters() const { return counters_; }
   // The last decoder error (empty when none).
@@ -104,10 +124,32 @@ class HiddenScanStream {
     std::vector<Waiting> kept;
   };
   struct Pair {
+    Pair(vision::StreamingDecoder d, std::size_t frames)
+        : decoder(std::move(d)), have(frames, false) {}
     vision::StreamingDecoder decoder;
     std::vector<bool> have;
     std::int64_t first = -1, last = -1;
     Motion motion;
+    bool noise_queued = false;    // the set's references are in: its noise step is queued
+    bool completing = false;      // the set is complete: its finish and hand-on are queued
+    vision::DecodeResult result;  // the completed set's maps (reused from set to set)
+    cv::Mat foot_col, foot_row;   // their footprints, for the changed pixels' tests
+  };
+  enum class StepKind : std::uint8_t {
+    Noise,      // the camera's noise from the set's first code plane
+    Change,     // the references' change since the pair's previous set
+    Check,      // one code capture that waited for the noise, tested against the references
+    Finish,     // the decoder's maps of the complete set
+    Footprint,  // the code footprints the changed pixels' tests need
+    Kept,       // one kept capture's test of the changed pixels
+    HandOn,     // the motion mask applied, counters, on_set, the set cleared
+  };
+  static constexpr int kStepKinds = 7;
+  static constexpr std::size_t kFirstPlane = SIZE_MAX;  // Check: the set's first code plane
+  struct Step {
+    StepKind kind;
+    std::size_t pair;
+    std::size_t item = 0;  // Check: which waiting capture (or kFirstPlane); Kept: which
   };
   // One decoder frame of a projector's set: for a code plane, its axis and stripeEdgeDistance.
   struct PlaneEdges {
@@ -117,12 +159,26 @@ class HiddenScanStream {
   HiddenScanStream() = default;
   void restart(Pair& p);
   void clearSet(Pair& p);  // the set's frames and motion state (not the decoder's)
-  void checkMotion(Pair& p, std::size_t index, const cv::Mat& image);
+  void checkMotion(std::size_t pair, std::size_t index, const cv::Mat& image);
   // The tests of one code capture, once the set's references and noise are in.
   void checkCode(Pair& p, std::size_t index, const cv::Mat& image);
-  // The test of the changed pixels against the set's own decoded codes (result_), then the
-  // set's mask applied to result_; false when the set is not to be handed on.
-  bool finishMotion(Pair& p, int projector);
+  // One step; the steps it leads to go to the front of the queue, so that a set's completion
+  // runs its steps in order.
+  void runStep(const Step& step);
+  void runFrontStep();
+  // Every queued step of one pair, in order (before it takes its next set's capture).
+  void runStepsOf(std::size_t pair);
+  // The steps of the changed pixels' tests of a finished set, then its hand-on.
+  std::vector<Step> motionSteps(std::size_t pair);
+  // The motion mask applied to the set's maps; false when the set is not to be handed on.
+  bool applyMotion(Pair& p);
+  void handOn(std::size_t pair);
+  std::size_t pairCamera(std::size_t pair) const {
+    return pair / static_cast<std::size_t>(projectors_);
+  }
+  std::size_t pairProjector(std::size_t pair) const {
+    return pair % static_cast<std::size_t>(projectors_);
+  }
 
   int projectors_ = 0;
   std::int64_t cycle_ = 1;
@@ -131,7 +187,8 @@ class HiddenScanStream {
   std::vector<UnitCodeSet> codes_;              // per projector
   std::vector<std::vector<PlaneEdges>> edges_;  // per projector, per decoder frame
   std::vector<Pair> pairs_;                     // [camera * projectors + projector]
-  vision::DecodeResult result_;
+  std::deque<Step> steps_;
+  std::array<sched::Nanos, kStepKinds> step_cost_{};  // the last of each kind, on the clock
   OnSet on_set_;
   HiddenScanCounters counters_;
   std::string last_error_;

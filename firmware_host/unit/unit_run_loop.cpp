@@ -93,8 +93,14 @@ std::expected<void, std::string> UnitRunLoop::execute(const sched::SlotPlan& p, 
   });
   if (task_names->diagnostics)
     binder.bind("diagnostics", [this](const sched::TaskContext&) { diagnosticsTask(); });
-  if (task_names->decode && run_hooks.on_decode)
-    binder.bind("decode", [&run_hooks](const sched::TaskContext&) { run_hooks.on_decode(); });
+  if (task_names->decode && run_hooks.on_decode) {
+    sched::Nanos budget{0};
+    for (const sched::TaskSpec& t : ec.unit.tasks)
+      if (t.name == "decode") budget = t.budget;
+    binder.bind("decode", [&run_hooks, budget](const sched::TaskContext& ctx) {
+      run_hooks.on_decode(unit::DecodeRun{&ctx.clock, ctx.clock.now() + budget});
+    });
+  }
   if (run_hooks.on_render && !task_names->render.empty())
     binder.bind(task_names->render, RenderTask(run_hooks.on_render, p, base, period));
   if (!binder.error().empty()) {

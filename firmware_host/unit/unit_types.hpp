@@ -11,6 +11,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "sched/clock.hpp"
 #include "sched/slot_plan.hpp"
 #include "sched/task_stats.hpp"
 #include "sched/time.hpp"
@@ -57,6 +58,13 @@ struct RenderRequest {
   sched::TimePoint start{};                 // that frame's start on the unit clock (nominal)
 };
 
+// A decode task's run as on_decode sees it: the unit time its budget ends, on the unit's clock
+// (work that can wait is left for the next run once it is reached).
+struct DecodeRun {
+  const sched::Clock* clock = nullptr;
+  sched::TimePoint budget_end{};
+};
+
 struct UnitStats;
 struct RunHooks {
   std::function<void(const MatchedCapture&)> on_capture;  // every camera frame, valid or not
@@ -66,7 +74,7 @@ struct RunHooks {
   std::function<void(const RenderRequest&)> on_render;
   // In the table's "decode" task (worker), when set: the work on the captures on_capture kept
   // (the capture task only dequeues and matches, within its own budget). Empty: a no-op.
-  std::function<void()> on_decode;
+  std::function<void(const DecodeRun&)> on_decode;
 };
 
 struct UnitStats {

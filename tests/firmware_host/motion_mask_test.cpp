@@ -15,6 +15,7 @@
 
 #include "firmware_host/surface_model/hidden_scan_stream.hpp"
 #include "firmware_host/unit/unit_codes.hpp"
+#include "sched/simulated_clock.hpp"
 #include "vision/motion_mask.hpp"
 
 namespace procam::unit {
@@ -441,6 +442,57 @@ TEST_F(HiddenMotion, ALightChangedBetweenSetsIsAccepted) {
   EXPECT_EQ(s.counters().motion_rejected, 0u);
   EXPECT_LE(s.counters().motion_masked, 4u);
   EXPECT_GE(s.counters().motion_changes_accepted, static_cast<std::uint64_t>(all.area()) - 2);
+}
+
+// A set's heavier steps queued (accept) give the sets consume() gives, whenever they run: here
+// one step a frame on a charged clock whose budget ends a nanosecond into the run, so that a
+// set's completion (its finish, the changed pixels' tests of the board that came between sets
+// and left during one, the hand-on) is still queued when the pair's next set begins and is run
+// then, before the pair takes that capture.
+TEST_F(HiddenMotion, QueuedStepsGiveTheSetsConsumeGivesWheneverTheyRun) {
+  std::vector<cv::Mat> captures;
+  for (int f = 0; f < 3 * kFrames; ++f)
+    captures.push_back(capture(f, f >= kFrames && f < kFrames + 4));
+  auto whole = stream(true);
+  for (int f = 0; f < 3 * kFrames; ++f) whole.consume(matched(f, captures[f]));
+  const std::vector<Set> expected = std::move(sets_);
+  sets_.clear();
+
+  sched::SimulatedClock clock(sched::atNanos(0), {sched::ClockCost::Charged, 1.0});
+  auto seat = clock.reserveSeat();
+  seat->enter();
+  auto sliced = stream(true);
+  int frames_left_with_steps = 0;
+  for (int f = 0; f < 3 * kFrames; ++f) {
+    sliced.accept(matched(f, captures[f]));
+    sliced.runQueued(clock, clock.now() + std::chrono::nanoseconds(1));
+    if (sliced.queuedSteps() > 0) ++frames_left_with_steps;
+  }
+  EXPECT_LT(sets_.size(), expected.size()) << "the last set's completion waits for its steps";
+  EXPECT_GT(frames_left_with_steps, 3 * 4) << "each set's steps spread over several frames";
+  sliced.runQueued();
+  EXPECT_EQ(sliced.queuedSteps(), 0u);
+  ASSERT_EQ(sets_.size(), expected.size());
+  for (std::size_t i = 0; i < sets_.size(); ++i) {
+    EXPECT_EQ(sets_[i].first, expected[i].first);
+    EXPECT_EQ(cv::norm(sets_[i].col, expected[i].col, cv::NORM_INF), 0.0) << "set " << i;
+  }
+  EXPECT_EQ(sliced.counters().motion_masked, whole.counters().motion_masked);
+  EXPECT_EQ(sliced.counters().motion_changes_accepted, whole.counters().motion_changes_accepted);
+  EXPECT_EQ(sliced.counters().completed, whole.counters().completed);
+}
+
+// Steps never run by the caller: a set is handed on when its pair takes the next set's white.
+TEST_F(HiddenMotion, APairsNextSetRunsThePreviousSetsSteps) {
+  auto s = stream(true);
+  for (int f = 0; f < kFrames; ++f) s.accept(matched(f, capture(f, false)));
+  EXPECT_TRUE(sets_.empty());
+  EXPECT_GT(s.queuedSteps(), 0u);
+  s.accept(matched(kFrames, capture(kFrames, false)));
+  ASSERT_EQ(sets_.size(), 1u);
+  EXPECT_EQ(sets_[0].first, 0);
+  const cv::Rect all(0, 0, cam.width, cam.height);
+  EXPECT_GE(rightColumns(sets_[0].col, all), all.area() - 2);
 }
 
 }  // namespace

@@ -13,3 +13,5 @@ procam_add_test(NAME sched_no_allocation_test LABEL sim
   SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_no_allocation.cpp LIBS procam_sched)
 procam_add_test(NAME sched_bench LABEL bench
   SOURCES ${CMAKE_CURRENT_LIST_DIR}/bench_executive.cpp LIBS procam_sched)
+procam_add_test(NAME sched_heap_test LABEL unit
+  SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_heap_resident.cpp LIBS procam_sched)
