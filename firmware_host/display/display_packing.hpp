@@ -36,20 +36,31 @@ std::expected<cv::Mat, std::string> packDriveImage(const cv::Mat& drive,
                                                    const std::vector<sched::Slot>& slots,
                                                    std::int64_t frame, const cv::Mat& codes);
 
+// The kernel packDriveWords runs for a frame of one LED group (the plans' usual case): kAuto
+// takes the AVX2 one where the CPU has AVX2 and FMA and the frame's levels have its exact float
+// form (they do for render::quantizeLevel), else the portable table look-ups; kPortable pins the
+// latter and kAvx2 the former (an error where it cannot run), for the tests and the benchmark.
+// Every kernel gives the same words.
+enum class PackKernel { kAuto, kPortable, kAvx2 };
+bool packAvx2Available();  // this CPU runs the AVX2 kernel
+
 // The same packing straight into slot words (CV_32SC1, bit k = slot k): equal to
 // rendererFrameWords(packDriveImage(drive, slots, frame, codes)) bit for bit, without the byte
 // format in between. The frame source of the run stage packs every frame this way (the code
 // planes change every frame, the picture need not), so it is made cheap: per frame a table of
 // levels per dither cell and drive sum (filled by render::quantizeLevel itself, so the arithmetic
-// stays the shared one) and one word per lit-plane count, then per pixel a few look-ups.
+// stays the shared one) and one word per lit-plane count, then per pixel a few look-ups, or 8
+// pixels a step with AVX2 (PackKernel).
 std::expected<cv::Mat, std::string> packDriveWords(const cv::Mat& drive,
                                                    const std::vector<sched::Slot>& slots,
-                                                   std::int64_t frame, const cv::Mat& codes);
+                                                   std::int64_t frame, const cv::Mat& codes,
+                                                   PackKernel kernel = PackKernel::kAuto);
 // The same into `out`, reallocated only when it is not already the drive's size in CV_32SC1
 // (the run stage reuses its buffers: a fresh 800x600 frame is first touched page by page).
 std::expected<void, std::string> packDriveWordsInto(const cv::Mat& drive,
                                                     const std::vector<sched::Slot>& slots,
                                                     std::int64_t frame, const cv::Mat& codes,
-                                                    cv::Mat& out);
+                                                    cv::Mat& out,
+                                                    PackKernel kernel = PackKernel::kAuto);
 
 }  // namespace procam::unit

@@ -1,7 +1,10 @@
 // The render task's work every frame: packing the last drawing's drive images of the default
-// unit's five 800x600 projectors with the frame's code planes (packDriveWords, the table path of
-// one LED group), over the frames of the plan's cycle. Issue 16's goal: <= 2 ms a frame on one
-// core. The byte packer it is tested against (packDriveImage) runs beside it as the peer.
+// unit's five 800x600 projectors with the frame's code planes (packDriveWords, one LED group),
+// over the frames of the plan's cycle. Issue 16's goal: <= 2 ms a frame on one core. Each
+// kernel runs with fresh output buffers (packDriveWords) and with the frame source's reused ones
+// (packDriveWordsInto): /auto is what the job runs (the AVX2 kernel where the CPU has it),
+// /portable the table look-ups it replaced. The byte packer they are tested against
+// (packDriveImage) runs beside them as the peer.
 #include <benchmark/benchmark.h>
 
 #include <random>
@@ -50,24 +53,53 @@ void packFrames(benchmark::State& state, Pack pack) {
   for (auto _ : state) {
     const auto& fp = in.plan.frame(frame);
     for (std::size_t j = 0; j < in.drive.size(); ++j) {
-      auto words = pack(in.drive[j], fp.projectors[j], frame, in.codes[j]);
-      benchmark::DoNotOptimize(words);
+      if (!pack(j, fp.projectors[j], frame)) {
+        state.SkipWithError("packing failed");
+        return;
+      }
     }
     ++frame;
   }
 }
 
-void BM_PackWords_5x800x600(benchmark::State& state) {
-  packFrames(state, [](const cv::Mat& d, const std::vector<sched::Slot>& s, std::int64_t f,
-                       const cv::Mat& c) { return packDriveWords(d, s, f, c); });
+void BM_PackWords_5x800x600(benchmark::State& state, PackKernel kernel) {
+  const PackInputs& in = inputs();
+  packFrames(state, [&](std::size_t j, const std::vector<sched::Slot>& s, std::int64_t f) {
+    auto words = packDriveWords(in.drive[j], s, f, in.codes[j], kernel);
+    benchmark::DoNotOptimize(words);
+    return words.has_value();
+  });
+}
+
+void BM_PackWordsInto_5x800x600(benchmark::State& state, PackKernel kernel) {
+  const PackInputs& in = inputs();
+  std::vector<cv::Mat> out(in.drive.size());
+  packFrames(state, [&](std::size_t j, const std::vector<sched::Slot>& s, std::int64_t f) {
+    auto ok = packDriveWordsInto(in.drive[j], s, f, in.codes[j], out[j], kernel);
+    benchmark::DoNotOptimize(out[j].data);
+    return ok.has_value();
+  });
 }
 
 void BM_PackBytes_5x800x600(benchmark::State& state) {
-  packFrames(state, [](const cv::Mat& d, const std::vector<sched::Slot>& s, std::int64_t f,
-                       const cv::Mat& c) { return packDriveImage(d, s, f, c); });
+  const PackInputs& in = inputs();
+  packFrames(state, [&](std::size_t j, const std::vector<sched::Slot>& s, std::int64_t f) {
+    auto bytes = packDriveImage(in.drive[j], s, f, in.codes[j]);
+    benchmark::DoNotOptimize(bytes);
+    return bytes.has_value();
+  });
 }
 
-BENCHMARK(BM_PackWords_5x800x600)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK_CAPTURE(BM_PackWords_5x800x600, auto, PackKernel::kAuto) -> Unit(benchmark::kMillisecond)
+    -> MinTime(2.0);
+BENCHMARK_CAPTURE(BM_PackWords_5x800x600, portable, PackKernel::kPortable)
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0);
+BENCHMARK_CAPTURE(BM_PackWordsInto_5x800x600, auto, PackKernel::kAuto)
+    -> Unit(benchmark::kMillisecond) -> MinTime(2.0);
+BENCHMARK_CAPTURE(BM_PackWordsInto_5x800x600, portable, PackKernel::kPortable)
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0);
 BENCHMARK(BM_PackBytes_5x800x600)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
 }  // namespace

@@ -1,11 +1,14 @@
 // The run stage's fast paths against the slow ones they replace, on real inputs:
 //  - packDriveWords (CPU packing straight into slot words, table-driven) equals
 //    rendererFrameWords(packDriveImage(...)) bit for bit, for every frame of the default unit's
-//    plan cycle and for a colour plan with embedded code planes, random drives and codes;
+//    plan cycle and for a colour plan with embedded code planes, random drives and codes, with
+//    each of its one-LED-group kernels (the AVX2 one at every drive sum, cell and phase);
 //  - EyeImageCache (the eye's rays cast once) gives LightTransport::eyeImage's image exactly,
 //    casts once for many images from one eye, and casts again when the board moves.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <random>
 
 #include "firmware_host/display/display_packing.hpp"
@@ -132,6 +135,122 @@ TEST(DisplayWordPacking, EqualsTheBytePackerWithColourGroupsAndEmbeddedPlanes) {
   bad = packDriveWords(randomDrive({4, 4}, 1), slots, 0, cv::Mat(3, 4, CV_32SC1));
   ASSERT_FALSE(bad);
   EXPECT_NE(bad.error().find("4x4"), std::string::npos) << bad.error();
+}
+
+// One LED group's frame: n display planes (their slots in the order given by `shuffle`'s seed,
+// so the lit word is no shifted mask), e embedded code planes (patterns 0..e-1), a hidden pair
+// of pattern 9 if `pair`, and dark slots up to 24.
+std::vector<sched::Slot> oneGroupSlots(std::uint8_t leds, int n, int e, bool pair,
+                                       std::uint32_t shuffle) {
+  std::vector<sched::Slot> slots;
+  for (int i = 0; i < n; ++i)
+    slots.push_back({SlotRole::Display, leds, static_cast<std::int16_t>(i)});
+  for (int p = 0; p < e; ++p)
+    slots.push_back({SlotRole::Pattern, leds, static_cast<std::int16_t>(p)});
+  if (pair) {
+    slots.push_back({SlotRole::Pattern, leds, 9});
+    slots.push_back({SlotRole::Complement, leds, 9});
+  }
+  while (slots.size() < 24) slots.push_back({SlotRole::Dark, 0, -1});
+  if (shuffle) std::shuffle(slots.begin(), slots.end(), std::mt19937(shuffle));
+  return slots;
+}
+
+std::vector<PackKernel> kernelsHere() {
+  std::vector<PackKernel> k = {PackKernel::kPortable, PackKernel::kAuto};
+  if (packAvx2Available()) k.push_back(PackKernel::kAvx2);
+  return k;
+}
+
+// Every kernel of the one-group path (the AVX2 one where this CPU has it) against the byte
+// packer: widths that leave the 8-pixel steps a tail (and one narrower than a step), dither
+// phases across the 64, with and without codes, up to 24 display planes.
+TEST(DisplayWordPacking, EveryKernelEqualsTheBytePackerForOneLedGroup) {
+  const std::uint8_t white = sched::kLedRed | sched::kLedGreen | sched::kLedBlue;
+  struct Plan {
+    const char* name;
+    std::vector<sched::Slot> slots;
+  };
+  std::vector<Plan> plans = {
+      {"22 white and a hidden pair", oneGroupSlots(white, 22, 0, true, 0)},
+      {"24 white, shuffled", oneGroupSlots(white, 24, 0, false, 5)},
+      {"green, 2 embedded, a pair", oneGroupSlots(sched::kLedGreen, 18, 2, true, 6)},
+      {"red+blue, 1 embedded", oneGroupSlots(sched::kLedRed | sched::kLedBlue, 10, 1, false, 7)},
+  };
+  // The default plan's frame with white and black references.
+  plans.push_back({"white, black, 22 white", oneGroupSlots(white, 22, 0, false, 0)});
+  plans.back().slots[22] = {SlotRole::White, white, -1};
+  plans.back().slots[23] = {SlotRole::Black, 0, -1};
+  int checked = 0;
+  for (const Plan& plan : plans)
+    for (cv::Size size : {cv::Size(37, 23), cv::Size(64, 9), cv::Size(5, 4)})
+      for (std::int64_t frame : {0, 1, 2, 31, 63, 64, 101}) {
+        const auto seed = static_cast<std::uint64_t>(frame * 31 + size.width);
+        const cv::Mat drive = randomDrive(size, seed);
+        for (const cv::Mat& codes : {randomCodes(size, 10, seed + 1), cv::Mat()}) {
+          auto bytes = packDriveImage(drive, plan.slots, frame, codes);
+          ASSERT_TRUE(bytes) << bytes.error();
+          const cv::Mat expected = rendererFrameWords(*bytes);
+          for (PackKernel kernel : kernelsHere()) {
+            auto words = packDriveWords(drive, plan.slots, frame, codes, kernel);
+            ASSERT_TRUE(words) << plan.name << ": " << words.error();
+            ASSERT_EQ(differing(*words, expected), 0)
+                << plan.name << ", " << size << ", frame " << frame << ", kernel "
+                << static_cast<int>(kernel) << (codes.empty() ? ", no codes" : "");
+            ++checked;
+          }
+        }
+      }
+  EXPECT_GE(checked, static_cast<int>(plans.size()) * 3 * 7 * 2 * 2);
+}
+
+// The AVX2 kernel computes the level from a float form of the level table: every drive sum a
+// group can reach, at every dither cell, in every one of the 64 phases, gives the portable
+// kernel's words (the channels outside the group hold noise, which the kernel must ignore).
+TEST(DisplayWordPacking, Avx2KernelEqualsThePortableAtEverySumCellAndPhase) {
+  if (!packAvx2Available()) GTEST_SKIP() << "this CPU lacks AVX2 or FMA";
+  const std::uint8_t white = sched::kLedRed | sched::kLedGreen | sched::kLedBlue;
+  struct Group {
+    std::uint8_t leds;
+    int n, e;  // display and embedded planes
+  };
+  for (const Group g :
+       {Group{white, 22, 0}, Group{white, 24, 0}, Group{white, 18, 4},
+        Group{sched::kLedGreen, 7, 0}, Group{sched::kLedRed | sched::kLedBlue, 12, 1}}) {
+    const std::vector<sched::Slot> slots = oneGroupSlots(g.leds, g.n, g.e, g.n + g.e <= 22, 3);
+    const std::array<std::uint8_t, 3> bgr_leds = {sched::kLedBlue, sched::kLedGreen,
+                                                  sched::kLedRed};
+    int reach = 0;
+    for (std::uint8_t l : bgr_leds) reach += (g.leds & l) ? 255 : 0;
+    // Pixel (x, y): dither cell (x & 7, y & 7), sum x / 8 over the group's channels; 5 more
+    // columns for a tail.
+    cv::Mat drive = randomDrive({8 * (reach + 1) + 5, 8}, static_cast<std::uint64_t>(g.leds));
+    for (int y = 0; y < drive.rows; ++y)
+      for (int x = 0; x < drive.cols; ++x) {
+        int sum = std::min(x / 8, reach);
+        for (int c = 0; c < 3; ++c) {
+          if (!(g.leds & bgr_leds[static_cast<std::size_t>(c)])) continue;
+          const int v = std::min(sum, 255);
+          drive.at<cv::Vec3b>(y, x)[c] = static_cast<std::uint8_t>(v);
+          sum -= v;
+        }
+      }
+    const cv::Mat codes = randomCodes(drive.size(), 10, static_cast<std::uint64_t>(g.n));
+    for (std::int64_t frame = 0; frame < 64; ++frame) {
+      auto portable = packDriveWords(drive, slots, frame, codes, PackKernel::kPortable);
+      auto avx2 = packDriveWords(drive, slots, frame, codes, PackKernel::kAvx2);
+      ASSERT_TRUE(portable) << portable.error();
+      ASSERT_TRUE(avx2) << avx2.error();
+      ASSERT_EQ(differing(*avx2, *portable), 0)
+          << "leds " << int(g.leds) << ", n " << g.n << ", e " << g.e << ", frame " << frame;
+    }
+  }
+  // More than one LED group is the general loop's: asked for by name, the AVX2 kernel says so.
+  std::vector<sched::Slot> two = oneGroupSlots(sched::kLedRed, 6, 0, false, 0);
+  two[6] = {SlotRole::Display, sched::kLedGreen, 0};
+  auto refused = packDriveWords(randomDrive({16, 2}, 1), two, 0, {}, PackKernel::kAvx2);
+  ASSERT_FALSE(refused);
+  EXPECT_NE(refused.error().find("one LED group"), std::string::npos) << refused.error();
 }
 
 TEST(DisplayEyeCache, EqualsTheLightTransportsEyeAndCastsOncePerEye) {
