@@ -133,7 +133,11 @@ TEST(Sample, IntegerMapsAgreeWithOpenCvGetProjPixel) {
     std::printf("pose %d: %ld valid in both, %.4f%% agree; valid only ours %ld, only OpenCV %ld\n",
                 pose, both, 100.0 * fraction, ours_only, peer_only);
     EXPECT_GT(both, 100000) << "pose " << pose;
-    EXPECT_GE(fraction, 0.995) << "pose " << pose;
+    // docs/decoding.md publishes exact agreement: every pixel both decode, and the same pixels
+    // valid in each (measured: 584,109-735,662 pixels a pose, none valid in one decoder only).
+    EXPECT_EQ(agree, both) << "pose " << pose;
+    EXPECT_EQ(ours_only, 0) << "pose " << pose;
+    EXPECT_EQ(peer_only, 0) << "pose " << pose;
   }
 }
 
@@ -226,6 +230,8 @@ TEST(Sample, SubpixelFitsThePlateAtLeastTwiceAsWellAsInteger) {
         "sub-pixel %.3f px (%.2fx)\n",
         pose, cam.size(), c2.size(), rms_int, rms_sub, rms_int / rms_sub);
     EXPECT_GE(rms_int / rms_sub, 2.0) << "pose " << pose;
+    // docs/decoding.md publishes 0.33-0.39 px sub-pixel; held at 1.5x the top of that range.
+    EXPECT_LE(rms_sub, 1.5 * 0.39) << "pose " << pose;
   }
 }
 
