@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 
 #include <opencv2/imgcodecs.hpp>
@@ -35,6 +36,11 @@ Outcome run(const std::string& args) {
   const int status = ::pclose(pipe);
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
+}
+
+std::string bytesOf(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
 class CliTest : public testing::Test {
@@ -86,10 +92,21 @@ TEST_F(CliTest, PatternsThenDecodeRoundTrip) {
       ASSERT_EQ(col->at<float>(y, x), static_cast<float>(x));
       ASSERT_EQ(row->at<float>(y, x), static_cast<float>(y));
     }
-  // Same result from the preset and explicit code options.
+  // The preset with explicit code options names the same code as the sequence file, so every
+  // output must be the same to the byte. Sub-pixel refinement must not move these maps either:
+  // on the patterns themselves every edge lies halfway between two pixels.
   const Outcome again = run("decode --images " + dir("pat") +
-                            " --layout refs-pairs --proj 64x32 --subpixel --out " + dir("maps2"));
-  EXPECT_EQ(again.code, 0) << again.output;
+                            " --layout refs-pairs --proj 64x32 --out " + dir("maps2"));
+  ASSERT_EQ(again.code, 0) << again.output;
+  const Outcome refined = run("decode --images " + dir("pat") +
+                              " --layout refs-pairs --proj 64x32 --subpixel --out " + dir("maps3"));
+  ASSERT_EQ(refined.code, 0) << refined.output;
+  for (const char* f : {"col.tiff", "row.tiff", "mask.png", "confidence.tiff"}) {
+    const std::string first = bytesOf(fs::path(out) / f);
+    EXPECT_FALSE(first.empty()) << f;
+    EXPECT_TRUE(bytesOf(root_ / "maps2" / f) == first) << f << " differs from the preset's";
+    EXPECT_TRUE(bytesOf(root_ / "maps3" / f) == first) << f << " differs with --subpixel";
+  }
 }
 
 TEST_F(CliTest, BadInputNamesTheProblemAndWritesNothing) {
