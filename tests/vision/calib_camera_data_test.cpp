@@ -1,6 +1,8 @@
 // Camera calibration on the shared sample (label data): the chessboard in each pose's white frame.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include <opencv2/imgcodecs.hpp>
 
 #include "tests/support/test_paths.hpp"
@@ -14,6 +16,8 @@ TEST(CalibCameraData, SampleChessboardMatchesShippedCalibration) {
   const auto shared = test::sharedDir();
   PROCAM_SKIP_WITHOUT(shared, "no ../shared datasets");
   const auto root = *shared / "datasets/procam-calibration-sample";
+  // Only an absent sample skips: a sample missing an image fails below.
+  PROCAM_SKIP_WITHOUT(std::filesystem::exists(root), "no " << root.string());
   auto board = parseBoardSpec("chess:9x7:75");
   ASSERT_TRUE(board) << board.error();
   std::vector<BoardDetection> det;

@@ -54,7 +54,8 @@ class CalibCliTest : public testing::Test {
     const auto shared = test::sharedDir();
     if (!shared) return;
     sample_ = *shared / "datasets/procam-calibration-sample";
-    if (!fs::is_directory(sample_ / "capture_0")) return;
+    // Only an absent sample skips: `procam calibrate` must fail on a damaged one.
+    if (!fs::exists(sample_)) return;
     root_ = fs::temp_directory_path() / ("procam_calib_cli_" + std::to_string(::getpid()));
     fs::remove_all(root_);
     fs::create_directories(root_ / "out");

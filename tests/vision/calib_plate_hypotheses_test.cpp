@@ -99,8 +99,10 @@ PlateFit plateFit(const Sample& s, const Hypothesis& h, const DecodedView& dv, i
 }
 
 TEST(CalibProjectorData, PlateConventionHypotheses) {
-  const Sample* s = test::loadSample();
-  PROCAM_SKIP_WITHOUT(s, "no ../shared datasets");
+  const auto loaded = test::loadSample();
+  ASSERT_TRUE(loaded) << loaded.error();
+  const Sample* s = *loaded;
+  PROCAM_SKIP_WITHOUT(s, "no ../shared/datasets/procam-calibration-sample");
   auto shipped = readRigCalibration(s->root / "calibration_result.xml");
   ASSERT_TRUE(shipped) << shipped.error();
   std::vector<Hypothesis> hs;

@@ -43,8 +43,10 @@ void compareWithShipped(const ProCamRig& got, const ProCamRig& ref) {
 }
 
 TEST(CalibProjectorData, SampleProjectorCalibration) {
-  const Sample* s = loadSample();
-  PROCAM_SKIP_WITHOUT(s, "no ../shared datasets");
+  const auto loaded = loadSample();
+  ASSERT_TRUE(loaded) << loaded.error();
+  const Sample* s = *loaded;
+  PROCAM_SKIP_WITHOUT(s, "no ../shared/datasets/procam-calibration-sample");
   auto shipped = readRigCalibration(s->root / "calibration_result.xml");
   ASSERT_TRUE(shipped) << shipped.error();
   for (const auto* decoded : {&s->integer, &s->subpixel}) {
@@ -93,8 +95,10 @@ double plateRms(const Sample& s, const TriangulationTable& table, const DecodedV
 }
 
 TEST(CalibProjectorData, PlatesArePlanesWithShippedCalibration) {
-  const Sample* s = loadSample();
-  PROCAM_SKIP_WITHOUT(s, "no ../shared datasets");
+  const auto loaded = loadSample();
+  ASSERT_TRUE(loaded) << loaded.error();
+  const Sample* s = *loaded;
+  PROCAM_SKIP_WITHOUT(s, "no ../shared/datasets/procam-calibration-sample");
   auto shipped = readRigCalibration(s->root / "calibration_result.xml");
   ASSERT_TRUE(shipped) << shipped.error();
   ProCamRig rig = *shipped;
@@ -130,8 +134,10 @@ TEST(CalibProjectorData, PlatesArePlanesWithShippedCalibration) {
 // Leave one pose out: calibrate from the other four (sub-pixel decoding), then the held-out plate
 // must be a plane within 1.5 mm. Out-of-sample, so the calibration cannot have fitted that plate.
 TEST(CalibProjectorData, HeldOutPlatesArePlanesWithOwnCalibration) {
-  const Sample* s = loadSample();
-  PROCAM_SKIP_WITHOUT(s, "no ../shared datasets");
+  const auto loaded = loadSample();
+  ASSERT_TRUE(loaded) << loaded.error();
+  const Sample* s = *loaded;
+  PROCAM_SKIP_WITHOUT(s, "no ../shared/datasets/procam-calibration-sample");
   for (int held = 0; held < kPoses; ++held) {
     std::vector<BoardDetection> det;
     std::vector<DecodedView> decoded;

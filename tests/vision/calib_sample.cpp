@@ -1,9 +1,8 @@
 #include "tests/vision/calib_sample.hpp"
 
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <optional>
+#include <utility>
 
 #include "tests/support/test_paths.hpp"
 #include "vision/decoder.hpp"
@@ -14,49 +13,64 @@ namespace procam::vision::test {
 namespace {
 constexpr int kPoses = kSamplePoses;
 const cv::Size kProj = kSampleProjector;
+constexpr std::size_t kFramesPerPose = 42;  // 10 + 10 bits with complements, white, black
 }  // namespace
 
-const Sample* loadSample() {
-  static std::optional<Sample> sample;
-  static bool tried = false;
-  if (tried) return sample ? &*sample : nullptr;
-  tried = true;
-  const auto shared = procam::test::sharedDir();
-  if (!shared) return nullptr;
+std::expected<Sample, std::string> readSample(const std::filesystem::path& root) {
   Sample s;
-  s.root = *shared / "datasets/procam-calibration-sample";
+  s.root = root;
   s.board = *parseBoardSpec("chess:9x7:75");
   auto spec = CodeSpec::make({.proj_width = kProj.width, .proj_height = kProj.height, .step = 2});
-  EXPECT_TRUE(spec) << spec.error();
+  if (!spec) return std::unexpected(spec.error());
   auto frames = parseLayout("opencv", *spec);
-  EXPECT_TRUE(frames) << frames.error();
-  if (!spec || !frames) return nullptr;
+  if (!frames) return std::unexpected(frames.error());
   std::vector<BoardDetection> det;
   cv::Size size;
   for (int i = 0; i < kPoses; ++i) {
     const std::string name = "capture_" + std::to_string(i);
-    auto files = listImages(s.root / name);
-    EXPECT_TRUE(files) << files.error();
+    auto files = listImages(root / name);
+    if (!files) return std::unexpected(files.error());
+    if (files->size() != kFramesPerPose)
+      return std::unexpected((root / name).string() + ": " + std::to_string(files->size()) +
+                             " images, expected " + std::to_string(kFramesPerPose));
     auto caps = readCaptures(*files);
-    EXPECT_TRUE(caps) << caps.error();
-    if (!files || !caps || caps->size() != 42) return nullptr;
+    if (!caps) return std::unexpected(caps.error());
     size = (*caps)[40].size();
     det.push_back(detectBoard(s.board, (*caps)[40], name));
+    // Every pose's board is found in the sample as shipped; a view left out would silently drop
+    // its plate from the tests.
+    if (!det.back().found())
+      return std::unexpected((root / name).string() + ": no board (" + det.back().failure + ")");
     for (bool sub : {false, true}) {
       DecodeOptions opt;
       opt.subpixel = sub;
       auto maps = decode(*spec, *frames, *caps, opt);
-      EXPECT_TRUE(maps) << maps.error();
-      if (!maps) return nullptr;
+      if (!maps) return std::unexpected((root / name).string() + ": " + maps.error());
       (sub ? s.subpixel : s.integer).push_back({name, maps->col, maps->row});
     }
   }
   auto cam = calibrateCamera(s.board, det, size);
-  EXPECT_TRUE(cam) << cam.error();
-  if (!cam) return nullptr;
+  if (!cam) return std::unexpected(root.string() + ": camera calibration: " + cam.error());
   s.camera = *cam;
-  sample = std::move(s);
-  return &*sample;
+  return s;
+}
+
+std::expected<std::optional<Sample>, std::string> readSharedSample(
+    const std::optional<std::filesystem::path>& shared) {
+  if (!shared) return std::nullopt;
+  const auto root = *shared / "datasets" / kSampleFolder;
+  std::error_code ec;
+  if (!std::filesystem::exists(root, ec)) return std::nullopt;
+  auto s = readSample(root);
+  if (!s) return std::unexpected("the shared sample is damaged or incomplete: " + s.error());
+  return std::optional<Sample>(std::move(*s));
+}
+
+std::expected<const Sample*, std::string> loadSample() {
+  // Every test that asks after a failure gets the same failure.
+  static const auto loaded = readSharedSample(procam::test::sharedDir());
+  if (!loaded) return std::unexpected(loaded.error());
+  return *loaded ? &**loaded : nullptr;
 }
 
 double planeRms(const std::vector<cv::Vec3d>& pts, double* dropped_fraction, double* quadric_rms) {

@@ -4,7 +4,10 @@
 // from their boards; and the plate-flatness measure the plate tests use. The sample's code value c
 // is projector coordinate 2c (two-pixel stripes, see the sample's README): a 2048x1536 code with
 // step 2, 10 bits per axis.
+#include <expected>
 #include <filesystem>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -25,8 +28,20 @@ struct Sample {
   std::vector<DecodedView> integer, subpixel;
 };
 
-// nullptr without the shared folder (the test then skips); gtest failures on unreadable data.
-const Sample* loadSample();
+inline constexpr const char* kSampleFolder = "procam-calibration-sample";
+
+// The sample under `root` decoded and its camera calibrated, or what is missing or unreadable
+// (a folder, an image, a pose without its 42 frames).
+std::expected<Sample, std::string> readSample(const std::filesystem::path& root);
+
+// The sample in `shared`/datasets; nullopt when there is no shared folder or it holds no sample
+// folder. A sample folder that is there but damaged or incomplete is an error: its tests must fail
+// on it, not skip.
+std::expected<std::optional<Sample>, std::string> readSharedSample(
+    const std::optional<std::filesystem::path>& shared);
+
+// readSharedSample(test::sharedDir()), read once per binary; nullptr: the test skips.
+std::expected<const Sample*, std::string> loadSample();
 
 // Plane fit by SVD: the RMS distance (mm) after one pass that drops gross decoding errors
 // (> 10 mm from the first fit), their fraction, and optionally the RMS left about a quadric over

@@ -29,8 +29,9 @@ namespace fs = std::filesystem;
 std::optional<fs::path> sampleDir() {
   const auto shared = procam::test::sharedDir();
   if (!shared) return std::nullopt;
+  // Only an absent sample skips: a sample missing a folder or an image fails the tests.
   const fs::path dir = *shared / "datasets" / "procam-calibration-sample";
-  if (!fs::is_directory(dir / "graycode_pattern")) return std::nullopt;
+  if (!fs::exists(dir)) return std::nullopt;
   return dir;
 }
 
