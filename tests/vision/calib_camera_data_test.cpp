@@ -36,16 +36,20 @@ TEST(CalibCameraData, SampleChessboardMatchesShippedCalibration) {
   ASSERT_TRUE(shipped) << shipped.error();
   const CameraModel& ref = shipped->camera;
   std::printf(
-      "camera rms %.4f px; fx %.2f (shipped %.2f) fy %.2f (%.2f) cx %.2f (%.2f) cy %.2f "
-      "(%.2f)\n",
-      cal->rms_px, cal->model.fx(), ref.fx(), cal->model.fy(), ref.fy(), cal->model.cx(), ref.cx(),
+      "camera rms %.4f px; fx %.2f (shipped %.2f, %+.2f%%) fy %.2f (%.2f, %+.2f%%) cx %.2f "
+      "(%.2f) cy %.2f (%.2f)\n",
+      cal->rms_px, cal->model.fx(), ref.fx(), 100 * (cal->model.fx() / ref.fx() - 1),
+      cal->model.fy(), ref.fy(), 100 * (cal->model.fy() / ref.fy() - 1), cal->model.cx(), ref.cx(),
       cal->model.cy(), ref.cy());
   for (const auto& v : cal->views)
     std::printf("  %s: %s rms %.4f %s\n", v.name.c_str(), v.used ? "used" : "left out", v.rms_px,
                 v.reason.c_str());
-  EXPECT_LE(cal->rms_px, 0.5);
-  EXPECT_NEAR(cal->model.fx(), ref.fx(), 0.05 * ref.fx());
-  EXPECT_NEAR(cal->model.fy(), ref.fy(), 0.05 * ref.fy());
+  // docs/calibration.md publishes a camera RMS of 0.299 px and focal lengths within 0.3% of the
+  // shipped file; issue 21 holds a published error at most 1.5 times over.
+  constexpr double kMargin = 1.5;
+  EXPECT_LE(cal->rms_px, kMargin * 0.299);
+  EXPECT_NEAR(cal->model.fx(), ref.fx(), kMargin * 0.003 * ref.fx());
+  EXPECT_NEAR(cal->model.fy(), ref.fy(), kMargin * 0.003 * ref.fy());
   EXPECT_EQ(cal->usedViews().size(), 5u);
 }
 

@@ -26,6 +26,24 @@ using test::loadSample;
 using test::planeRms;
 using test::Sample;
 
+// Issue 21: a published error figure is held at most 1.5 times over, so a regression shows long
+// before it doubles. The figures are docs/calibration.md's, per decoding (integer, sub-pixel).
+constexpr double kMargin = 1.5;
+struct PublishedRms {
+  double camera_px, projector_px, joint_px;
+};
+constexpr PublishedRms kPublishedRms[2] = {{0.299, 0.767, 0.762}, {0.299, 0.244, 0.262}};
+// "The camera agrees with the shipped calibration within 0.3% in focal length."
+constexpr double kCameraFocalFraction = 0.003;
+// The plate tables (mm, capture_0..4): the shipped calibration, integer and sub-pixel decoding, and
+// about a quadric (sub-pixel); procam's own calibration without the pose (sub-pixel).
+constexpr double kShippedPlaneMm[2][kPoses] = {{3.34, 1.21, 2.02, 3.14, 2.29},
+                                               {1.98, 0.74, 1.27, 2.08, 1.04}};
+constexpr double kShippedQuadricMm[kPoses] = {0.76, 0.55, 0.58, 0.65, 0.58};
+constexpr double kHeldOutPlaneMm[kPoses] = {0.81, 0.65, 0.65, 0.68, 0.81};
+// "gross decoding errors > 10 mm dropped: at most 0.05%", of every plate in both tables.
+constexpr double kOutlierFraction = 0.0005;
+
 void compareWithShipped(const ProCamRig& got, const ProCamRig& ref) {
   auto line = [](const char* what, const CameraModel& g, const CameraModel& r) {
     std::printf(
@@ -49,7 +67,8 @@ TEST(CalibProjectorData, SampleProjectorCalibration) {
   PROCAM_SKIP_WITHOUT(s, "no ../shared/datasets/procam-calibration-sample");
   auto shipped = readRigCalibration(s->root / "calibration_result.xml");
   ASSERT_TRUE(shipped) << shipped.error();
-  for (const auto* decoded : {&s->integer, &s->subpixel}) {
+  for (int sub = 0; sub < 2; ++sub) {
+    const auto* decoded = sub ? &s->subpixel : &s->integer;
     auto pc = calibrateProCam(s->board, s->camera, *decoded, kProj);
     ASSERT_TRUE(pc) << pc.error();
     const ProCamRig& r = pc->rig;
@@ -62,15 +81,19 @@ TEST(CalibProjectorData, SampleProjectorCalibration) {
       std::printf("  %s: %zu points, camera %.4f px, projector %.4f px\n", v.name.c_str(),
                   v.dense_points, v.camera_rms_px, v.projector_rms_px);
     compareWithShipped(r, *shipped);
-    EXPECT_LE(r.camera_rms_px, 0.5);
-    EXPECT_LE(r.projector_rms_px, 1.0);
-    EXPECT_LE(r.joint_rms_px, 1.0);
+    const PublishedRms& published = kPublishedRms[sub];
+    EXPECT_LE(r.camera_rms_px, kMargin * published.camera_px);
+    EXPECT_LE(r.projector_rms_px, kMargin * published.projector_px);
+    EXPECT_LE(r.joint_rms_px, kMargin * published.joint_px);
     EXPECT_LE(pc->joint_camera_rms_px, 0.5);
-    for (const auto* m : {&r.camera, &r.projector}) {
-      const CameraModel& ref = m == &r.camera ? shipped->camera : shipped->projector;
-      EXPECT_NEAR(m->fx(), ref.fx(), 0.05 * ref.fx());
-      EXPECT_NEAR(m->fy(), ref.fy(), 0.05 * ref.fy());
-    }
+    const CameraModel& cam = shipped->camera;
+    EXPECT_NEAR(r.camera.fx(), cam.fx(), kMargin * kCameraFocalFraction * cam.fx());
+    EXPECT_NEAR(r.camera.fy(), cam.fy(), kMargin * kCameraFocalFraction * cam.fy());
+    // The projector is not held to the shipped file: docs/calibration.md finds that file the worse
+    // description of the rig (4.4 % and 2.7 % apart); 5 % only catches a calibration gone astray.
+    const CameraModel& proj = shipped->projector;
+    EXPECT_NEAR(r.projector.fx(), proj.fx(), 0.05 * proj.fx());
+    EXPECT_NEAR(r.projector.fy(), proj.fy(), 0.05 * proj.fy());
   }
 }
 
@@ -117,12 +140,14 @@ TEST(CalibProjectorData, PlatesArePlanesWithShippedCalibration) {
       dv.row = dv.row - 0.5;
       rms[sub] = plateRms(*s, *table, dv, v, &dropped[sub], &n[sub], &quadric[sub]);
       std::printf(
-          "shipped calibration, %s %s: plane rms %.3f mm over %zu points (%.2f%% gross "
+          "shipped calibration, %s %s: plane rms %.3f mm over %zu points (%.3f%% gross "
           "outliers dropped); about a quadric %.3f mm\n",
           sub ? "sub-pixel" : "integer  ", dv.name.c_str(), rms[sub], n[sub], 100 * dropped[sub],
           quadric[sub]);
-      EXPECT_LT(dropped[sub], 0.01) << dv.name;
+      EXPECT_LE(dropped[sub], kMargin * kOutlierFraction) << dv.name;
+      EXPECT_LE(rms[sub], kMargin * kShippedPlaneMm[sub][v]) << dv.name;
     }
+    EXPECT_LE(quadric[1], kMargin * kShippedQuadricMm[v]) << v;
     EXPECT_LE(rms[0], 3.5) << v;
     // The shipped calibration itself limits the sub-pixel result (see docs/calibration.md: two
     // poses stay near 2 mm with it, under 1 mm with procam's own calibration); sub-pixel decoding
@@ -132,7 +157,8 @@ TEST(CalibProjectorData, PlatesArePlanesWithShippedCalibration) {
 }
 
 // Leave one pose out: calibrate from the other four (sub-pixel decoding), then the held-out plate
-// must be a plane within 1.5 mm. Out-of-sample, so the calibration cannot have fitted that plate.
+// must be a plane within 1.5 mm (the goal docs/calibration.md names) and within 1.5x its published
+// figure. Out-of-sample, so the calibration cannot have fitted that plate.
 TEST(CalibProjectorData, HeldOutPlatesArePlanesWithOwnCalibration) {
   const auto loaded = loadSample();
   ASSERT_TRUE(loaded) << loaded.error();
@@ -158,10 +184,11 @@ TEST(CalibProjectorData, HeldOutPlatesArePlanesWithOwnCalibration) {
         plateRms(*s, *table, s->subpixel[static_cast<std::size_t>(held)], held, &dropped, &n);
     std::printf(
         "own calibration without pose %d (joint rms %.3f px): held-out plate rms %.3f mm "
-        "over %zu points\n",
-        held, pc->rig.joint_rms_px, rms, n);
+        "over %zu points (%.3f%% gross outliers dropped)\n",
+        held, pc->rig.joint_rms_px, rms, n, 100 * dropped);
     EXPECT_LE(rms, 1.5) << held;
-    EXPECT_LT(dropped, 0.01) << held;
+    EXPECT_LE(rms, kMargin * kHeldOutPlaneMm[held]) << held;
+    EXPECT_LE(dropped, kMargin * kOutlierFraction) << held;
   }
 }
 
