@@ -278,10 +278,11 @@ TEST_F(CalibrationAccuracy, JointRefinementHalvesThePoseErrors) {
 
   const DeviceError* right = find(*after, "cam_right");
   ASSERT_TRUE(right && right->calibrated);
-  // Issue 4's 0.5 mm is at the noise floor: measured 0.53 mm here, 0.50 mm in procamd's job
-  // (2.8-2.9 mm pairwise); the refinement's own 1-sigma for it is 0.43-0.44 mm.
-  EXPECT_LT(right->position_mm, 0.75);
-  EXPECT_LT(right->rotation_deg, 0.05);
+  // Issue 4's 0.5 mm is at the noise floor: the refinement's own 1-sigma for it is 0.44 mm.
+  // Published for these captures (docs/unit_calibration.md) 0.45 mm, 0.031 deg (2.47 mm pairwise),
+  // 0.50 mm in procamd's job; held at 1.5 times, as issue 21 holds a published error.
+  EXPECT_LE(right->position_mm, 1.5 * 0.45);
+  EXPECT_LE(right->rotation_deg, 1.5 * 0.031);
   int projectors = 0;
   for (const auto& b : before->devices) {
     const DeviceError* a = find(*after, b.name);

@@ -46,6 +46,11 @@ struct Office {
 
 Office* office = nullptr;
 
+// Issue 21: a published error is held at most 1.5 times over. The figures are
+// docs/unit_calibration.md's for this run (the same to the printed digit with 1, 2 or 8 OpenCV
+// threads); a range over several devices is held at 1.5 times its top.
+constexpr double kMargin = 1.5;
+
 // The process's CPU time: on the shared build machine wall time mostly measures the others.
 double cpuSeconds() {
   rusage u{};
@@ -133,21 +138,21 @@ TEST_F(UnitCalibrationSim, CamerasMatchTheTrueLenses) {
   for (const char* name : {"cam_left", "cam_right"}) {
     const DeviceError& d = device(name);
     ASSERT_TRUE(d.calibrated) << name << ": " << d.detail;
-    // Measured (docs/unit_calibration.md): focal within 0.08 %, principal point 0.60-0.95 px
-    // with the corners refined along the grid lines (3.0-3.8 px before).
-    EXPECT_LT(d.focalPct(), 0.15) << name;
-    EXPECT_LT(d.principal_px, 1.0) << name;
-    EXPECT_LT(d.rms_px, 0.1) << name;
+    // Published after the joint refinement: focal 0.006-0.026 %, principal point 0.19-0.39 px,
+    // RMS 0.040-0.042 px.
+    EXPECT_LE(d.focalPct(), kMargin * 0.026) << name;
+    EXPECT_LE(d.principal_px, kMargin * 0.39) << name;
+    EXPECT_LE(d.rms_px, kMargin * 0.042) << name;
   }
 }
 
 TEST_F(UnitCalibrationSim, SecondCameraPoseThroughSharedBoards) {
   const DeviceError& d = device("cam_right");
   ASSERT_TRUE(d.calibrated) << d.detail;
-  // Measured 0.52-0.70 mm, 0.038-0.041 deg after the joint refinement (2.6-3.2 mm,
-  // 0.053-0.069 deg through cv::stereoCalibrate alone; 15.9 mm, 0.62 deg before that).
-  EXPECT_LT(d.position_mm, 1.5);
-  EXPECT_LT(d.rotation_deg, 0.06);
+  // Published 0.45 mm, 0.031 deg after the joint refinement (2.47 mm, 0.064 deg pairwise, through
+  // cv::stereoCalibrate; 15.9 mm, 0.62 deg before that).
+  EXPECT_LE(d.position_mm, kMargin * 0.45);
+  EXPECT_LE(d.rotation_deg, kMargin * 0.031);
   // Camera 0 is the surveyed anchor: its pose is the survey's, exactly.
   EXPECT_LT(device("cam_left").position_mm, 1e-9);
 }
@@ -161,12 +166,13 @@ TEST_F(UnitCalibrationSim, ProjectorsTheCamerasSeeAreCalibrated) {
       continue;
     }
     ++calibrated;
-    // Measured after the joint refinement: position 0.3-1.2 mm, rotation 0.02-0.14 deg
-    // (pairwise: 0.8-10.6 mm, 0.05-0.27 deg; before the corner refinement 3-21 mm, 0.34 deg).
-    EXPECT_LT(d.focalPct(), 0.5) << d.name;
-    EXPECT_LT(d.principal_px, 5.0) << d.name;
-    EXPECT_LT(d.position_mm, 3.0) << d.name;
-    EXPECT_LT(d.rotation_deg, 0.2) << d.name;
+    // Published after the joint refinement: focal 0.004-0.047 %, principal point 0.14-0.49 px,
+    // position 0.31-0.92 mm, rotation 0.015-0.041 deg (pairwise: 0.98-14.6 mm, 0.06-0.26 deg;
+    // before the corner refinement 3-21 mm, 0.34 deg).
+    EXPECT_LE(d.focalPct(), kMargin * 0.047) << d.name;
+    EXPECT_LE(d.principal_px, kMargin * 0.49) << d.name;
+    EXPECT_LE(d.position_mm, kMargin * 0.92) << d.name;
+    EXPECT_LE(d.rotation_deg, kMargin * 0.041) << d.name;
   }
   // The north wall and desk projectors light the cameras' main view.
   EXPECT_TRUE(device("wall_north").calibrated) << device("wall_north").detail;
