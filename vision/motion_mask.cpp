@@ -118,9 +118,42 @@ void markChange(const cv::Mat& a, const cv::Mat& b, const NoiseModel& noise, con
   }
 }
 
+// 8-bit captures: the thresholds as integer bounds per reference level, so that the per-pixel
+// test is two integer comparisons (the decode task runs it on every code capture). For an
+// integer c and a real x, c > x exactly when c >= floor(x) + 1, and c < x when c <= ceil(x) - 1.
+std::size_t markOutside8(const cv::Mat& v, const cv::Mat& white, const cv::Mat& black,
+                         const NoiseModel& noise, const MotionOptions& o, cv::Mat& mask) {
+  const LevelThresholds<std::uint8_t> threshold(noise, o);
+  std::array<int, 256> above{}, below{};  // outside: c >= above[w] or c <= below[b]
+  for (int l = 0; l < 256; ++l) {
+    const auto level = static_cast<std::uint8_t>(l);
+    above[static_cast<std::size_t>(l)] =
+        static_cast<int>(std::floor(static_cast<double>(l) + threshold(level))) + 1;
+    below[static_cast<std::size_t>(l)] =
+        static_cast<int>(std::ceil(static_cast<double>(l) - threshold(level))) - 1;
+  }
+  std::size_t marked = 0;
+  for (int y = 0; y < v.rows; ++y) {
+    const std::uint8_t* pv = v.ptr<std::uint8_t>(y);
+    const std::uint8_t* pw = white.ptr<std::uint8_t>(y);
+    const std::uint8_t* pb = black.ptr<std::uint8_t>(y);
+    std::uint8_t* m = mask.ptr<std::uint8_t>(y);
+    for (int x = 0; x < v.cols; ++x) {
+      const int c = pv[x];
+      const bool outside = c >= above[pw[x]] || c <= below[pb[x]];
+      const bool newly = outside && m[x] == 0;
+      marked += static_cast<std::size_t>(newly);
+      m[x] = newly ? std::uint8_t{255} : m[x];
+    }
+  }
+  return marked;
+}
+
 template <typename T>
 std::size_t markOutside(const cv::Mat& v, const cv::Mat& white, const cv::Mat& black,
                         const NoiseModel& noise, const MotionOptions& o, cv::Mat& mask) {
+  if constexpr (std::is_same_v<T, std::uint8_t>)
+    return markOutside8(v, white, black, noise, o, mask);
   std::size_t marked = 0;
   const LevelThresholds<T> threshold(noise, o);
   for (int y = 0; y < v.rows; ++y) {
@@ -249,18 +282,26 @@ NoiseModel noiseFromCode(const cv::Mat& code, const cv::Mat& white, const cv::Ma
         std::clamp(static_cast<int>(0.5 * static_cast<double>(sum) / bin_width), 0, kBins - 1));
   std::vector<Bin> bins(kBins);
   for (Bin& bin : bins) bin.count.assign(static_cast<std::size_t>(top) + 1, 0u);
+  // Per bin the sum of a + r in integers: the float path's sum of the levels (halves of it)
+  // is exact in doubles at these sizes, so the two agree, without a floating-point add chained
+  // through every pixel (the loop's cost).
+  std::array<std::uint64_t, kBins> sums{};
   for (int y = 0; y < code.rows; ++y) {
     const T* pc = code.ptr<T>(y);
     const T* pw = white.ptr<T>(y);
     const T* pb = black.ptr<T>(y);
     for (int x = 0; x < code.cols; ++x) {
       const unsigned a = pc[x], r = reference(pc[x], pw[x], pb[x]);
-      Bin& bin = bins[bin_of[a + r]];
+      const std::uint8_t b = bin_of[a + r];
+      Bin& bin = bins[b];
       ++bin.count[a > r ? a - r : r - a];
       ++bin.n;
-      bin.level_sum += 0.5 * static_cast<double>(a + r);
+      sums[b] += a + r;
     }
   }
+  for (int b = 0; b < kBins; ++b)
+    bins[static_cast<std::size_t>(b)].level_sum =
+        0.5 * static_cast<double>(sums[static_cast<std::size_t>(b)]);
   return fitNoise(bins);
 }
 

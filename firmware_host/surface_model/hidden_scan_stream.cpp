@@ -83,6 +83,7 @@ void HiddenScanStream::clearSet(Pair& p) {
   p.first = p.last = -1;
   Motion& m = p.motion;  // the previous set's references stay: they are the neighbour's
   m.white = m.black = m.first = m.mask = m.changed = cv::Mat();
+  m.any_changed = false;
   m.waiting.clear();
   m.kept.clear();
   m.ready = false;
@@ -115,7 +116,7 @@ void HiddenScanStream::checkCode(Pair& p, std::size_t index, const cv::Mat& imag
   Motion& m = p.motion;
   vision::markOutsideReferences(image, m.white, m.black, m.noise, motion_, m.mask);
   // The changed pixels' test needs the set's decoded codes: keep the capture until they are in.
-  if (cv::countNonZero(m.changed) > 0) m.kept.push_back({index, image.clone()});
+  if (m.any_changed) m.kept.push_back({index, image.clone()});
 }
 
 std::vector<HiddenScanStream::Step> HiddenScanStream::motionSteps(std::size_t pair) {
@@ -148,6 +149,7 @@ void HiddenScanStream::runStep(const Step& step) {
       if (!m.prev_white.empty())
         vision::markReferenceChange(m.prev_white, m.prev_black, m.white, m.black, m.noise, motion_,
                                     m.changed);
+      m.any_changed = cv::countNonZero(m.changed) > 0;
       next.push_back({StepKind::Check, step.pair, kFirstPlane});
       for (std::size_t w = 0; w < m.waiting.size(); ++w)
         next.push_back({StepKind::Check, step.pair, w});
@@ -251,12 +253,17 @@ void HiddenScanStream::runStepsOf(std::size_t pair) {
 }
 
 void HiddenScanStream::runQueued(const sched::Clock& clock, sched::TimePoint until) {
-  bool first = true;
   while (!steps_.empty()) {
     const sched::TimePoint now = clock.now();
     const auto kind = static_cast<std::size_t>(steps_.front().kind);
-    if (now >= until || (!first && now + step_cost_[kind] > until)) return;
-    first = false;
+    // A step that does not fit what is left waits for the next run, but not for ever: one
+    // dearer than any run's leftover would otherwise wait until its pair's next set forces it.
+    const bool fits = now + step_cost_[kind] <= until;
+    if (now >= until || (!fits && waited_runs_ < kMostRunsWaited)) {
+      ++waited_runs_;
+      return;
+    }
+    waited_runs_ = 0;
     runFrontStep();
     step_cost_[kind] = clock.now() - now;
   }

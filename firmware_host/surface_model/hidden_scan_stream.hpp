@@ -94,7 +94,8 @@ class HiddenScanStream {
   void accept(const MatchedCapture& capture);
   // Runs queued steps, oldest first, while each fits before `until` on `clock` (a step's cost is
   // taken as the last of its kind, measured on that clock; on a clock that does not charge work
-  // every step fits). The first step of a call runs whenever `until` has not passed.
+  // every step fits). A step that has waited kMostRunsWaited calls runs whenever `until` has
+  // not passed.
   void runQueued(const sched::Clock& clock, sched::TimePoint until);
   // Every queued step.
   void runQueued();
@@ -114,6 +115,7 @@ class HiddenScanStream {
     bool ready = false;              // all three are in: the checks run
     cv::Mat mask;                    // this set's pixels that changed
     cv::Mat changed;                 // references differ from the previous set's (CV_8U)
+    bool any_changed = false;        // some pixel of `changed` is set
     struct Waiting {
       std::size_t index;
       cv::Mat image;
@@ -189,6 +191,8 @@ class HiddenScanStream {
   std::vector<Pair> pairs_;                     // [camera * projectors + projector]
   std::deque<Step> steps_;
   std::array<sched::Nanos, kStepKinds> step_cost_{};  // the last of each kind, on the clock
+  static constexpr int kMostRunsWaited = 8;
+  int waited_runs_ = 0;  // runs the front step has waited for
   OnSet on_set_;
   HiddenScanCounters counters_;
   std::string last_error_;

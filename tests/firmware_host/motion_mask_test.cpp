@@ -121,6 +121,32 @@ TEST(MotionNoise, CodesOutsideTheirReferencesAreFlagged) {
   EXPECT_EQ(marked, 2000u);
 }
 
+// 8-bit captures are tested against integer bounds per reference level, wider ones against the
+// thresholds themselves: the same pixels, on levels all over the range and a mask already
+// partly set (those are not counted again).
+TEST(MotionNoise, EightBitOutsideTestEqualsTheWideOne) {
+  std::mt19937 rng(11);
+  std::uniform_int_distribution<int> level(0, 255);
+  const cv::Size size(160, 120);
+  cv::Mat code(size, CV_8U), white(size, CV_8U), black(size, CV_8U);
+  for (cv::Mat* m : {&code, &white, &black})
+    for (auto it = m->begin<std::uint8_t>(); it != m->end<std::uint8_t>(); ++it)
+      *it = static_cast<std::uint8_t>(level(rng));
+  const vision::NoiseModel noise{.read_var = 1.0, .gain = 0.05, .samples = 1000};
+  cv::Mat before = cv::Mat::zeros(size, CV_8U);
+  before(cv::Rect(10, 10, 40, 30)) = cv::Scalar(255);
+  cv::Mat code16, white16, black16;
+  code.convertTo(code16, CV_16U);
+  white.convertTo(white16, CV_16U);
+  black.convertTo(black16, CV_16U);
+  cv::Mat narrow = before.clone(), wide = before.clone();
+  const std::size_t n8 = vision::markOutsideReferences(code, white, black, noise, {}, narrow);
+  const std::size_t n16 = vision::markOutsideReferences(code16, white16, black16, noise, {}, wide);
+  EXPECT_EQ(n8, n16);
+  EXPECT_GT(n8, 1000u);
+  EXPECT_EQ(cv::norm(narrow, wide, cv::NORM_INF), 0.0);
+}
+
 TEST(MotionNoise, AppliedMaskInvalidatesDecodedPixels) {
   vision::DecodeResult r;
   r.col = cv::Mat(4, 4, CV_32F, cv::Scalar(10));
