@@ -114,8 +114,7 @@ int main(int argc, char** argv) {
               "--simulate: charged (work costs the CPU time it takes: whether the unit keeps "
               "its frame), free (work costs nothing: the same trace every run) or modelled "
               "(each task run costs what --costs FILE draws for it: realistic and the same from "
-              "the same seed); default charged in --mode timing, free in the job and the "
-              "console until their pipeline fits the frame (issue 16)",
+              "the same seed); default charged",
               clock_cost,
               cli::oneOf<sched::ClockCost>({{"charged", sched::ClockCost::Charged},
                                             {"free", sched::ClockCost::Free},
@@ -167,8 +166,6 @@ int main(int argc, char** argv) {
   // A unit's own clock is CLOCK_MONOTONIC: refused there rather than ignored.
   if (args.has("--clock") && !simulate)
     return args.refuse("--clock", "to be given with --simulate (hardware runs on CLOCK_MONOTONIC)");
-  if (!args.has("--clock"))
-    clock_cost = mode == "timing" ? sched::ClockCost::Charged : sched::ClockCost::Free;
   if (clock_cost == sched::ClockCost::Modelled && costs_file.empty())
     return args.refuse("--clock",
                        "charged or free, or modelled together with --costs FILE (a profile "

@@ -91,8 +91,10 @@ TEST_F(ProcamdJob, BadInputIsRefusedWithOneMessageAndNothingWritten) {
 TEST_F(ProcamdJob, RunFollowsTheBoardAndTheViewerSeesTheDesiredImage) {
   const std::string calib = trueCalibration();
   const auto out = dir_ / "out";
-  auto r = runCommand(base() + " --simulate --mode run --calib " + calib + " --frames 420" +
-                      " --render-every 30 --out " + out.string());
+  // The free clock: the figures below are the office's and the pipeline's, the same every run
+  // (on the charged clock they would hang on how fast the machine running the test is).
+  auto r = runCommand(base() + " --simulate --clock free --mode run --calib " + calib +
+                      " --frames 420 --render-every 30 --out " + out.string());
   ASSERT_EQ(r.exit_code, 0) << r.out;
   for (const char* f : {"report.md", "model.ply", "slot_timeline.png", "latency_histogram.png",
                         "viewer_0_corrected.png", "overlap.png", "depth_error_cam_left.png"})
