@@ -12,6 +12,7 @@
 #include "sched/cost_profile.hpp"
 #include "sched/executive.hpp"
 #include "sched/frame_grid.hpp"
+#include "sched/monotonic_clock.hpp"
 #include "sched/plan_builder.hpp"
 #include "sched/plan_validator.hpp"
 #include "sched/simulated_clock.hpp"
@@ -80,8 +81,17 @@ int runDaemon(const DaemonOptions& o) {
   sched::SimulatedClockOptions clock_options = o.clock;
   clock_options.cpu_scale = unit->target.cpu_scale;  // the machine the figures stand for
   clock_options.gpu_scale = unit->target.gpu_scale;
-  sched::SimulatedClock clock(sched::TimePoint{}, clock_options);
-  sched::Executive exec(clock, std::move(cfg), nullptr);
+  std::unique_ptr<sched::Clock> clock;
+  if (o.real_time) {
+    clock = std::make_unique<sched::MonotonicClock>();
+    // Frame 0 two whole periods from now, as a unit's first run starts.
+    cfg.epoch =
+        sched::atNanos((sched::toNanos(clock->now()) / period.count() + 2) * period.count());
+    cfg.realtime.fifo = true;  // where permitted; the executive warns and goes on where not
+  } else {
+    clock = std::make_unique<sched::SimulatedClock>(sched::TimePoint{}, clock_options);
+  }
+  sched::Executive exec(*clock, std::move(cfg), nullptr);
   // A progress line on a terminal only, as it always was: the run takes seconds, a pipe or the
   // journal is better without its frame count.
   const bool progress = o.progress && logging::progressDrawn();
@@ -95,15 +105,17 @@ int runDaemon(const DaemonOptions& o) {
     if (!bound) spdlog::warn("no progress line: {}", bound.error());
   }
   const std::string cost =
-      o.clock.cost == sched::ClockCost::Charged
+      o.real_time ? "monotonic (this machine's clock, in real time)"
+      : o.clock.cost == sched::ClockCost::Charged
           ? fmt::format("charged (work costs its CPU time, x{:.2f} for the target, {})",
                         clock_options.cpu_scale, unit->target.name)
       : o.clock.cost == sched::ClockCost::Modelled
           ? "modelled (each task run costs what the cost profile draws: the same trace from the "
             "same seed and profile)"
           : "free (work costs nothing: the same trace every run)";
-  std::printf("running %lld frames (%.3f s simulated) on the simulated clock, %s\n",
+  std::printf("running %lld frames (%.3f s%s) on the %s clock, %s\n",
               static_cast<long long>(frames), static_cast<double>(frames * period.count()) / 1e9,
+              o.real_time ? " in real time" : " simulated", o.real_time ? "host's" : "simulated",
               cost.c_str());
   exec.run(frames);
   if (progress) printProgress(frames, frames);

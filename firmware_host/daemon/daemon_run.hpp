@@ -20,6 +20,9 @@ struct DaemonOptions {
   // What computing costs on the simulated clock (issue 16): charged by default for the timing
   // figures, free for runs that must repeat bit for bit.
   sched::SimulatedClockOptions clock{sched::ClockCost::Charged, 1.0};
+  // The host's CLOCK_MONOTONIC instead (`clock` unused): the executive in real time, its
+  // real-time thread SCHED_FIFO where permitted.
+  bool real_time = false;
   const sched::CostProfile* costs = nullptr;  // --clock modelled
   std::string record_costs;                   // where to write the run's task costs, or ""
 };

@@ -82,7 +82,9 @@ int main(int argc, char** argv) {
   std::int64_t render_every = 0;
   int views = 0;
   sched::Nanos duration{};
-  sched::ClockCost clock_cost = sched::ClockCost::Charged;
+  // The simulated clock's cost rule, or the host's own clock (monotonic).
+  enum class ClockChoice { Charged, Free, Modelled, Monotonic };
+  ClockChoice clock_choice = ClockChoice::Charged;
   cli::HostPort console, tracker;
   std::uint32_t trigger_control = 0;
   args.option("--unit", "FILE", "unit description (YAML, see docs/unit_description.md)", unit_file,
@@ -112,13 +114,16 @@ int main(int argc, char** argv) {
               cli::parseDuration, cli::byDefault("10s"))
       .option("--clock", "COST",
               "--simulate: charged (work costs the CPU time it takes: whether the unit keeps "
-              "its frame), free (work costs nothing: the same trace every run) or modelled "
+              "its frame), free (work costs nothing: the same trace every run), modelled "
               "(each task run costs what --costs FILE draws for it: realistic and the same from "
-              "the same seed); default charged",
-              clock_cost,
-              cli::oneOf<sched::ClockCost>({{"charged", sched::ClockCost::Charged},
-                                            {"free", sched::ClockCost::Free},
-                                            {"modelled", sched::ClockCost::Modelled}}))
+              "the same seed) or monotonic (--mode timing: the executive paced by this machine's "
+              "clock in real time, the real-time thread SCHED_FIFO where permitted); "
+              "default charged",
+              clock_choice,
+              cli::oneOf<ClockChoice>({{"charged", ClockChoice::Charged},
+                                       {"free", ClockChoice::Free},
+                                       {"modelled", ClockChoice::Modelled},
+                                       {"monotonic", ClockChoice::Monotonic}}))
       .option("--costs", "FILE",
               "--clock modelled: what each task costs, as --record-costs wrote it", costs_file)
       .option("--record-costs", "FILE",
@@ -166,6 +171,20 @@ int main(int argc, char** argv) {
   // A unit's own clock is CLOCK_MONOTONIC: refused there rather than ignored.
   if (args.has("--clock") && !simulate)
     return args.refuse("--clock", "to be given with --simulate (hardware runs on CLOCK_MONOTONIC)");
+  const bool real_time = clock_choice == ClockChoice::Monotonic;
+  const sched::ClockCost clock_cost = clock_choice == ClockChoice::Free ? sched::ClockCost::Free
+                                      : clock_choice == ClockChoice::Modelled
+                                          ? sched::ClockCost::Modelled
+                                          : sched::ClockCost::Charged;
+  // The job in real time loses its scan's captures to the office's own simulation (the light
+  // transport takes several milliseconds a capture on this project's VM, the cameras deliver
+  // 120 a second): only the executive alone runs in real time for now (issue 16).
+  if (real_time && mode != "timing")
+    return args.refuse("--clock",
+                       "monotonic only with --mode timing (the simulated office "
+                       "cannot light its cameras' captures in real time here)");
+  if (real_time && !record_costs.empty())
+    return args.refuse("--record-costs", "to be given with a simulated clock, not monotonic");
   if (clock_cost == sched::ClockCost::Modelled && costs_file.empty())
     return args.refuse("--clock",
                        "charged or free, or modelled together with --costs FILE (a profile "
@@ -238,6 +257,7 @@ int main(int argc, char** argv) {
     opts.seed = seed;
     opts.progress = progress;
     opts.clock.cost = clock_cost;
+    opts.real_time = real_time;
     opts.costs = task_costs;
     opts.record_costs = record_costs;
     return host::runDaemon(opts);

@@ -21,6 +21,7 @@
 #include "hw/sim/sim_gpio.hpp"
 #include "hw/sim/sim_triggered_camera.hpp"
 #include "hw/sim/sim_v4l2_device.hpp"
+#include "sched/monotonic_clock.hpp"
 #include "sched/plan_builder.hpp"
 #include "sched/simulated_clock.hpp"
 
@@ -78,9 +79,14 @@ struct SimUnit::Impl final : UnitRunDevices {
 
   hw::UnitDescription unit;
   SimUnitOptions opt;
-  explicit Impl(sched::SimulatedClockOptions clock_options) : clock({}, clock_options) {}
+  explicit Impl(const SimUnitOptions& o)
+      : own_clock(o.real_time
+                      ? std::unique_ptr<sched::Clock>(new sched::MonotonicClock)
+                      : std::make_unique<sched::SimulatedClock>(sched::TimePoint{}, o.clock)),
+        clock(*own_clock) {}
 
-  sched::SimulatedClock clock;
+  std::unique_ptr<sched::Clock> own_clock;
+  sched::Clock& clock;
   std::unique_ptr<hw::sim::OfficeWorld> world;
   std::unique_ptr<hw::sim::LightTransport> light;
   std::unique_ptr<hw::sim::SimGpioChip> chip;
@@ -146,8 +152,11 @@ std::expected<std::unique_ptr<SimUnit>, std::string> SimUnit::create(
   same_devices.unit.clear();
   if (auto ok = hw::sim::checkAgainstUnit(same_devices, unit); !ok)
     return std::unexpected(ok.error());
-  auto impl = std::make_unique<Impl>(options.clock);
+  auto impl = std::make_unique<Impl>(options);
   impl->unit = std::move(unit);
+  // In real time the real-time thread asks for SCHED_FIFO as a unit's does (where it is not
+  // permitted the executive says so and goes on).
+  if (options.real_time) impl->unit.realtime.fifo = true;
   impl->opt = options;
   auto world = hw::sim::OfficeWorld::create(std::move(installation));
   if (!world) return std::unexpected(world.error());
@@ -520,7 +529,7 @@ const SimUnitOptions& SimUnit::options() const {
 const sched::SlotPlan& SimUnit::plan() const {
   return impl_->plan;
 }
-sched::SimulatedClock& SimUnit::clock() {
+sched::Clock& SimUnit::clock() {
   return impl_->clock;
 }
 hw::sim::OfficeWorld& SimUnit::world() {

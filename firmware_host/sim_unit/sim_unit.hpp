@@ -63,6 +63,10 @@ struct SimUnitOptions {
   // The unit's clock: free (nothing computed costs time; bit-exact runs) by default, charged for
   // the jobs that say whether the unit keeps its frame (DESIGN.md I11).
   sched::SimulatedClockOptions clock;
+  // The host's CLOCK_MONOTONIC instead of a simulated clock (`clock` is then unused): frame
+  // edges, triggers and exposures happen in real time, and whatever the office's simulation and
+  // the unit's work take is late or missed as it would be on a unit this slow.
+  bool real_time = false;
   // Modelled clock: what each task costs (a charged run's recording); the unit's seed draws.
   const sched::CostProfile* costs = nullptr;
 };
@@ -106,7 +110,7 @@ class SimUnit : public PlanRunner {
   const SimUnitOptions& options() const;
   const sched::SlotPlan& plan() const override;  // the unit's plan
   bool capturesImages() const override { return options().captures; }
-  sched::SimulatedClock& clock();
+  sched::Clock& clock();
   hw::sim::OfficeWorld& world();
   hw::sim::LightTransport& light();
   UnitStats stats() const;

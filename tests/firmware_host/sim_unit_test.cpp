@@ -132,6 +132,31 @@ TEST(SimUnit, CleanRunKeepsInvariantsAndPresentsEveryFrame) {
   EXPECT_EQ(last_valid[1], kFrames - 1);
 }
 
+// In real time (SimUnitOptions::real_time) the same unit runs on the host's CLOCK_MONOTONIC: the
+// frames take their real period, and whatever is late here is counted, never a wrong capture.
+TEST(SimUnit, RunsInRealTimeOnTheHostsClock) {
+  SimUnitOptions o = options(false);
+  o.real_time = true;
+  auto u = makeUnit(o);
+  EXPECT_FALSE(u->clock().simulated());
+  std::uint64_t valid_outside_slot = 0;
+  RunHooks hooks;
+  hooks.on_capture = [&](const MatchedCapture& c) {
+    if (c.valid && c.exposure.count() > 0 && !exposureInsideSlot(*u, c)) ++valid_outside_slot;
+  };
+  constexpr std::int64_t kFrames = 60;
+  const sched::TimePoint before = u->clock().now();
+  ASSERT_TRUE(u->run(kFrames, hooks));
+  const sched::Nanos took = u->clock().now() - before;
+  const UnitStats s = u->stats();
+  EXPECT_EQ(s.frames, kFrames);
+  EXPECT_GE(took.count(), kFrames * 16'000'000) << "60 frames at 60 Hz take a second";
+  EXPECT_GT(s.presents, 0u);
+  EXPECT_EQ(valid_outside_slot, 0u);
+  EXPECT_EQ(s.captures_valid + s.invalid_unlocked + s.invalid_late + s.invalid_unmatched,
+            s.captures);
+}
+
 // A hidden scan of the north wall's projector through the whole chain: triggers over GPIO,
 // frames over V4L2, matched, decoded by the hidden-scan stream.
 TEST(SimUnit, HiddenScanDecodesToTheTrueColumns) {

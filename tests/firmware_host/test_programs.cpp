@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <regex>
 #include <sstream>
 
 #include "tests/support/run_command.hpp"
@@ -73,6 +74,27 @@ TEST(Programs, DevicesReportsEveryKindOfDevice) {
   EXPECT_TRUE(r.exit_code == 0 || r.exit_code == 1) << r.out;
   for (const char* kind : {"v4l2", "libcamera", "gpio", "dlpc350", "kms"})
     EXPECT_NE(r.out.find(kind), std::string::npos) << kind << " missing from:\n" << r.out;
+}
+
+// --clock monotonic: the executive alone in real time, every frame accounted for (run or
+// skipped: how many it skips depends on this machine, so only that they add up is checked);
+// the job is refused (the simulated office cannot light its captures in real time).
+TEST(Programs, DaemonRunsTheExecutiveInRealTime) {
+  const std::string unit = (sourceDir() / "hw/units/default.yaml").string();
+  const std::string base = kProcamd + " --unit " + unit + " --simulate --clock monotonic";
+  auto r = runCommand(base + " --mode timing --duration 1s");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("running 60 frames (1.000 s in real time) on the host's clock"),
+            std::string::npos)
+      << r.out;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(r.out, m, std::regex(R"(frames (\d+) \(skipped (\d+)\))")))
+      << r.out;
+  EXPECT_EQ(std::stoi(m[1]) + std::stoi(m[2]), 60) << m[0];
+  auto job = runCommand(base + " --mode run --calib x.yml");
+  EXPECT_EQ(job.exit_code, 2) << job.out;
+  EXPECT_NE(job.out.find("--clock"), std::string::npos) << job.out;
+  EXPECT_NE(job.out.find("monotonic only with --mode timing"), std::string::npos) << job.out;
 }
 
 TEST(Programs, DaemonRunsTenSimulatedSecondsOnTheDefaultUnit) {
