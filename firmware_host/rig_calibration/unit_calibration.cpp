@@ -231,6 +231,11 @@ std::expected<UnitCalibrationResult, std::string> calibrateUnit(PlaneCapture& ca
   dopt.subpixel = opt.subpixel;
 
   // ---- Capture: every planned pose of every projector.
+  int poses_total = static_cast<int>(session.intrinsics_views.size()), poses = 0;
+  for (int p = 0; p < nproj; ++p) poses_total += std::max(session.views[p], 0);
+  auto posed = [&] {
+    if (opt.poses_done) opt.poses_done(++poses, poses_total);
+  };
   std::vector<View> views;
   for (int p = 0; p < nproj; ++p) {
     const auto& pd = unit.projectors[p];
@@ -280,6 +285,7 @@ std::expected<UnitCalibrationResult, std::string> calibrateUnit(PlaneCapture& ca
       }
       line.pop_back();
       say(line);
+      posed();
       views.push_back(std::move(view));
     }
   }
@@ -316,6 +322,7 @@ std::expected<UnitCalibrationResult, std::string> calibrateUnit(PlaneCapture& ca
     }
     line.pop_back();
     say(line);
+    posed();
     lens_views.push_back(std::move(view));
   }
 

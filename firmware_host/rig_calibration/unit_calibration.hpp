@@ -100,6 +100,9 @@ struct UnitCalibrationOptions {
   bool joint_refinement = true;
   vision::BundleOptions refinement;
   std::function<void(const std::string&)> progress;  // one line per view and per stage
+  // After each board pose is captured and decoded: poses done of all planned (coded and lens
+  // views together), for a count with an estimate of the time left.
+  std::function<void(int done, int total)> poses_done;
 };
 
 struct DeviceReport {

@@ -599,6 +599,7 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
   // and takes it back for the report's pictures.
   unit::releaseCurrentGlContext();
   auto ran = c.unit->run(end - start, hooks);
+  if (ran) c.progress.count("run", "frame", end - start, end - start);
   // What the run's last capture task collected after the last decode task, and every step left.
   for (; !to_decode.empty(); to_decode.pop_front()) stream->accept(to_decode.front());
   stream->runQueued();

@@ -17,8 +17,13 @@ std::expected<void, std::string> runScanStage(JobContext& c) {
   const double t0 = c.wallSeconds();
   const auto& calib = *c.calibration;
   unit::RigPlaneCapture capture(*c.unit);
-  auto scanned_sets = scanCalibratedProjectors(
-      capture, calib, [&](const std::string& what) { c.progress.update("scan", what); });
+  // Projectors scanned of those calibrated, counted as each one's scan begins.
+  std::int64_t to_scan = 0, scanning = 0;
+  for (const auto& p : calib.projectors) to_scan += p.calibrated ? 1 : 0;
+  auto scanned_sets = scanCalibratedProjectors(capture, calib, [&](const std::string& what) {
+    c.progress.count("scan", "projector", scanning++, to_scan);
+    c.progress.update("scan", what);
+  });
   if (!scanned_sets) return std::unexpected(scanned_sets.error());
   const auto& [scans, maps, scanned, planes, decoded, dropped, dropped_later] = *scanned_sets;
   c.progress.update("scan", "building the surface model");

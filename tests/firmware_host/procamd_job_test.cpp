@@ -96,6 +96,10 @@ TEST_F(ProcamdJob, RunFollowsTheBoardAndTheViewerSeesTheDesiredImage) {
   auto r = runCommand(base() + " --simulate --clock free --mode run --calib " + calib +
                       " --frames 420 --render-every 30 --out " + out.string());
   ASSERT_EQ(r.exit_code, 0) << r.out;
+  // Progress as counts in a pipe: the scan's projectors (all five calibrated in the true
+  // calibration), then the run's frames, to 100 %.
+  EXPECT_NE(r.out.find("[scan] projector 1 of 5 (20 %)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("[run] frame 420 of 420 (100 %)"), std::string::npos) << r.out;
   for (const char* f : {"report.md", "model.ply", "slot_timeline.png", "latency_histogram.png",
                         "viewer_0_corrected.png", "overlap.png", "depth_error_cam_left.png"})
     EXPECT_TRUE(std::filesystem::exists(out / f)) << f;
