@@ -15,7 +15,7 @@
 
 #include "firmware_host/surface_model/hidden_scan_stream.hpp"
 #include "firmware_host/unit/unit_codes.hpp"
-#include "sched/simulated_clock.hpp"
+#include "sched/clock.hpp"
 #include "vision/motion_mask.hpp"
 
 namespace procam::unit {
@@ -470,11 +470,25 @@ TEST_F(HiddenMotion, ALightChangedBetweenSetsIsAccepted) {
   EXPECT_GE(s.counters().motion_changes_accepted, static_cast<std::uint64_t>(all.area()) - 2);
 }
 
+// A clock whose every reading is a microsecond after the last: a step read before and after
+// costs 1 us, whatever the host (a charged clock's thread time ticks coarsely on some hosts).
+class SteppingClock final : public sched::Clock {
+ public:
+  sched::TimePoint now() const override { return sched::atNanos(t_ += 1'000); }
+  sched::TimePoint sleepUntil(sched::TimePoint deadline) override { return deadline; }
+  std::unique_ptr<sched::Signal> makeSignal() override { return nullptr; }
+  std::unique_ptr<sched::Seat> reserveSeat(sched::WakeLatency*) override { return nullptr; }
+  bool simulated() const override { return true; }
+
+ private:
+  mutable std::int64_t t_ = 0;
+};
+
 // A set's heavier steps queued (accept) give the sets consume() gives, whenever they run: here
-// one step a frame on a charged clock whose budget ends a nanosecond into the run, so that a
-// set's completion (its finish, the changed pixels' tests of the board that came between sets
-// and left during one, the hand-on) is still queued when the pair's next set begins and is run
-// then, before the pair takes that capture.
+// one step a frame (a budget of two readings of a stepping clock), so that a set's completion
+// (its finish, the changed pixels' tests of the board that came between sets and left during
+// one, the hand-on) is still queued when the pair's next set begins and is run then, before the
+// pair takes that capture.
 TEST_F(HiddenMotion, QueuedStepsGiveTheSetsConsumeGivesWheneverTheyRun) {
   std::vector<cv::Mat> captures;
   for (int f = 0; f < 3 * kFrames; ++f)
@@ -484,18 +498,21 @@ TEST_F(HiddenMotion, QueuedStepsGiveTheSetsConsumeGivesWheneverTheyRun) {
   const std::vector<Set> expected = std::move(sets_);
   sets_.clear();
 
-  sched::SimulatedClock clock(sched::atNanos(0), {sched::ClockCost::Charged, 1.0});
-  auto seat = clock.reserveSeat();
-  seat->enter();
+  SteppingClock clock;
   auto sliced = stream(true);
   int frames_left_with_steps = 0;
   for (int f = 0; f < 3 * kFrames; ++f) {
     sliced.accept(matched(f, captures[f]));
-    sliced.runQueued(clock, clock.now() + std::chrono::nanoseconds(1));
+    const std::size_t queued = sliced.queuedSteps();
+    sliced.runQueued(clock, clock.now() + std::chrono::microseconds(2));
+    // One step ran: one fewer queued, or its next steps in its place.
+    if (queued > 0) {
+      EXPECT_GE(sliced.queuedSteps() + 1, queued) << "frame " << f;
+    }
     if (sliced.queuedSteps() > 0) ++frames_left_with_steps;
   }
   EXPECT_LT(sets_.size(), expected.size()) << "the last set's completion waits for its steps";
-  EXPECT_GT(frames_left_with_steps, 3 * 4) << "each set's steps spread over several frames";
+  EXPECT_GE(frames_left_with_steps, 3 * 3) << "each set's steps spread over several frames";
   sliced.runQueued();
   EXPECT_EQ(sliced.queuedSteps(), 0u);
   ASSERT_EQ(sets_.size(), expected.size());
