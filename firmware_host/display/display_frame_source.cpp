@@ -179,6 +179,13 @@ std::expected<void, std::string> DisplayFrameSource::prime(std::int64_t frame,
   return {};
 }
 
+std::optional<DisplayFrameSource::Shown> DisplayFrameSource::lastPacked(int eye) const {
+  if (eye < 0 || eye >= static_cast<int>(drives_.size())) return std::nullopt;
+  const Drawn& d = drives_[static_cast<std::size_t>(eye)];
+  if (d.frame < 0 || d.drive.empty()) return std::nullopt;
+  return Shown{d.frame, d.gaze, &d.drive};
+}
+
 DisplayFrameSource::Counts DisplayFrameSource::counts() const {
   std::lock_guard lock(async_mu_);
   return counts_;

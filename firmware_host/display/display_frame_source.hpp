@@ -110,6 +110,15 @@ class DisplayFrameSource {
   };
   // A copy under the drawing lane's lock (the lane adds its drawings' time).
   Counts counts() const;
+  // The drawing last packed for an eye (mono: 0): the frame whose gaze it was drawn for, that
+  // gaze, its drive images. Nullopt before the first. The render task's thread only (render()
+  // replaces it).
+  struct Shown {
+    std::int64_t frame = -1;
+    Gaze gaze;
+    const std::vector<cv::Mat>* drive = nullptr;
+  };
+  std::optional<Shown> lastPacked(int eye) const;
   std::uint64_t renders() const { return counts_.renders; }
 
  private:

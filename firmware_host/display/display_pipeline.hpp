@@ -100,6 +100,7 @@ class DisplayPipeline {
   // The eye drawn for `frame` (mono, or the stereo eye of the frame's parity).
   render::PinholeView eyeView(const Gaze& gaze, std::int64_t frame) const;
   int eyeOf(std::int64_t frame) const { return options_.stereo ? static_cast<int>(frame & 1) : 0; }
+  bool stereo() const { return options_.stereo; }
 
   // Renders and packs frame `frame` of the plan for the viewer.
   std::expected<DisplayFrame, std::string> renderFrame(const Gaze& gaze, std::int64_t frame);

@@ -200,20 +200,18 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
     if (!eyes) return std::nullopt;
     return unit::Gaze{eyes->centre(), kGazeTarget};
   };
-  auto psnrFrom = [&](const std::optional<unit::Gaze>& gaze, std::int64_t frame,
-                      bool uncorrected) -> std::optional<ViewerFigures> {
+  auto psnrFrom = [&](const std::optional<unit::Gaze>& gaze, std::int64_t frame, bool uncorrected,
+                      const std::optional<unit::DisplayFrameSource::Shown>& shown =
+                          std::nullopt) -> std::optional<ViewerFigures> {
     if (!gaze) return std::nullopt;
     sched::UnchargedScope truth;  // the simulated eye: no unit computes it
     StageTimes::Scope timed(times, "viewer probes (PSNR)");
-    auto fig = probe.measure(*gaze, frame, uncorrected);
+    auto fig = probe.measure(*gaze, frame, uncorrected, shown);
     if (!fig) {
       failure = "run: viewer probe: " + fig.error();
       return std::nullopt;
     }
     return std::move(*fig);
-  };
-  auto psnrNow = [&](std::int64_t frame, bool uncorrected) {
-    return psnrFrom(gazeAt(frame), frame, uncorrected);
   };
 
   // One executive run for the whole stage (a new run would restart the frame lock, and the
@@ -426,7 +424,9 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
       }
     }
     if (next_probe < probes && now >= probe_at[static_cast<std::size_t>(next_probe)]) {
-      if (auto f = psnrNow(now, true)) walk.push_back(std::move(*f));
+      // Also what the display shows now: the last drawing packed, for the gaze of its frame.
+      if (auto f = psnrFrom(gazeAt(now), now, true, source.lastPacked(0)))
+        walk.push_back(std::move(*f));
       ++next_probe;
     }
     if (ev.move_at >= 0 && !ev.moved && now >= ev.move_at) {
@@ -627,14 +627,23 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
       static_cast<double>(c.unit->nextFrame() - start) / 60.0, dopt.eye_size.width,
       dopt.eye_size.height, c.wallSeconds() - t0);
   md +=
-      "| frame | eye (mm) | corrected PSNR (dB) | uncorrected PSNR (dB) | covered px | "
-      "scanning on/off max (levels) |\n|---|---|---|---|---|---|\n";
+      "Corrected PSNR is that of a drawing made for the eye's position at the frame; 'shown' that "
+      "of the picture the display was packing then, drawn for where the eye was some frames "
+      "before (the display redraws when the head has moved 100 mm, at the --render-every "
+      "cadence or when the display changed, and a redraw takes frames of its own): the error "
+      "the viewer sees until the next drawing.\n\n"
+      "| frame | eye (mm) | corrected PSNR (dB) | shown PSNR (dB) | shown drawn frames before | "
+      "uncorrected PSNR (dB) | covered px | scanning on/off max (levels) |\n"
+      "|---|---|---|---|---|---|---|---|\n";
   for (const auto& w : walk)
-    md +=
-        formatNumbers("| %.0f | (%.0f, %.0f, %.0f) ", static_cast<double>(w.frame - start),
-                      w.eye_mm[0], w.eye_mm[1], w.eye_mm[2]) +
-        formatNumbers("| %.1f | %.1f | %.0f | %.3f |\n", w.corrected.psnr_db, w.uncorrected.psnr_db,
-                      static_cast<double>(w.corrected.pixels), w.scanning.max_levels);
+    md += formatNumbers("| %.0f | (%.0f, %.0f, %.0f) ", static_cast<double>(w.frame - start),
+                        w.eye_mm[0], w.eye_mm[1], w.eye_mm[2]) +
+          formatNumbers("| %.1f ", w.corrected.psnr_db) +
+          (w.shown ? formatNumbers("| %.1f | %.0f ", w.shown->psnr_db,
+                                   static_cast<double>(w.frame - w.shown_drawn_for))
+                   : std::string("| - | - ")) +
+          formatNumbers("| %.1f | %.0f | %.3f |\n", w.uncorrected.psnr_db,
+                        static_cast<double>(w.corrected.pixels), w.scanning.max_levels);
   c.report.section("The viewer's image against the desired image", md);
   for (std::size_t i = 0; i < walk.size(); ++i) {
     auto r = c.report.picture(c.out, "viewer_" + std::to_string(i) + "_corrected.png",

@@ -45,9 +45,10 @@ void accumulate(cv::Mat& sum, const cv::Mat& img) {
 }
 }  // namespace
 
-std::expected<ViewerFigures, std::string> ViewerProbe::measure(const unit::Gaze& gaze,
-                                                               std::int64_t frame,
-                                                               bool with_uncorrected) {
+std::expected<ViewerFigures, std::string> ViewerProbe::measure(
+    const unit::Gaze& gaze, std::int64_t frame, bool with_uncorrected,
+    const std::optional<unit::DisplayFrameSource::Shown>& shown) {
+  const bool with_shown = shown && shown->drive != nullptr && !display_->stereo();
   const cv::Size eye_size = display_->eyeView(gaze, frame).size();
   const cv::Mat white(eye_size, CV_8UC3, cv::Scalar::all(255));
   const std::vector<cv::Mat> black = uniformDrive(0);
@@ -56,7 +57,7 @@ std::expected<ViewerFigures, std::string> ViewerProbe::measure(const unit::Gaze&
   out.frame = frame;
   // The pictures per eye (stereo alternates them by frame; mono draws once).
   std::array<std::optional<unit::DisplayDrives>, 2> content, whites;
-  cv::Mat desired, content_sum, white_sum, black_sum, unc_sum, unc_white_sum;
+  cv::Mat desired, content_sum, white_sum, black_sum, unc_sum, unc_white_sum, shown_sum;
   cv::Mat on_first, off_first, white_first, black_first;
   std::vector<cv::Mat> unc_drive;
   const std::vector<cv::Mat> full = uniformDrive(255);
@@ -90,6 +91,11 @@ std::expected<ViewerFigures, std::string> ViewerProbe::measure(const unit::Gaze&
     accumulate(content_sum, *c);
     accumulate(white_sum, *w);
     accumulate(black_sum, *b);
+    if (with_shown) {
+      auto seen = look(*shown->drive, gaze, f);
+      if (!seen) return std::unexpected(seen.error());
+      accumulate(shown_sum, *seen);
+    }
     if (with_uncorrected) {
       if (unc_drive.empty())
         for (int j = 0; j < display_->projectorCount(); ++j)
@@ -110,6 +116,11 @@ std::expected<ViewerFigures, std::string> ViewerProbe::measure(const unit::Gaze&
   const cv::Mat want = unit::greyLevels(unit::desiredLinear(desired));
   const cv::Mat seen = unit::greyLevels(unit::viewerLinear(content_sum, white_sum, black_sum));
   out.corrected = unit::psnr(seen, want, mask);
+  if (with_shown) {
+    out.shown = unit::psnr(unit::greyLevels(unit::viewerLinear(shown_sum, white_sum, black_sum)),
+                           want, mask);
+    out.shown_drawn_for = shown->frame;
+  }
   out.corrected_side_by_side = unit::sideBySide(seen, want, mask);
   if (with_uncorrected) {
     const cv::Mat seen_unc =

@@ -12,10 +12,12 @@
 // the CPU for each frame averaged; the eye's rays are cast once per probe, not once per image.
 #include <expected>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include <opencv2/core.hpp>
 
+#include "firmware_host/display/display_frame_source.hpp"
 #include "firmware_host/display/display_pipeline.hpp"
 #include "firmware_host/ground_truth/display_eye_cache.hpp"
 #include "firmware_host/ground_truth/viewer_metrics.hpp"
@@ -27,7 +29,11 @@ struct ViewerFigures {
   cv::Vec3d eye_mm;
   std::int64_t frame = 0;
   unit::PsnrFigures corrected, uncorrected;
-  unit::GreyDifference scanning;                             // scanning on against off, one frame
+  // The picture the display last packed (measure()'s `shown`), drawn for an earlier gaze while
+  // a redraw is on its way, seen from this one: the error a pending redraw leaves.
+  std::optional<unit::PsnrFigures> shown;
+  std::int64_t shown_drawn_for = -1;  // the frame whose gaze that picture was drawn for
+  unit::GreyDifference scanning;      // scanning on against off, one frame
   cv::Mat corrected_side_by_side, uncorrected_side_by_side;  // CV_8UC3, for the report
 };
 
@@ -42,8 +48,10 @@ class ViewerProbe {
   ViewerProbe(hw::sim::OfficeWorld& world, unit::DisplayPipeline& display, cv::Mat content,
               double desktop_distance_mm, int frames = 4);
 
-  std::expected<ViewerFigures, std::string> measure(const unit::Gaze& gaze, std::int64_t frame,
-                                                    bool with_uncorrected);
+  // `shown`, when given (mono displays): also the figure of that drawing's drive images.
+  std::expected<ViewerFigures, std::string> measure(
+      const unit::Gaze& gaze, std::int64_t frame, bool with_uncorrected,
+      const std::optional<unit::DisplayFrameSource::Shown>& shown = std::nullopt);
   std::expected<BlendFigures, std::string> blend(const unit::Gaze& gaze, std::int64_t frame);
   // After a recalibration the unit builds a new display pipeline.
   void setDisplay(unit::DisplayPipeline& display) { display_ = &display; }

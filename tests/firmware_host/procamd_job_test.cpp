@@ -107,15 +107,22 @@ TEST_F(ProcamdJob, RunFollowsTheBoardAndTheViewerSeesTheDesiredImage) {
   std::printf("%s\n", report.c_str());  // the figures, in the test log
   EXPECT_NE(report.find("all timing invariants (I1-I7) hold"), std::string::npos) << report;
   EXPECT_NE(report.find("display frames missed: 0"), std::string::npos) << report;
-  // Each walk row: | frame | (x, y, z) | corrected | uncorrected | covered | on/off |
-  const std::regex row(R"(\| \d+ \| \([^)]*\) \| ([0-9.]+) \| ([0-9.]+) \| \d+ \| ([0-9.]+) \|)");
+  // Each walk row: | frame | (x, y, z) | corrected | shown | shown's age | uncorrected |
+  // covered | on/off |
+  const std::regex row(
+      R"(\| (\d+) \| \([^)]*\) \| ([0-9.]+) \| ([0-9.]+) \| (\d+) \| ([0-9.]+) \| \d+ \| ([0-9.]+) \|)");
   int rows = 0;
   for (auto it = std::sregex_iterator(report.begin(), report.end(), row);
        it != std::sregex_iterator(); ++it, ++rows) {
-    const double corrected = std::stod((*it)[1]), uncorrected = std::stod((*it)[2]);
+    const double corrected = std::stod((*it)[2]), shown = std::stod((*it)[3]);
+    const double uncorrected = std::stod((*it)[5]);
     EXPECT_GE(corrected, 28.0) << it->str();
+    // The picture shown was drawn for an earlier eye position: no better than a fresh one.
+    EXPECT_GE(shown, 28.0) << it->str();
+    EXPECT_LE(shown, corrected + 0.2) << it->str();
+    EXPECT_LE(std::stoi((*it)[4]), std::stoi((*it)[1])) << "drawn before the run: " << it->str();
     EXPECT_LT(uncorrected, corrected) << it->str();
-    EXPECT_LT(std::stod((*it)[3]), 1.0) << "scanning visible: " << it->str();
+    EXPECT_LT(std::stod((*it)[6]), 1.0) << "scanning visible: " << it->str();
   }
   EXPECT_GE(rows, 2) << report;
   EXPECT_NE(report.find("Model correct again"), std::string::npos) << report;
