@@ -4,6 +4,8 @@
 // driver EGL finds (Mesa's llvmpipe on the CI machine). Compared in the same run:
 //  - TwoPass: one frame as procam renders it (pass 1 once, pass 2 + composite per projector,
 //    packing into the atlas);
+//  - JobDrawing: the drawing procamd's job makes (both passes, the drive images read back; the
+//    job packs every frame on the CPU from the last drawing);
 //  - SceneAgainPerProjector: the conventional way the seed compares with, the scene rendered
 //    again for every projector (pass 1 five times, each followed by that projector's pass 2);
 //  - SceneFromEachProjector: for scale, the scene alone drawn once from each projector's view
@@ -166,6 +168,25 @@ void BM_TwoPass(benchmark::State& state) {
   report(state, *s);
 }
 
+// The drawing procamd's job makes (DisplayPipeline::renderDrives on its drawing lane): both
+// passes, then each projector's drive image read back for the CPU packer, which packs every
+// frame from the last drawing (display_pack_bench times that part).
+void BM_JobDrawing(benchmark::State& state) {
+  Setup* s = setup();
+  if (s == nullptr) {
+    state.SkipWithError("no renderer (see stderr)");
+    return;
+  }
+  for (auto _ : state) {
+    auto ok = s->renderer->renderDesired(s->eye);
+    if (ok) ok = s->renderer->renderProjectors();
+    if (!ok) state.SkipWithError(ok.error().c_str());
+    for (int j = 0; j < s->renderer->projectorCount(); ++j)
+      benchmark::DoNotOptimize(s->renderer->driveImage(j).data);
+  }
+  report(state, *s);
+}
+
 void BM_SceneAgainPerProjector(benchmark::State& state) {
   Setup* s = setup();
   if (s == nullptr) {
@@ -243,6 +264,7 @@ BENCHMARK_CAPTURE(BM_Stage, packing_5_projectors, Stage::kPack)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 BENCHMARK(BM_TwoPass)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+BENCHMARK(BM_JobDrawing)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 BENCHMARK(BM_SceneAgainPerProjector)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 BENCHMARK(BM_SceneFromEachProjector)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 
