@@ -1,6 +1,8 @@
 #include "firmware_host/daemon/signals.hpp"
 
+#include <unistd.h>
 #include <atomic>
+
 #include <csignal>
 
 namespace procam::host {
@@ -12,8 +14,10 @@ std::atomic<bool> g_stop{false};
 std::atomic<bool> g_reload{false};
 static_assert(std::atomic<bool>::is_always_lock_free);
 
-extern "C" void onStopSignal(int) {
-  g_stop.store(true, std::memory_order_relaxed);
+// A second stop signal ends the process at once (the first one's clean stop may be stuck in a
+// capture or a long computation): _exit is async-signal-safe, 128 + the signal as a shell says.
+extern "C" void onStopSignal(int sig) {
+  if (g_stop.exchange(true, std::memory_order_relaxed)) _exit(128 + sig);
 }
 extern "C" void onReloadSignal(int) {
   g_reload.store(true, std::memory_order_relaxed);

@@ -236,6 +236,11 @@ std::expected<UnitCalibrationResult, std::string> calibrateUnit(PlaneCapture& ca
   auto posed = [&] {
     if (opt.poses_done) opt.poses_done(++poses, poses_total);
   };
+  auto stopped = [&] { return opt.stop && opt.stop(); };
+  auto stopMessage = [&] {
+    return "stopped after " + std::to_string(poses) + " of " +
+           std::to_string(poses_total) + " board poses, nothing calibrated";
+  };
   std::vector<View> views;
   for (int p = 0; p < nproj; ++p) {
     const auto& pd = unit.projectors[p];
@@ -254,6 +259,7 @@ std::expected<UnitCalibrationResult, std::string> calibrateUnit(PlaneCapture& ca
     if (!frames) return std::unexpected("calibrate: " + frames.error());
     const std::vector<cv::Mat> planes = vision::renderSequence(*spec, *frames);
     for (int v = 0; v < session.views[p]; ++v) {
+      if (stopped()) return std::unexpected(stopMessage());
       View view;
       view.projector = p;
       view.name = pd.name + "#" + std::to_string(v + 1);
@@ -298,6 +304,7 @@ std::expected<UnitCalibrationResult, std::string> calibrateUnit(PlaneCapture& ca
       return std::unexpected("calibrate: lens view " + std::to_string(i + 1) +
                              ": expected a projector index below " + std::to_string(nproj) +
                              " and a way to place the board");
+    if (stopped()) return std::unexpected(stopMessage());
     LensViewData view;
     view.name = "lens#" + std::to_string(i + 1);
     if (auto placed = session.place_intrinsics(static_cast<int>(i)); !placed)

@@ -103,6 +103,9 @@ struct UnitCalibrationOptions {
   // After each board pose is captured and decoded: poses done of all planned (coded and lens
   // views together), for a count with an estimate of the time left.
   std::function<void(int done, int total)> poses_done;
+  // Asked before each board pose; true stops the calibration there (an error saying so, nothing
+  // calibrated): a signal's clean stop.
+  std::function<bool()> stop;
 };
 
 struct DeviceReport {

@@ -64,6 +64,7 @@ std::expected<void, std::string> runCalibrateStage(JobContext& c) {
   unit::UnitCalibrationOptions opt;
   opt.camera0_world_to_device = unit::surveyedCamera0(world);
   opt.progress = [&](const std::string& line) { c.progress.update("calibrate", line); };
+  opt.stop = stopRequested;
   opt.poses_done = [&](int done, int total) {
     c.progress.count("calibrate", "board pose", done, total);
   };

@@ -530,6 +530,8 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
     stream->runQueued(*run.clock, run.budget_end);
   };
   hooks.on_diagnostics = [&](const unit::UnitStats&) {
+    // A signal ends the run after the frame in progress (and the report says where).
+    if (stopRequested()) c.unit->requestStop();
     if (!failure.empty() || stopRequested()) return;
     c.progress.count("run", "frame", rendered_frame - start, end - start);
     // One update at a time: the sets decoded meanwhile wait for the next.
@@ -548,6 +550,7 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
   using WallClock = std::chrono::steady_clock;
   hooks.on_render = [&](const unit::RenderRequest& req) {
     // After an error or a stop nothing more is drawn: the projectors keep their last frame.
+    if (stopRequested()) c.unit->requestStop();
     if (!failure.empty() || stopRequested()) return;
     const auto w0 = WallClock::now();
     rendered_frame = req.frame;
@@ -599,7 +602,7 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
   // and takes it back for the report's pictures.
   unit::releaseCurrentGlContext();
   auto ran = c.unit->run(end - start, hooks);
-  if (ran) c.progress.count("run", "frame", end - start, end - start);
+  if (ran) c.progress.count("run", "frame", c.unit->nextFrame() - start, end - start);
   // What the run's last capture task collected after the last decode task, and every step left.
   for (; !to_decode.empty(); to_decode.pop_front()) stream->accept(to_decode.front());
   stream->runQueued();

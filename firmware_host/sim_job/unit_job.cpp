@@ -173,14 +173,24 @@ int runUnitJob(const UnitJobOptions& o) {
       done = std::unexpected("--record-costs: " + w.error());
   }
   if (auto r = reportTiming(c); !r && done) done = std::unexpected(r.error());
-  if (!done) c.report.section("Stopped by an error", done.error() + "\n");
-  if (stopRequested()) c.report.section("Stopped", "A signal asked the unit to stop.\n");
+  // A signal's stop is not an error: the stage it ended says where (its message when it ended
+  // one that had not finished), and nothing says done.
+  const bool stopped = stopRequested();
+  if (!done && !stopped) c.report.section("Stopped by an error", done.error() + "\n");
+  if (stopped)
+    c.report.section("Stopped", "A signal asked the unit to stop" +
+                                    (done ? std::string(".") : ": " + done.error() + ".") + "\n");
   char tail[128];
   std::snprintf(tail, sizeof tail, "%.1f s wall in all.\n", c.wallSeconds());
   c.report.section("Run", tail);
   if (auto r = c.report.write(c.out); !r) {
     spdlog::error("{}", r.error());
     return cli::kExitFailure;
+  }
+  if (stopped) {
+    std::printf("procamd: stopped by a signal after %.1f s%s; report: %s\n", c.wallSeconds(),
+                done ? "" : (" (" + done.error() + ")").c_str(), (o.out_dir / "report.md").c_str());
+    return cli::kExitOk;
   }
   if (!done) {
     spdlog::error("{}", done.error());

@@ -2,6 +2,7 @@
 // simulated default unit.
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 #include <regex>
 #include <sstream>
@@ -95,6 +96,46 @@ TEST(Programs, DaemonRunsTheExecutiveInRealTime) {
   EXPECT_EQ(job.exit_code, 2) << job.out;
   EXPECT_NE(job.out.find("--clock"), std::string::npos) << job.out;
   EXPECT_NE(job.out.find("monotonic only with --mode timing"), std::string::npos) << job.out;
+}
+
+// A signal during the job's calibration stops it before the next board pose: exit 0, a stop message
+// naming the stage and how far it got, a report that says so, no calibration written, and
+// nothing saying "done". A second signal ends the process at once (128 + its number).
+TEST(Programs, DaemonStopsOnASignalAndSaysWhere) {
+  const auto dir = std::filesystem::temp_directory_path() / "procam_programs_signal";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string unit = (sourceDir() / "hw/units/default.yaml").string();
+  // The shell starts the job, waits for its first board pose, then sends `signals`.
+  auto stopWith = [&](const std::string& name, const std::string& signals) {
+    const auto out = dir / name, log = dir / (name + ".log");
+    return runCommand(
+        "sh -c '" + kProcamd + " --unit " + unit + " --simulate --clock free --mode all --out " +
+        out.string() + " > " + log.string() +
+        " 2>&1 & pid=$!; n=0; until grep -q \"board pose 1 of\" " + log.string() +
+        "; do kill -0 $pid || break; sleep 0.1; n=$((n+1)); [ $n -lt 1200 ] || break; done; " +
+        signals + "; wait $pid; echo rc=$?; cat " + log.string() + "'");
+  };
+  auto once = stopWith("once", "kill -TERM $pid");
+  EXPECT_NE(once.out.find("rc=0"), std::string::npos) << once.out;
+  EXPECT_NE(once.out.find("procamd: stopped by a signal after"), std::string::npos) << once.out;
+  EXPECT_NE(once.out.find("calibrate: stopped after "), std::string::npos) << once.out;
+  EXPECT_EQ(once.out.find("done in"), std::string::npos) << once.out;
+  EXPECT_FALSE(std::filesystem::exists(dir / "once" / "calibration.yml"));
+  std::ifstream report(dir / "once" / "report.md");
+  std::stringstream text;
+  text << report.rdbuf();
+  EXPECT_NE(text.str().find("A signal asked the unit to stop: calibrate: stopped after"),
+            std::string::npos)
+      << text.str();
+  // TERM and INT (two of one kind may merge while the first is pending; pending ones are taken
+  // in either order): 128 + the second one's number.
+  auto twice = stopWith("twice", "kill -TERM $pid; kill -INT $pid");
+  EXPECT_TRUE(twice.out.find("rc=130") != std::string::npos ||
+              twice.out.find("rc=143") != std::string::npos)
+      << twice.out;
+  EXPECT_EQ(twice.out.find("procamd: stopped by a signal"), std::string::npos) << twice.out;
+  std::filesystem::remove_all(dir);
 }
 
 TEST(Programs, DaemonRunsTenSimulatedSecondsOnTheDefaultUnit) {
