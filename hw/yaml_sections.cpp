@@ -1,17 +1,12 @@
 #include "hw/yaml_sections.hpp"
 
-#include <cerrno>
-#include <cstring>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
+
+#include "vision/input_file.hpp"
+#include "vision/input_limits.hpp"
+#include "vision/nesting_depth.hpp"
 
 namespace procam::hw {
-namespace {
-
-constexpr std::uintmax_t kMaxFileBytes = 1 << 20;
-
-}  // namespace
 
 bool isName(const std::string& s) {
   if (s.empty() || s.size() > 64) return false;
@@ -25,21 +20,7 @@ bool isName(const std::string& s) {
 
 std::expected<std::string, std::string> readDescriptionFile(const std::string& path,
                                                             const std::string& expected) {
-  auto fail = [&](const std::string& why) {
-    return std::unexpected(path + ": " + why + ": expected " + expected);
-  };
-  std::error_code ec;
-  const auto status = std::filesystem::status(path, ec);
-  if (ec) return fail("cannot read (" + ec.message() + ")");
-  if (std::filesystem::is_directory(status)) return fail("is a directory");
-  const auto size = std::filesystem::file_size(path, ec);
-  if (!ec && size > kMaxFileBytes) return fail("is " + std::to_string(size) + " bytes, over 1 MiB");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return fail("cannot read (" + std::string(std::strerror(errno)) + ")");
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) return fail("cannot read (" + std::string(std::strerror(errno)) + ")");
-  return text.str();
+  return vision::readInputFile(path, vision::InputKind::kDescription, expected);
 }
 
 std::string resolveIn(const std::string& folder, const std::string& path) {
@@ -60,6 +41,14 @@ std::string resolveIn(const std::string& folder, const std::string& path) {
 void parseDocument(const std::string& text, Diagnostics& diag, const std::string& empty_expected,
                    const std::string& readable_expected,
                    const std::function<void(MapReader&)>& read) {
+  // yaml-cpp guards its own recursion (2,000 levels); this refuses sooner, with procam's words.
+  const vision::NestingScan scan = vision::scanYamlNesting(text, vision::kMaxNestingDepth);
+  if (scan.tooDeep()) {
+    diag.addAt(scan.line, "nesting",
+               "more than " + std::to_string(vision::kMaxNestingDepth) + " levels deep",
+               "at most " + std::to_string(vision::kMaxNestingDepth) + " levels of maps and lists");
+    return;
+  }
   try {
     const std::vector<YAML::Node> docs = YAML::LoadAll(text);
     if (docs.empty() || (docs.size() == 1 && docs[0].IsNull())) {

@@ -19,7 +19,8 @@ namespace procam::hw {
 bool isName(const std::string& s);
 inline constexpr const char* kNameExpected = "a name of 1 to 64 letters, digits, '_', '-' or '.'";
 
-// The text of a description file of at most 1 MiB, or "PATH: why: expected <expected>".
+// The text of a description file (vision::readInputFile: a regular file of at most
+// kMaxDescriptionBytes), or "PATH: why: expected <expected>".
 std::expected<std::string, std::string> readDescriptionFile(const std::string& path,
                                                             const std::string& expected);
 

@@ -4,6 +4,7 @@
 #include <system_error>
 #include "vision/atomic_file.hpp"
 #include "vision/calib_format.hpp"
+#include "vision/storage_file.hpp"
 
 #include <opencv2/core/persistence.hpp>
 
@@ -32,8 +33,9 @@ struct Reader {
     cv::Mat m;
     try {
       n >> m;
-    } catch (const cv::Exception& e) {
-      return Err(where(parent, key) + " is not a matrix: " + e.what());
+    } catch (const cv::Exception&) {
+      return Err(where(parent, key) +
+                 " is not a matrix, expected an opencv-matrix with rows, cols, dt and data");
     }
     if (m.empty() || m.channels() != 1)
       return Err(where(parent, key) + " is not a single-channel matrix");
@@ -222,8 +224,8 @@ std::expected<void, std::string> writeStorage(const std::filesystem::path& path,
             return Err(detail::format("{}: cannot open for writing", tmp.string()));
           body(fs);
           fs.release();
-        } catch (const cv::Exception& e) {
-          return Err(detail::format("{}: write failed: {}", path.string(), e.what()));
+        } catch (const cv::Exception&) {
+          return Err(path.string() + ": cannot be written: expected a writable folder");
         }
         return {};
       });
@@ -247,15 +249,16 @@ const char* layoutName(CalibrationLayout layout) {
 
 std::expected<LoadedCalibration, std::string> readCalibration(const std::filesystem::path& path) {
   const std::string file = path.string();
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) return Err(file + ": no such calibration file");
+  auto fs = openStorageFile(path, InputKind::kCalibration,
+                            "a calibration file (OpenCV FileStorage YAML, XML or JSON, at most " +
+                                byteSize(maxBytes(InputKind::kCalibration)) + ")");
+  if (!fs) return Err(fs.error());
   try {
-    cv::FileStorage fs(file, cv::FileStorage::READ);
-    if (!fs.isOpened())
-      return Err(file + ": not an OpenCV FileStorage file (YAML, XML or JSON) or unreadable");
-    return readOpened(fs, file);
-  } catch (const cv::Exception& e) {
-    return Err(file + ": cannot parse: " + e.what());
+    return readOpened(*fs, file);
+  } catch (const cv::Exception&) {
+    return Err(file +
+               ": a field OpenCV cannot convert: expected the fields of a layout procam "
+               "reads (docs/calibration.md)");
   }
 }
 

@@ -8,6 +8,8 @@
 
 #include <opencv2/core/persistence.hpp>
 
+#include "vision/storage_file.hpp"
+
 namespace procam::vision {
 
 namespace {
@@ -194,10 +196,11 @@ std::string frameName(const FrameTag& tag) {
 
 std::expected<SequenceFile, std::string> readSequenceFile(const std::filesystem::path& path) {
   const std::string name = path.string();
+  auto opened = openStorageFile(path, InputKind::kLayout,
+                                "a sequence file (OpenCV YAML or XML, as procam patterns writes)");
+  if (!opened) return std::unexpected(opened.error());
+  const cv::FileStorage& fs = *opened;
   try {
-    cv::FileStorage fs(name, cv::FileStorage::READ);
-    if (!fs.isOpened())
-      return std::unexpected(name + ": cannot open, expected an OpenCV YAML or XML file");
     SequenceFile out;
     const cv::FileNode frames = fs["frames"];
     if (frames.isSeq()) {
@@ -247,9 +250,10 @@ std::expected<SequenceFile, std::string> readSequenceFile(const std::filesystem:
       out.code = p;
     }
     return out;
-  } catch (const cv::Exception& e) {
-    return std::unexpected(name + ": not a readable sequence file (" + e.msg +
-                           "), expected OpenCV YAML or XML");
+  } catch (const cv::Exception&) {
+    return std::unexpected(name +
+                           ": a field OpenCV cannot convert: expected 'frames' strings and "
+                           "whole numbers as procam patterns writes them");
   }
 }
 

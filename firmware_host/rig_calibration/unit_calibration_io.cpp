@@ -6,6 +6,7 @@
 #include <opencv2/core/persistence.hpp>
 
 #include "vision/atomic_file.hpp"
+#include "vision/storage_file.hpp"
 
 namespace procam::unit {
 namespace {
@@ -158,8 +159,8 @@ std::expected<void, std::string> writeUnitCalibration(const std::filesystem::pat
           for (const auto& d : calibration.projectors) writeDevice(fs, d);
           fs << "]";
           fs.release();
-        } catch (const cv::Exception& e) {
-          return Err(path.string() + ": writing failed: " + e.what());
+        } catch (const cv::Exception&) {
+          return Err(path.string() + ": cannot be written: expected a writable folder");
         }
         return {};
       });
@@ -167,23 +168,22 @@ std::expected<void, std::string> writeUnitCalibration(const std::filesystem::pat
 
 std::expected<UnitCalibration, std::string> readUnitCalibration(const std::filesystem::path& path) {
   Reader r{path.string()};
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec))
-    return Err(path.string() + ": not a file, expected a unit calibration (YAML)");
-  cv::FileStorage fs;
-  try {
-    if (!fs.open(path.string(), cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML))
-      return Err(path.string() + ": cannot be read as OpenCV FileStorage YAML");
-  } catch (const cv::Exception& e) {
-    return Err(path.string() + ": not OpenCV FileStorage YAML: " + e.what());
-  }
+  auto fs = vision::openStorageFile(path, vision::InputKind::kCalibration,
+                                    "a unit calibration (OpenCV FileStorage YAML)");
+  if (!fs) return Err(fs.error());
   UnitCalibration out;
-  auto cams = r.devices(fs, "cameras");
-  if (!cams) return Err(cams.error());
-  auto projs = r.devices(fs, "projectors");
-  if (!projs) return Err(projs.error());
-  out.cameras = std::move(*cams);
-  out.projectors = std::move(*projs);
+  try {
+    auto cams = r.devices(*fs, "cameras");
+    if (!cams) return Err(cams.error());
+    auto projs = r.devices(*fs, "projectors");
+    if (!projs) return Err(projs.error());
+    out.cameras = std::move(*cams);
+    out.projectors = std::move(*projs);
+  } catch (const cv::Exception&) {
+    return Err(path.string() +
+               ": a field OpenCV cannot convert: expected the fields of a unit "
+               "calibration (docs/unit_calibration.md)");
+  }
   return out;
 }
 

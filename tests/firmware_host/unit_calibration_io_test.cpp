@@ -161,7 +161,7 @@ void expectMessage(const std::expected<UnitCalibration, std::string>& r,
 
 TEST_F(UnitCalibrationIo, BadFilesNameFileFieldValueAndExpectation) {
   expectMessage(readUnitCalibration(dir_ / "absent.yaml"), dir_ / "absent.yaml",
-                {"not a file", "expected"});
+                {"cannot read", "expected"});
   {
     const auto p = write("garbage.yaml", "%YAML:1.0\n---\ncameras: [ {name: a\n");
     expectMessage(readUnitCalibration(p), p, {"YAML"});
