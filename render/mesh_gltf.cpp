@@ -17,6 +17,10 @@
 #include <opencv2/imgproc.hpp>
 
 #include "render/mesh_io.hpp"
+#include "vision/image_file.hpp"
+#include "vision/input_file.hpp"
+#include "vision/input_limits.hpp"
+#include "vision/nesting_depth.hpp"
 
 namespace procam::render {
 namespace {
@@ -27,7 +31,8 @@ using Result = std::expected<std::vector<float>, std::string>;
 Result readFloats(const tinygltf::Model& model, int index, int components,
                   const std::string& what) {
   if (index < 0 || index >= static_cast<int>(model.accessors.size()))
-    return std::unexpected(what + ": accessor " + std::to_string(index) + " does not exist");
+    return std::unexpected(what + ": accessor " + std::to_string(index) +
+                           " does not exist: expected one of the file's accessors");
   const tinygltf::Accessor& a = model.accessors[static_cast<std::size_t>(index)];
   if (a.sparse.isSparse)
     return std::unexpected(what + ": sparse accessor " + std::to_string(index) +
@@ -38,24 +43,29 @@ Result readFloats(const tinygltf::Model& model, int index, int components,
                            std::to_string(have) + " components, expected " +
                            std::to_string(components));
   if (a.bufferView < 0 || a.bufferView >= static_cast<int>(model.bufferViews.size()))
-    return std::unexpected(what + ": accessor " + std::to_string(index) + " has no buffer view");
+    return std::unexpected(what + ": accessor " + std::to_string(index) +
+                           " has no buffer view: expected one of the file's");
   const tinygltf::BufferView& bv = model.bufferViews[static_cast<std::size_t>(a.bufferView)];
   if (bv.buffer < 0 || bv.buffer >= static_cast<int>(model.buffers.size()))
     return std::unexpected(what + ": buffer view " + std::to_string(a.bufferView) +
-                           " names no buffer");
+                           " names no buffer: expected one of the file's");
   const std::vector<unsigned char>& data = model.buffers[static_cast<std::size_t>(bv.buffer)].data;
   const int size = tinygltf::GetComponentSizeInBytes(static_cast<std::uint32_t>(a.componentType));
   const int stride = a.ByteStride(bv);
   if (size <= 0 || stride <= 0)
     return std::unexpected(what + ": accessor " + std::to_string(index) + " component type " +
                            std::to_string(a.componentType) + ", expected a glTF scalar type");
-  const std::size_t base = bv.byteOffset + a.byteOffset;
-  if (a.count > 0 &&
-      base + (a.count - 1) * static_cast<std::size_t>(stride) + std::size_t(have * size) >
-          data.size())
+  // In that order, so no sum can wrap: the offsets, then the last element, inside the buffer.
+  const std::size_t element = std::size_t(have) * std::size_t(size);
+  const bool offsets_fit =
+      bv.byteOffset <= data.size() && a.byteOffset <= data.size() - bv.byteOffset;
+  const std::size_t base = offsets_fit ? bv.byteOffset + a.byteOffset : 0;
+  if (!offsets_fit ||
+      (a.count > 0 && (data.size() - base < element ||
+                       a.count - 1 > (data.size() - base - element) / std::size_t(stride))))
     return std::unexpected(what + ": accessor " + std::to_string(index) + " (" +
                            std::to_string(a.count) + " elements) runs past the end of buffer " +
-                           std::to_string(bv.buffer));
+                           std::to_string(bv.buffer) + ": expected an accessor inside its buffer");
   std::vector<float> out;
   out.reserve(a.count * static_cast<std::size_t>(components));
   for (std::size_t i = 0; i < a.count; ++i) {
@@ -144,6 +154,10 @@ glm::dmat4 nodeMatrix(const tinygltf::Node& n) {
 // 8-bit BGR of a decoded glTF image (tinygltf gives RGBA or fewer channels, 8 or 16 bits).
 std::expected<cv::Mat, std::string> imageToBgr(const tinygltf::Image& im, const std::string& what) {
   const int ch = im.component, bits = im.bits;
+  if (auto problem = vision::imageSizeProblem(what + ": image '" + im.name + im.uri + "'", im.width,
+                                              im.height);
+      !problem.empty())
+    return std::unexpected(problem);
   if (im.width <= 0 || im.height <= 0 || ch < 1 || ch > 4 || (bits != 8 && bits != 16) ||
       im.image.size() < std::size_t(im.width) * std::size_t(im.height) * std::size_t(ch * bits / 8))
     return std::unexpected(what + ": image '" + im.name + im.uri + "' could not be decoded (" +
@@ -282,6 +296,45 @@ std::expected<Primitive, std::string> loadPrimitive(const tinygltf::Model& model
   return out;
 }
 
+// The JSON chunk of a .glb (12-byte header, then chunk length, type "JSON" and the text), or
+// nothing when the container is malformed: tinygltf reports that.
+std::string_view glbJson(const std::string& bytes) {
+  if (bytes.size() < 20 || bytes.compare(16, 4, "JSON") != 0) return {};
+  std::uint32_t length = 0;
+  std::memcpy(&length, bytes.data() + 12, 4);
+  return std::string_view(bytes).substr(20, length);
+}
+
+// External buffers and images go through procam's reader, as the file itself did; the first
+// refusal is kept to be reported as it is.
+struct BufferReads {
+  std::string failure;
+};
+
+bool readBuffer(std::vector<unsigned char>* out, std::string* err, const std::string& file,
+                void* user) {
+  auto bytes = vision::readInputFile(file, vision::InputKind::kMesh);
+  if (!bytes) {
+    auto* reads = static_cast<BufferReads*>(user);
+    if (reads->failure.empty()) reads->failure = bytes.error();
+    if (err) *err += bytes.error() + "\n";
+    return false;
+  }
+  out->assign(bytes->begin(), bytes->end());
+  return true;
+}
+
+// Paths stay as written: no expansion of '~' or variables in a file's URIs.
+std::string sameFilePath(const std::string& file, void*) {
+  return file;
+}
+
+bool refuseWrite(std::string* err, const std::string& file, const std::vector<unsigned char>&,
+                 void*) {
+  if (err) *err += file + ": not written (meshes are only read)\n";
+  return false;
+}
+
 }  // namespace
 
 std::expected<Mesh, std::string> loadGltf(const std::filesystem::path& path) {
@@ -289,12 +342,39 @@ std::expected<Mesh, std::string> loadGltf(const std::filesystem::path& path) {
   std::string ext = path.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(),
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  auto bytes =
+      vision::readInputFile(path, vision::InputKind::kMesh,
+                            "a glTF file (.gltf or .glb) of at most " +
+                                vision::byteSize(vision::maxBytes(vision::InputKind::kMesh)));
+  if (!bytes) return std::unexpected(bytes.error());
+  const std::string_view json = ext == ".glb" ? glbJson(*bytes) : std::string_view(*bytes);
+  if (const auto scan =
+          vision::scanNesting(json, vision::NestedSyntax::kStrictJson, vision::kMaxNestingDepth);
+      scan.tooDeep())
+    return std::unexpected(
+        file + (ext == ".glb" ? "" : ":" + std::to_string(scan.line)) + ": nesting: more than " +
+        std::to_string(vision::kMaxNestingDepth) + " levels deep: expected at most " +
+        std::to_string(vision::kMaxNestingDepth) + " levels of JSON objects and arrays");
   tinygltf::Model model;
   tinygltf::TinyGLTF loader;
+  BufferReads reads;
+  loader.SetFsCallbacks({&tinygltf::FileExists, &sameFilePath, &readBuffer, &refuseWrite, &reads});
   std::string err, warn;
-  const bool ok = ext == ".glb" ? loader.LoadBinaryFromFile(&model, &err, &warn, file)
-                                : loader.LoadASCIIFromFile(&model, &err, &warn, file);
-  if (!ok) return std::unexpected(file + ": " + (err.empty() ? "not a glTF 2.0 file" : err));
+  const std::string base_dir = path.parent_path().empty() ? "." : path.parent_path().string();
+  const auto* data = reinterpret_cast<const unsigned char*>(bytes->data());
+  const auto size = static_cast<unsigned int>(bytes->size());
+  const bool ok =
+      ext == ".glb"
+          ? loader.LoadBinaryFromMemory(&model, &err, &warn, data, size, base_dir)
+          : loader.LoadASCIIFromString(&model, &err, &warn, bytes->data(), size, base_dir);
+  if (!ok) {
+    if (!reads.failure.empty())
+      return std::unexpected(file + ": a buffer or image it names: " + reads.failure);
+    const std::string first = err.substr(0, err.find('\n'));
+    return std::unexpected(file + ": not readable as glTF 2.0" +
+                           (first.empty() ? std::string() : " (tinygltf: " + first + ")") +
+                           ": expected a .gltf or .glb file");
+  }
 
   std::vector<Primitive> prims;
   std::string failure;

@@ -3,7 +3,6 @@
 // Every distinct (v, vt, vn) triple becomes one vertex, since GL has one index per vertex.
 #include <algorithm>
 #include <cctype>
-#include <fstream>
 #include <map>
 #include <sstream>
 #include <tuple>
@@ -12,6 +11,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "render/mesh_io.hpp"
+#include "vision/image_file.hpp"
+#include "vision/input_file.hpp"
 
 namespace procam::render {
 namespace {
@@ -21,9 +22,19 @@ struct Material {
   std::string map_kd;
 };
 
-std::map<std::string, Material> loadMtl(const std::filesystem::path& path) {
+// A material library the OBJ names; one that does not exist is passed over (OBJ files often name
+// libraries they were not shipped with), one that cannot be read is an error.
+std::expected<std::map<std::string, Material>, std::string> loadMtl(
+    const std::filesystem::path& path) {
   std::map<std::string, Material> out;
-  std::ifstream in(path);
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) return out;
+  auto text =
+      vision::readInputFile(path, vision::InputKind::kSmallText,
+                            "an MTL material library of at most " +
+                                vision::byteSize(vision::maxBytes(vision::InputKind::kSmallText)));
+  if (!text) return std::unexpected(text.error());
+  std::istringstream in(*text);
   std::string line, current;
   while (std::getline(in, line)) {
     std::istringstream ls(line);
@@ -58,8 +69,11 @@ bool resolve(long long i, std::size_t count, std::size_t& out) {
 
 std::expected<Mesh, std::string> loadObj(const std::filesystem::path& path) {
   const std::string file = path.string();
-  std::ifstream in(path);
-  if (!in) return std::unexpected(file + ": cannot open for reading");
+  auto text = vision::readInputFile(
+      path, vision::InputKind::kMesh,
+      "an OBJ file of at most " + vision::byteSize(vision::maxBytes(vision::InputKind::kMesh)));
+  if (!text) return std::unexpected(text.error());
+  std::istringstream in(std::move(*text));
   std::vector<glm::vec3> v, vn;
   std::vector<glm::vec2> vt;
   std::map<std::string, Material> materials;
@@ -95,7 +109,9 @@ std::expected<Mesh, std::string> loadObj(const std::filesystem::path& path) {
     } else if (key == "mtllib") {
       std::string name;
       ls >> name;
-      for (auto& [k, m] : loadMtl(path.parent_path() / name)) materials[k] = m;
+      auto library = loadMtl(path.parent_path() / name);
+      if (!library) return std::unexpected(where + ": mtllib: " + library.error());
+      for (auto& [k, m] : *library) materials[k] = m;
     } else if (key == "usemtl") {
       std::string name;
       ls >> name;
@@ -157,7 +173,9 @@ std::expected<Mesh, std::string> loadObj(const std::filesystem::path& path) {
   if (!any_normal) computeNormals(mesh);
   if (!texture_name.empty()) {
     const auto tex_path = path.parent_path() / texture_name;
-    mesh.texture = cv::imread(tex_path.string(), cv::IMREAD_UNCHANGED);
+    auto texture = vision::readImageFile(tex_path, cv::IMREAD_UNCHANGED);
+    if (!texture) return std::unexpected(file + ": map_Kd: " + texture.error());
+    mesh.texture = std::move(*texture);
     if (mesh.texture.empty())
       return std::unexpected(tex_path.string() + ": map_Kd texture cannot be read as an image");
     if (mesh.texture.depth() == CV_16U) mesh.texture.convertTo(mesh.texture, CV_8U, 1.0 / 257.0);

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <sstream>
 
 namespace procam::sched {
@@ -56,18 +55,6 @@ std::expected<CostProfile, std::string> CostProfile::parse(const std::string& te
     p.tasks_.push_back(std::move(t));
   }
   return p;
-}
-
-std::expected<CostProfile, std::string> CostProfile::read(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return std::unexpected(path + ": cannot be read: expected a cost profile file");
-  constexpr std::streamsize kMaxBytes = 1 << 20;  // 64 tasks of 101 numbers are 100 KiB at most
-  std::string text(static_cast<std::size_t>(kMaxBytes) + 1, '\0');
-  in.read(text.data(), kMaxBytes + 1);
-  if (in.gcount() > kMaxBytes)
-    return std::unexpected(path + ": more than 1 MiB: expected a cost profile file");
-  text.resize(static_cast<std::size_t>(in.gcount()));
-  return parse(text, path);
 }
 
 std::string CostProfile::text() const {

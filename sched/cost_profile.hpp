@@ -24,8 +24,8 @@ class CostProfile {
   static constexpr int kPoints = 101;
 
   static CostProfile fromStats(const std::vector<TaskStats>& tasks);
-  // Strict: every line names the file, the line, what it holds and what was expected.
-  static std::expected<CostProfile, std::string> read(const std::string& path);
+  // Strict: every line names the file, the line, what it holds and what was expected. The text
+  // comes from the caller, which reads files through procam's bounded reader.
   static std::expected<CostProfile, std::string> parse(const std::string& text,
                                                        const std::string& name_for_messages);
   std::string text() const;  // the file's text (its writer is the caller's)

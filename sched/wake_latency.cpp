@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <sstream>
 
 namespace procam::sched {
@@ -20,15 +19,6 @@ HistogramWakeLatency::HistogramWakeLatency(std::vector<std::int64_t> bucket_us,
                                            std::vector<std::uint64_t> cumulative,
                                            std::uint64_t seed)
     : bucket_us_(std::move(bucket_us)), cumulative_(std::move(cumulative)), rng_(seed) {}
-
-std::expected<HistogramWakeLatency, std::string> HistogramWakeLatency::fromFile(
-    const std::string& path, std::uint64_t seed) {
-  std::ifstream in(path);
-  if (!in) return std::unexpected(path + ": cannot open latency histogram file");
-  std::stringstream text;
-  text << in.rdbuf();
-  return fromText(text.str(), path, seed);
-}
 
 std::expected<HistogramWakeLatency, std::string> HistogramWakeLatency::fromText(
     const std::string& text, const std::string& name, std::uint64_t seed) {

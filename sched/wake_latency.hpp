@@ -61,10 +61,9 @@ class RandomWakeLatency final : public WakeLatency {
 
 // Draws latencies with the distribution of a cyclictest histogram (`cyclictest -h N` output:
 // one line per microsecond bucket, "<usec> <count> [<count> per further thread]", comments '#').
+// The text comes from the caller, which reads files through procam's bounded reader.
 class HistogramWakeLatency final : public WakeLatency {
  public:
-  static std::expected<HistogramWakeLatency, std::string> fromFile(const std::string& path,
-                                                                   std::uint64_t seed);
   static std::expected<HistogramWakeLatency, std::string> fromText(const std::string& text,
                                                                    const std::string& name,
                                                                    std::uint64_t seed);

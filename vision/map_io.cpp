@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "vision/atomic_file.hpp"
+#include "vision/image_file.hpp"
 
 namespace procam::vision {
 
@@ -88,10 +89,9 @@ std::expected<std::vector<fs::path>, std::string> listImages(const fs::path& dir
 std::expected<cv::Mat, std::string> readCapture(const fs::path& file) {
   const std::string name = file.string();
   try {
-    std::error_code ec;
-    if (!fs::is_regular_file(file, ec))
-      return std::unexpected(name + ": no such file, expected an image");
-    cv::Mat img = cv::imread(name, cv::IMREAD_UNCHANGED);
+    auto read = readImageFile(file, cv::IMREAD_UNCHANGED);
+    if (!read) return std::unexpected(read.error());
+    cv::Mat img = std::move(*read);
     if (img.empty())
       return std::unexpected(name +
                              ": cannot decode (unreadable, truncated or not an image), "
@@ -108,8 +108,9 @@ std::expected<cv::Mat, std::string> readCapture(const fs::path& file) {
                              " channels, expected 1 (grey), 3 or 4 (colour)");
     }
     return img;
-  } catch (const cv::Exception& e) {
-    return std::unexpected(name + ": cannot read (" + e.msg + ")");
+  } catch (const cv::Exception&) {
+    return std::unexpected(name +
+                           ": cannot convert, expected an 8- or 16-bit grey or colour image");
   }
 }
 
@@ -136,15 +137,17 @@ std::expected<std::vector<cv::Mat>, std::string> readCaptures(
 std::expected<cv::Mat, std::string> readMap(const fs::path& file) {
   const std::string name = file.string();
   try {
-    cv::Mat m = cv::imread(name, cv::IMREAD_UNCHANGED);
+    auto read = readImageFile(file, cv::IMREAD_UNCHANGED);
+    if (!read) return std::unexpected(read.error());
+    const cv::Mat m = std::move(*read);
     if (m.empty())
       return std::unexpected(name + ": cannot decode, expected a 32-bit float TIFF map");
     if (m.type() != CV_32FC1)
       return std::unexpected(name + ": " + std::to_string(m.channels()) + " channel(s) of " +
                              depthName(m.depth()) + ", expected one 32-bit float channel");
     return m;
-  } catch (const cv::Exception& e) {
-    return std::unexpected(name + ": cannot read (" + e.msg + ")");
+  } catch (const cv::Exception&) {
+    return std::unexpected(name + ": cannot decode, expected a 32-bit float TIFF map");
   }
 }
 
@@ -162,8 +165,9 @@ std::expected<void, std::string> writeOutputs(
       if (!cv::imencode(target.extension().string(), images[i].image, encoded[i]))
         return std::unexpected(target.string() + ": cannot encode, expected a format that " +
                                "holds this image type");
-    } catch (const cv::Exception& e) {
-      return std::unexpected(target.string() + ": cannot encode (" + e.msg + ")");
+    } catch (const cv::Exception&) {
+      return std::unexpected(target.string() + ": cannot encode, expected an image type the " +
+                             target.extension().string() + " format holds");
     }
     if (progress) progress(i + 1, images.size());
   }

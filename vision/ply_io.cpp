@@ -1,17 +1,24 @@
 #include "vision/ply_io.hpp"
 
 #include "vision/atomic_file.hpp"
+#include "vision/input_file.hpp"
 
 #include <unistd.h>
+#include <algorithm>
 #include <bit>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
-#include <fstream>
 #include <sstream>
 #include <system_error>
 
 namespace procam::vision {
 namespace {
+
+// Faces index vertices with 32-bit signed integers (cv::Vec3i), so neither a vertex count nor a
+// list length may reach 2^31.
+constexpr std::int64_t kMaxPlyVertices = 2147483647;
+constexpr double kMaxPlyListLength = 2147483648.0;
 
 enum class Format { kAscii, kLittle, kBig };
 
@@ -26,7 +33,12 @@ struct Element {
   std::string name;
   std::size_t count = 0;
   std::vector<Property> props;
+  int line = 0;  // of the header, for messages
 };
+
+bool isIntegerType(const std::string& t) {
+  return t != "float" && t != "float32" && t != "double" && t != "float64";
+}
 
 int typeSize(const std::string& t) {
   if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
@@ -85,13 +97,55 @@ class Body {
   std::istringstream ascii_;
 };
 
+std::string endsInside(const std::string& where, const Element& e, std::size_t i) {
+  return where + ": file ends inside element " + e.name + " " + std::to_string(i) + " of " +
+         std::to_string(e.count) + ": expected the elements its header counts";
+}
+
+// A value read from the body as the file wrote it: whole numbers without a fraction.
+std::string wholeOrNot(double v) {
+  char text[40];
+  std::snprintf(text, sizeof text, v == std::floor(v) && std::abs(v) < 1e18 ? "%.0f" : "%g", v);
+  return text;
+}
+
+std::expected<std::size_t, std::string> checkCounts(const std::vector<Element>& elements,
+                                                    Format format, std::size_t body_bytes,
+                                                    const std::string& where) {
+  // The fewest bytes each element can take (an empty list is its count alone; an ASCII value is
+  // a digit and a separator, the last separator optional), so a count the file cannot hold is
+  // refused before anything is reserved for it.
+  std::uintmax_t need = 0;
+  const std::uintmax_t have = body_bytes + (format == Format::kAscii ? 1 : 0);
+  for (const Element& e : elements) {
+    std::uintmax_t each = 0;
+    for (const Property& p : e.props)
+      each += format == Format::kAscii
+                  ? 2
+                  : std::uintmax_t(typeSize(p.is_list ? p.count_type : p.type));
+    each = std::max<std::uintmax_t>(each, 1);  // no properties: still a loop to bound
+    const std::string at = where + ": header line " + std::to_string(e.line) + ": element " +
+                           e.name + " " + std::to_string(e.count);
+    if (e.name == "vertex" && e.count > std::size_t(kMaxPlyVertices))
+      return std::unexpected(at + ": expected at most " + std::to_string(kMaxPlyVertices) +
+                             " vertices (faces index them with 32-bit integers)");
+    if (e.count > (have - std::min(have, need)) / each)
+      return std::unexpected(at + ": needs at least " + std::to_string(each) +
+                             " bytes each, the file has " + std::to_string(body_bytes) +
+                             " after its header in all: expected a count the file holds");
+    need += e.count * each;
+  }
+  return need;
+}
+
 }  // namespace
 
 std::expected<PlyContent, std::string> readPly(const std::filesystem::path& path) {
   const std::string where = path.string();
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return std::unexpected(where + ": cannot open for reading");
-  std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  auto read = readInputFile(path, InputKind::kMesh,
+                            "a PLY file of at most " + byteSize(maxBytes(InputKind::kMesh)));
+  if (!read) return std::unexpected(read.error());
+  const std::string& data = *read;
   if (data.rfind("ply", 0) != 0)
     return std::unexpected(where + ": not a PLY file (expected the magic word 'ply' first)");
   const auto end = data.find("end_header");
@@ -131,6 +185,7 @@ std::expected<PlyContent, std::string> readPly(const std::filesystem::path& path
       ls >> e.name >> n;
       if (n < 0) return std::unexpected(at + "element '" + e.name + "' without a valid count");
       e.count = static_cast<std::size_t>(n);
+      e.line = line_no;
       elements.push_back(e);
     } else if (word == "property") {
       if (elements.empty()) return std::unexpected(at + "property before any element");
@@ -142,6 +197,9 @@ std::expected<PlyContent, std::string> readPly(const std::filesystem::path& path
         ls >> p.count_type >> p.type >> p.name;
         if (!typeSize(p.count_type) || !typeSize(p.type))
           return std::unexpected(at + "list property '" + p.name + "' with unknown types");
+        if (!isIntegerType(p.count_type))
+          return std::unexpected(at + "list property '" + p.name + "' counted by '" + p.count_type +
+                                 "': expected an integer count type");
       } else {
         p.type = t;
         ls >> p.name;
@@ -152,6 +210,8 @@ std::expected<PlyContent, std::string> readPly(const std::filesystem::path& path
     }
   }
   if (!have_format) return std::unexpected(where + ": header has no format line");
+  if (auto counts = checkCounts(elements, format, data.size() - body, where); !counts)
+    return std::unexpected(counts.error());
 
   PlyContent out;
   Body reader(data, body, format);
@@ -186,21 +246,26 @@ std::expected<PlyContent, std::string> readPly(const std::filesystem::path& path
       for (std::size_t k = 0; k < e.props.size(); ++k) {
         const Property& p = e.props[k];
         if (!p.is_list) {
-          if (!reader.read(p.type, values[k]))
-            return std::unexpected(where + ": file ends inside element " + e.name + " " +
-                                   std::to_string(i) + " of " + std::to_string(e.count));
+          if (!reader.read(p.type, values[k])) return std::unexpected(endsInside(where, e, i));
           continue;
         }
         double n = 0;
-        if (!reader.read(p.count_type, n) || n < 0)
-          return std::unexpected(where + ": bad list length in element " + e.name + " " +
-                                 std::to_string(i));
-        for (int j = 0; j < int(n); ++j) {
+        if (!reader.read(p.count_type, n)) return std::unexpected(endsInside(where, e, i));
+        // Counts at or past 2^31 would wrap in the loop below; any the rest of the file cannot
+        // hold fail there, one read at a time.
+        if (!(n >= 0 && n < kMaxPlyListLength && n == std::floor(n)))
+          return std::unexpected(where + ": element " + e.name + " " + std::to_string(i) +
+                                 ": list length " + wholeOrNot(n) +
+                                 ": expected a whole number below 2^31");
+        for (long j = 0; j < long(n); ++j) {
           double v = 0;
-          if (!reader.read(p.type, v))
-            return std::unexpected(where + ": file ends inside element " + e.name + " " +
-                                   std::to_string(i));
-          if (int(k) == ifc) polygon.push_back(int(v));
+          if (!reader.read(p.type, v)) return std::unexpected(endsInside(where, e, i));
+          if (int(k) != ifc) continue;
+          if (!(v >= 0 && v < double(kMaxPlyVertices) + 1))
+            return std::unexpected(where + ": face " + std::to_string(i) + " names vertex " +
+                                   wholeOrNot(v) + ": expected an index from 0 to " +
+                                   std::to_string(kMaxPlyVertices - 1));
+          polygon.push_back(int(v));
         }
       }
       if (is_vertex) {

@@ -18,6 +18,8 @@
 #include "sched/simulated_clock.hpp"
 #include "sched/wake_latency.hpp"
 #include "vision/atomic_file.hpp"
+#include "vision/input_file.hpp"
+#include "vision/input_limits.hpp"
 
 namespace procam::host {
 namespace {
@@ -37,6 +39,24 @@ int runDaemon(const DaemonOptions& o) {
     spdlog::error("{}", unit.error());
     return cli::kExitBadInput;
   }
+  // Every input is read before anything is printed: a bad one is the run's only line.
+  std::unique_ptr<sched::WakeLatency> latency;
+  if (!o.latency_histogram.empty()) {
+    auto text = vision::readInputFile(o.latency_histogram, vision::InputKind::kSmallText,
+                                      "a cyclictest histogram (text of at most " +
+                                          vision::byteSize(vision::kMaxSmallTextBytes) + ")");
+    if (!text) {
+      spdlog::error("--latency-histogram: {}", text.error());
+      return cli::kExitBadInput;
+    }
+    auto h = sched::HistogramWakeLatency::fromText(*text, o.latency_histogram, o.seed);
+    if (!h) {
+      spdlog::error("--latency-histogram: {}", h.error());
+      return cli::kExitBadInput;
+    }
+    latency = std::make_unique<sched::HistogramWakeLatency>(std::move(*h));
+  }
+
   auto plan = sched::buildPlan(unit->plan, unit->timing);
   if (!plan) {
     spdlog::error("{}: plan: {}", o.unit_file, plan.error());
@@ -55,16 +75,6 @@ int runDaemon(const DaemonOptions& o) {
     spdlog::error("{}", message);
     return cli::kExitFailure;
   }
-  std::unique_ptr<sched::WakeLatency> latency;
-  if (!o.latency_histogram.empty()) {
-    auto h = sched::HistogramWakeLatency::fromFile(o.latency_histogram, o.seed);
-    if (!h) {
-      spdlog::error("--latency-histogram: {}", h.error());
-      return cli::kExitBadInput;
-    }
-    latency = std::make_unique<sched::HistogramWakeLatency>(std::move(*h));
-  }
-
   sched::ExecutiveConfig cfg;
   cfg.unit = unit->timing;
   cfg.plan = std::move(*plan);
@@ -128,6 +138,13 @@ int runDaemon(const DaemonOptions& o) {
   }
   std::fputs(exec.stats().report().c_str(), stdout);
   return cli::kExitOk;
+}
+
+std::expected<sched::CostProfile, std::string> readCostProfile(const std::string& path) {
+  auto text = vision::readInputFile(path, vision::InputKind::kSmallText,
+                                    "a cost profile file (as --record-costs writes it)");
+  if (!text) return std::unexpected(text.error());
+  return sched::CostProfile::parse(*text, path);
 }
 
 }  // namespace procam::host

@@ -3,6 +3,7 @@
 // executive on the simulated clock for a duration and print the timing statistics (hardware
 // timing runs through host/hardware_run.hpp).
 #include <cstdint>
+#include <expected>
 #include <string>
 
 #include "sched/cost_profile.hpp"
@@ -29,5 +30,8 @@ struct DaemonOptions {
 
 // Returns the process exit code: 0 ran, 1 the plan violates the unit's limits, 2 bad input.
 int runDaemon(const DaemonOptions& options);
+
+// A cost profile file (--costs) through procam's bounded reader.
+std::expected<sched::CostProfile, std::string> readCostProfile(const std::string& path);
 
 }  // namespace procam::host

@@ -19,6 +19,7 @@
 #include "firmware_host/tracker/tracker_udp.hpp"
 #include "render/egl_context.hpp"
 #include "render/mesh_io.hpp"
+#include "vision/image_file.hpp"
 
 namespace procam::host {
 namespace {
@@ -50,7 +51,9 @@ std::expected<Content, std::string> loadContent(const HardwareDisplayOptions& o)
   if (o.content.empty()) {
     c.desktop = makeTestCard(o.eye_size);
   } else if (ext == ".png" || ext == ".jpg" || ext == ".jpeg") {
-    c.desktop = cv::imread(o.content.string(), cv::IMREAD_COLOR);
+    auto read = vision::readImageFile(o.content, cv::IMREAD_COLOR);
+    if (!read) return std::unexpected("--content: " + read.error());
+    c.desktop = std::move(*read);
     if (c.desktop.empty())
       return std::unexpected("--content " + o.content.string() +
                              ": not a readable image: expected a PNG or JPEG");

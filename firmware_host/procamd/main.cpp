@@ -206,7 +206,7 @@ int main(int argc, char** argv) {
   const bool progress = true;
   std::optional<sched::CostProfile> costs;
   if (!costs_file.empty()) {
-    auto read = sched::CostProfile::read(costs_file);
+    auto read = host::readCostProfile(costs_file);
     if (!read) {
       spdlog::error("--costs: {}", read.error());
       return cli::kExitBadInput;

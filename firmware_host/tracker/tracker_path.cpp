@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <numbers>
 #include <sstream>
+
+#include "vision/input_file.hpp"
+#include "vision/input_limits.hpp"
 
 namespace procam::unit {
 
@@ -64,11 +66,11 @@ std::expected<TrackerPath, std::string> parseTrackerPath(const std::string& text
 }
 
 std::expected<TrackerPath, std::string> loadTrackerPath(const std::string& file) {
-  std::ifstream in(file);
-  if (!in) return std::unexpected(file + ": cannot open the file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parseTrackerPath(text.str(), file);
+  auto text = vision::readInputFile(
+      file, vision::InputKind::kSmallText,
+      "a tracker path file (text of at most " + vision::byteSize(vision::kMaxSmallTextBytes) + ")");
+  if (!text) return std::unexpected(text.error());
+  return parseTrackerPath(*text, file);
 }
 
 cv::Vec3d circlePosition(const cv::Vec3d& centre_mm, double radius_mm, double period_s, double t_s,

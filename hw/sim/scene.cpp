@@ -8,6 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "hw/sim/scene_shapes.hpp"
+#include "vision/image_file.hpp"
 
 namespace procam::hw::sim {
 namespace {
@@ -184,7 +185,11 @@ std::expected<Scene, std::string> Scene::fromInstallation(const Installation& in
       p.specular = part.material.specular;
       p.shininess = part.material.shininess;
       if (!part.material.texture.empty()) {
-        const cv::Mat img = cv::imread(part.material.texture, cv::IMREAD_GRAYSCALE);
+        auto read = vision::readImageFile(part.material.texture, cv::IMREAD_GRAYSCALE);
+        if (!read)
+          return std::unexpected(inst.source_file + ": object '" + spec.name + "' part '" +
+                                 part.name + "': texture: " + read.error());
+        const cv::Mat img = std::move(*read);
         if (img.empty())
           return std::unexpected(inst.source_file + ": object '" + spec.name + "' part '" +
                                  part.name + "': texture '" + part.material.texture +

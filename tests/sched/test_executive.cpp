@@ -168,8 +168,10 @@ TEST(Executive, LatencyFromACyclictestHistogramFile) {
     out << "# Histogram\n000010 009000\n000040 000800\n000080 000150\n001400 000040\n"
            "004400 000009\n020000 000001\n# Total: 000010000\n";
   }
-  auto a = HistogramWakeLatency::fromFile(path, 9);
-  auto b = HistogramWakeLatency::fromFile(path, 9);
+  std::ifstream in(path);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  auto a = HistogramWakeLatency::fromText(text, path, 9);
+  auto b = HistogramWakeLatency::fromText(text, path, 9);
   ASSERT_TRUE(a && b);
   expectCountersMatch(*a, *b, 20000);
 }

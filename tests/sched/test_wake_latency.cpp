@@ -53,9 +53,6 @@ TEST(WakeLatency, BadHistogramsAreNamedErrors) {
   auto order = HistogramWakeLatency::fromText("000005 1\n000002 1\n", "h.txt", 1);
   ASSERT_FALSE(order.has_value());
   EXPECT_NE(order.error().find("increasing"), std::string::npos);
-  auto missing = HistogramWakeLatency::fromFile("/nonexistent/hist", 1);
-  ASSERT_FALSE(missing.has_value());
-  EXPECT_NE(missing.error().find("/nonexistent/hist"), std::string::npos);
 }
 
 }  // namespace

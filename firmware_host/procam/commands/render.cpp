@@ -21,6 +21,7 @@
 #include "render/renderer.hpp"
 #include "sched/plan_builder.hpp"
 #include "vision/calib_io.hpp"
+#include "vision/image_file.hpp"
 #include "vision/model_io.hpp"
 
 namespace {
@@ -116,7 +117,9 @@ int runRender(int argc, char** argv) {
   const std::string ext = lower(scene_path.extension().string());
   pr::Mesh scene;
   if (ext == ".png" || ext == ".jpg" || ext == ".jpeg") {
-    cv::Mat image = cv::imread(scene_path.string(), cv::IMREAD_COLOR);
+    auto read = procam::vision::readImageFile(scene_path, cv::IMREAD_COLOR);
+    if (!read) return bad("--scene: " + read.error());
+    const cv::Mat image = std::move(*read);
     if (image.empty()) return bad("--scene: " + scene_path.string() + ": not a readable image");
     scene = pr::desktopPlane(image, eye_view, glm::length(centre - eye));
   } else if (ext == ".obj" || ext == ".ply" || ext == ".gltf" || ext == ".glb") {
