@@ -3,6 +3,7 @@
 #include <charconv>
 
 #include "vision/gray_code.hpp"
+#include "vision/input_limits.hpp"
 
 namespace procam::vision {
 
@@ -46,9 +47,12 @@ std::expected<AxisCode, std::string> resolveAxis(const char* name, int extent, i
 }  // namespace
 
 std::expected<CodeSpec, std::string> CodeSpec::make(const CodeParams& p) {
-  if (p.proj_width < 1 || p.proj_width > 65536 || p.proj_height < 1 || p.proj_height > 65536)
+  if (p.proj_width < 1 || p.proj_width > kMaxImageSide || p.proj_height < 1 ||
+      p.proj_height > kMaxImageSide || std::int64_t{p.proj_width} * p.proj_height > kMaxImagePixels)
     return std::unexpected("code: projector size " + std::to_string(p.proj_width) + "x" +
-                           std::to_string(p.proj_height) + ", expected 1 to 65536 on each side");
+                           std::to_string(p.proj_height) + ", expected 1 to " +
+                           std::to_string(kMaxImageSide) + " on each side and at most " +
+                           std::to_string(kMaxImagePixels) + " pixels in all");
   if (p.step < 1 || p.step > 65536)
     return std::unexpected("code: step = " + std::to_string(p.step) + ", expected 1 to 65536");
   if (!p.cols && !p.rows) return std::unexpected("code: axes empty, expected cols, rows or both");
@@ -95,11 +99,14 @@ std::expected<cv::Size, std::string> parseSize(std::string_view field, std::stri
     const auto [wend, wec] = std::from_chars(text.data(), text.data() + x, w);
     const auto [hend, hec] = std::from_chars(text.data() + x + 1, text.data() + text.size(), h);
     if (wec == std::errc() && hec == std::errc() && wend == text.data() + x &&
-        hend == text.data() + text.size() && x > 0 && w > 0 && h > 0)
+        hend == text.data() + text.size() && x > 0 && w > 0 && h > 0 && w <= kMaxImageSide &&
+        h <= kMaxImageSide && std::int64_t{w} * h <= kMaxImagePixels)
       return cv::Size(w, h);
   }
   return std::unexpected(std::string(field) + " '" + std::string(text) +
-                         "': expected WIDTHxHEIGHT in pixels, e.g. 1024x768");
+                         "': expected WIDTHxHEIGHT in pixels, at most " +
+                         std::to_string(kMaxImageSide) + " a side and " +
+                         std::to_string(kMaxImagePixels) + " in all, e.g. 1024x768");
 }
 
 std::expected<CodeFamily, std::string> parseFamily(std::string_view field, std::string_view text) {

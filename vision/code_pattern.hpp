@@ -71,7 +71,8 @@ class CodeSpec {
 const char* axisName(Axis a);          // "cols" / "rows"
 const char* familyName(CodeFamily f);  // "gray" / "binary"
 
-// Fields as users type them; errors name `field` and the expected form.
+// Fields as users type them; errors name `field` and the expected form. Sizes are bounded by
+// kMaxImageSide and kMaxImagePixels (input_limits.hpp).
 std::expected<cv::Size, std::string> parseSize(std::string_view field, std::string_view text);
 std::expected<CodeFamily, std::string> parseFamily(std::string_view field, std::string_view text);
 struct AxesChoice {

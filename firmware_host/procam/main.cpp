@@ -5,6 +5,7 @@
 
 #include "firmware_host/cli/args.hpp"
 #include "firmware_host/cli/command_registry.hpp"
+#include "firmware_host/cli/guarded_main.hpp"
 
 namespace {
 
@@ -19,9 +20,7 @@ void printHelp() {
                 static_cast<int>(c.summary.size()), c.summary.data());
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
   if (argc < 2) {
     printHelp();
     return procam::cli::kExitBadInput;
@@ -40,4 +39,11 @@ int main(int argc, char** argv) {
   }
   std::fprintf(stderr, "procam: unknown command '%s' (see procam --help)\n", name.c_str());
   return procam::cli::kExitBadInput;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::string program = argc >= 2 ? "procam " + std::string(argv[1]) : "procam";
+  return procam::cli::guardedMain(program, [&] { return run(argc, argv); });
 }

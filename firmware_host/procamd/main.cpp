@@ -7,15 +7,20 @@
 #include <array>
 #include <cstdint>
 #include <cstdio>
+#include <filesystem>
 #include <limits>
 #include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "firmware_host/cli/args.hpp"
 #include "firmware_host/cli/choices.hpp"
 #include "firmware_host/cli/duration.hpp"
 #include "firmware_host/cli/endpoint.hpp"
+#include "firmware_host/cli/guarded_main.hpp"
 #include "firmware_host/cli/numbers.hpp"
+#include "firmware_host/cli/output_paths.hpp"
 #include "firmware_host/daemon/daemon_run.hpp"
 #include "firmware_host/daemon/hardware_run.hpp"
 #include "firmware_host/daemon/signals.hpp"
@@ -48,11 +53,22 @@ std::optional<std::string> installationFile(const std::optional<std::string>& gi
   return unit->simulation.installation;
 }
 
-}  // namespace
+// The files a mode writes into --out whatever happens (a console's actions write only on request,
+// a run's calib_recovered.yml when a projector moved: it is counted, since it would replace a
+// --calib of that name).
+std::vector<std::string> filesWritten(const std::string& mode, bool simulate) {
+  std::vector<std::string> names;
+  if (mode == "console") return names;
+  if (mode != "timing") names.push_back("report.md");
+  if (mode == "all" || mode == "calibrate")
+    names.push_back(simulate ? "calibration.yml" : "calib.yml");
+  if (mode == "all" || mode == "scan" || mode == "run") names.push_back("model.ply");
+  if (mode == "run") names.push_back("calib_recovered.yml");
+  return names;
+}
 
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
   using namespace procam;
-  sched::keepHeapResident();  // before the first allocation it is to keep
   cli::ArgParser args(
       "procamd",
       "The projector-camera unit daemon. With --simulate it runs the unit in the simulated\n"
@@ -194,6 +210,25 @@ int main(int argc, char** argv) {
   if (!record_costs.empty() && (!simulate || mode == "console"))
     return args.refuse("--record-costs",
                        "to be given with --simulate and a mode that ends (not --mode console)");
+  {
+    // The files the modes write, against every file given to read.
+    std::vector<cli::PathArg> inputs = {{"--unit", unit_file}};
+    for (const auto& [option, path] :
+         {std::pair<const char*, std::string>{"--installation", installation.value_or("")},
+          {"--calib", calib},
+          {"--costs", costs_file},
+          {"--latency-histogram", histogram},
+          {"--content", content}})
+      if (!path.empty()) inputs.push_back({option, path});
+    std::vector<cli::PathArg> written;
+    for (const std::string& name : filesWritten(mode, simulate))
+      written.push_back({"--out (" + name + ")", std::filesystem::path(out) / name});
+    if (!record_costs.empty()) written.push_back({"--record-costs", record_costs});
+    if (auto clash = cli::overlappingPaths(written, inputs)) {
+      std::fprintf(stderr, "procamd: %s\n", clash->c_str());
+      return cli::kExitBadInput;
+    }
+  }
   // The log the jobs below write to (docs/ARCHITECTURE.md, "Logging"); the option messages
   // above and below stay the parser's own stderr lines.
   if (auto logged = logging::setupLogging("procamd"); !logged) {
@@ -300,4 +335,11 @@ int main(int argc, char** argv) {
     return host::runJobWithConsole(job);
   }
   return host::runUnitJob(job);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  procam::sched::keepHeapResident();  // before the first allocation it is to keep
+  return procam::cli::guardedMain("procamd", [&] { return run(argc, argv); });
 }

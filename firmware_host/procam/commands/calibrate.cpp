@@ -17,6 +17,7 @@
 #include "firmware_host/cli/code_options.hpp"
 #include "firmware_host/cli/command_registry.hpp"
 #include "firmware_host/cli/numbers.hpp"
+#include "firmware_host/cli/output_paths.hpp"
 #include "sched/monotonic_clock.hpp"
 #include "vision/calib_board.hpp"
 #include "vision/calib_camera.hpp"
@@ -159,6 +160,13 @@ int runCalibrate(int argc, char** argv) {
 
   std::vector<fs::path> dirs = {first_dir};
   for (const auto& p : args.positionals()) dirs.emplace_back(p);
+  {
+    std::vector<cli::PathArg> inputs = {{"--layout", code_args.layout}};
+    for (const auto& d : dirs)
+      if (auto listed = vision::listImages(d)) addInputs(inputs, "--captures", *listed);
+    if (auto clash = cli::overlappingPaths({{"--out", out}}, inputs))
+      return fail(cli::kExitBadInput, *clash);
+  }
   vision::DecodeOptions options;
   options.subpixel = subpixel;
   std::vector<vision::BoardDetection> detections;

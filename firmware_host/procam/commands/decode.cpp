@@ -13,6 +13,7 @@
 #include "firmware_host/cli/code_options.hpp"
 #include "firmware_host/cli/command_registry.hpp"
 #include "firmware_host/cli/numbers.hpp"
+#include "firmware_host/cli/output_paths.hpp"
 #include "firmware_host/cli/pixel_size.hpp"
 #include "sched/monotonic_clock.hpp"
 #include "vision/code_pattern.hpp"
@@ -97,6 +98,14 @@ int runDecode(int argc, char** argv) {
   const fs::path images_dir = images;
   auto files = vision::listImages(images_dir);
   if (!files) return fail(files.error());
+  {
+    std::vector<cli::PathArg> inputs = {{"--layout", code.layout}};
+    addInputs(inputs, "--images", *files);
+    std::vector<cli::PathArg> written;
+    for (const char* name : {"col.tiff", "row.tiff", "mask.png", "confidence.tiff"})
+      written.push_back({"--out", fs::path(out) / name});
+    if (auto clash = cli::overlappingPaths(written, inputs)) return fail(*clash);
+  }
   if (files->size() != frames->size())
     return fail(images_dir.string() + ": " + std::to_string(files->size()) + " images, expected " +
                 std::to_string(frames->size()) + " for layout '" + code.layout + "'");

@@ -8,6 +8,7 @@
 
 #include "firmware_host/cli/args.hpp"
 #include "firmware_host/cli/command_registry.hpp"
+#include "firmware_host/cli/output_paths.hpp"
 #include "vision/model_io.hpp"
 #include "vision/model_units.hpp"
 #include "vision/obj_io.hpp"
@@ -57,6 +58,15 @@ int runModel(int argc, char** argv) {
   std::vector<std::string> files{first_map};
   for (const auto& p : args.positionals()) files.push_back(p);
 
+  {
+    std::vector<procam::cli::PathArg> inputs, written = {{"--out", out}};
+    for (const auto& f : files) inputs.push_back({"--points", f});
+    if (report) written.push_back({"--report", *report});
+    if (auto clash = procam::cli::overlappingPaths(written, inputs)) {
+      std::fprintf(stderr, "%s: %s\n", prog.c_str(), clash->c_str());
+      return procam::cli::kExitBadInput;
+    }
+  }
   // Read everything first: a bad file fails the run before any work or output.
   std::vector<cv::Mat> maps;
   for (const auto& f : files) {

@@ -12,6 +12,7 @@
 #include "firmware_host/cli/args.hpp"
 #include "firmware_host/cli/command_registry.hpp"
 #include "firmware_host/cli/numbers.hpp"
+#include "firmware_host/cli/output_paths.hpp"
 #include "vision/map_io.hpp"
 #include "vision/model_io.hpp"
 #include "vision/ply_io.hpp"
@@ -84,6 +85,18 @@ int runRegister(int argc, char** argv) {
     return bad("give either --clouds A.ply B.ply ... or --codes-a and --codes-b");
   const std::filesystem::path out = out_text;
   pv::PointCloud model;
+  {
+    std::vector<procam::cli::PathArg> inputs;
+    if (clouds_first) inputs.push_back({"--clouds", *clouds_first});
+    for (const auto& p : args.positionals()) inputs.push_back({"--clouds", p});
+    for (const auto* spec : {&codes_a, &codes_b})
+      if (*spec) {
+        std::stringstream ss(**spec);
+        for (std::string part; std::getline(ss, part, ',');)
+          inputs.push_back({spec == &codes_a ? "--codes-a" : "--codes-b", part});
+      }
+    if (auto clash = procam::cli::overlappingPaths({{"--out", out}}, inputs)) return bad(*clash);
+  }
 
   if (codes) {
     if (!codes_a || !codes_b) return bad("--codes-a and --codes-b go together");

@@ -15,6 +15,7 @@
 #include "firmware_host/cli/args.hpp"
 #include "firmware_host/cli/command_registry.hpp"
 #include "firmware_host/cli/numbers.hpp"
+#include "firmware_host/cli/output_paths.hpp"
 #include "firmware_host/cli/pixel_size.hpp"
 #include "render/egl_context.hpp"
 #include "render/mesh_io.hpp"
@@ -86,6 +87,16 @@ int runRender(int argc, char** argv) {
   const glm::dvec3 eye(eye_mm[0], eye_mm[1], eye_mm[2]);
   std::vector<std::string> calib_files{calib};
   for (const auto& p : args.positionals()) calib_files.push_back(p);
+  {
+    std::vector<procam::cli::PathArg> inputs = {{"--mesh", mesh}, {"--scene", scene_text}};
+    std::vector<procam::cli::PathArg> written;
+    for (std::size_t i = 0; i < calib_files.size(); ++i) {
+      inputs.push_back({"--calib", calib_files[i]});
+      for (const char* kind : {"_frame.png", "_packed.png", "_blend.png"})
+        written.push_back({"--out", fs::path(out_text) / ("projector" + std::to_string(i) + kind)});
+    }
+    if (auto clash = procam::cli::overlappingPaths(written, inputs)) return bad(*clash);
+  }
   std::vector<pr::ProjectorSetup> setups;
   for (const auto& f : calib_files) {
     auto rig = procam::vision::readRigCalibration(f);

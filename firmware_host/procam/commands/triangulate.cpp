@@ -18,6 +18,7 @@
 #include "firmware_host/cli/choices.hpp"
 #include "firmware_host/cli/code_options.hpp"
 #include "firmware_host/cli/command_registry.hpp"
+#include "firmware_host/cli/output_paths.hpp"
 #include "sched/monotonic_clock.hpp"
 #include "vision/calib_io.hpp"
 #include "vision/code_pattern.hpp"
@@ -123,6 +124,17 @@ int runScan(int argc, char** argv) {
     if (!o.parent_path().empty() && !fs::is_directory(o.parent_path(), ec))
       return fail(cli::kExitBadInput, o.parent_path().string() + ": no such folder for output");
 
+  {
+    // Before anything is read: an output on an input would destroy it.
+    std::vector<cli::PathArg> inputs = {{"--calib", calib}, {"--layout", code_args.layout}};
+    if (auto listed = vision::listImages(images)) addInputs(inputs, "--images", *listed);
+    std::vector<cli::PathArg> written = {{"--out", out}};
+    if (depth) written.push_back({"--depth", *depth});
+    if (points) written.push_back({"--points", *points});
+    if (depth_png) written.push_back({"--depth-png", *depth_png});
+    if (auto clash = cli::overlappingPaths(written, inputs))
+      return fail(cli::kExitBadInput, *clash);
+  }
   auto rig = vision::readRigCalibration(calib);
   if (!rig) return fail(cli::kExitBadInput, rig.error());
   // The projector's size bounds the coordinates the table accepts; some layouts do not store it.
