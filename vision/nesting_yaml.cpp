@@ -130,11 +130,16 @@ class YamlScanner {
     while (!isControl(cur()) && cur() != ',' && cur() != ']' && cur() != '}') ++p_;
   }
   // To the first ':' of the line and past it, as OpenCV reads a key; stays put without one.
+  // The stop found is kept: entries of a long line without ':' ("{a, b, c, ...}") would each
+  // scan to its end again.
   bool skipKey() {
-    std::size_t q = p_;
-    while (!isControl(at(q)) && at(q) != ':') ++q;
-    if (at(q) != ':') return false;
-    p_ = q + 1;
+    if (!(key_from_ <= p_ && p_ <= key_stop_)) {
+      key_from_ = p_;
+      key_stop_ = p_;
+      while (!isControl(at(key_stop_)) && at(key_stop_) != ':') ++key_stop_;
+    }
+    if (at(key_stop_) != ':') return false;
+    p_ = key_stop_ + 1;
     return true;
   }
   // A literal or folded block ('|', '>'): its lines are those indented past the collection
@@ -364,6 +369,9 @@ class YamlScanner {
   std::size_t line_start_ = 0;
   int line_ = 1;
   std::vector<YamlOpen> stack_;
+  // The last key scan: from key_from_, the first ':' or line end is at key_stop_.
+  std::size_t key_from_ = 1;
+  std::size_t key_stop_ = 0;
   NestingScan out_;
 };
 

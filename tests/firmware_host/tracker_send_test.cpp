@@ -87,7 +87,8 @@ TEST(TrackSend, BadInputGetsOneMessageAndExitCodeTwo) {
   auto missing =
       test::runCommand(kProcam + " track-send --to 127.0.0.1:9 --path /nonexistent/p.txt");
   EXPECT_EQ(missing.exit_code, 2);
-  EXPECT_NE(missing.out.find("/nonexistent/p.txt: cannot read (No such file or directory)"), std::string::npos);
+  EXPECT_NE(missing.out.find("/nonexistent/p.txt: cannot read (No such file or directory)"),
+            std::string::npos);
   auto ipd = test::runCommand(kProcam + " track-send --to 127.0.0.1:9 --circle 0,0,0,1 --ipd 6.3");
   EXPECT_EQ(ipd.exit_code, 2);
   EXPECT_NE(ipd.out.find("--ipd '6.3'"), std::string::npos);

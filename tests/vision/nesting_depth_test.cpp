@@ -109,6 +109,16 @@ TEST(YamlNesting, FindsTheDocumentOpenCvWouldLoopOn) {
   EXPECT_EQ(scanYamlNesting("a: 1\n...\n---\n- b\n", 64).stall_line, 0);
 }
 
+// A megabyte line of flow entries without ':' (each would scan to the line's end for its key)
+// and of plain values: linear, not quadratic.
+TEST(YamlNesting, LongLinesTakeLinearTime) {
+  EXPECT_EQ(yaml("a: {" + repeat("x, ", 400000) + "}\n"), 2);
+  EXPECT_EQ(yaml("a: [" + repeat("x, ", 400000) + "]\n"), 2);
+  EXPECT_EQ(yaml(repeat("- x\n", 200000)), 1);
+  EXPECT_EQ(json("[" + repeat("1, ", 400000) + "1]"), 1);
+  EXPECT_EQ(xml("<s>" + repeat("<a/>", 200000) + "</s>"), 1);
+}
+
 TEST(YamlNesting, MalformedTextEnds) {
   for (const std::string& text :
        {std::string("\x01\x02:\t[\r"), std::string("'"), std::string("\"\\"), std::string("a: |"),
