@@ -4,6 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <map>
+#include <set>
+#include <vector>
 
 #include "sched/cost_profile.hpp"
 #include "sched/executive.hpp"
@@ -61,102 +64,220 @@ TEST(Executive, TriggersLandOnTheSlotGrid) {
   }
 }
 
-// What a latency sequence implies, worked out independently of the executive from the rules in
-// docs/ARCHITECTURE.md: each timed wake (one whose deadline is still ahead) is late by one draw;
-// a frame whose end has passed is skipped with its triggers; a trigger later than its slack is
-// invalid.
-struct Expected {
-  std::int64_t skipped = 0;
-  std::uint64_t invalid_late = 0, invalid_skipped = 0, fired = 0;
+// Counters derived by hand from the rules in docs/ARCHITECTURE.md and the test unit, not from a
+// model of the loop. The numbers every case below uses:
+// - frame f starts at f * P, P = 16,666,667 ns (60 Hz); slot 0 lasts floor(P / 24) = 694,444 ns;
+// - the Hidden1998 plan puts each camera's one trigger of a frame in slot 0 at offset
+//   settle - trigger_latency_min = 20 - 2 = 18 us, exposing 600 us;
+// - its slack is 694,444 - (18,000 + 10,000 (trigger_latency_max) + 600,000) = 66,444 ns: a
+//   trigger fired up to 66,444 ns after its time is valid, one more ns makes it invalid;
+// - every timed wait of the real-time thread whose deadline is still ahead returns one draw of
+//   the injected latency after it; a deadline already passed returns at once, with no draw;
+// - frame 0's start is the clock's start, so its first wait is the trigger's (draw 0); with no
+//   delay, every later frame f waits for its start (draw 2f-1) and then its trigger (draw 2f);
+// - a frame whose end has passed when the thread wakes for it is skipped, its triggers counted
+//   invalid and never fired; a frame that is late but not over is processed.
+constexpr std::int64_t kP = 16'666'667;
+constexpr std::int64_t kSlack = 66'444;
+constexpr std::int64_t kTriggerOffset = 18'000;
+
+// Zero, except the one draw named.
+class ScriptedLatency final : public WakeLatency {
+ public:
+  ScriptedLatency(std::uint64_t draw, std::int64_t ns) : draw_(draw), ns_(ns) {}
+  Nanos next() override { return Nanos(draws_++ == draw_ ? ns_ : 0); }
+  std::uint64_t draws() const { return draws_; }
+
+ private:
+  std::uint64_t draw_;
+  std::int64_t ns_;
+  std::uint64_t draws_ = 0;
 };
 
-Expected expectedCounters(const ExecutiveConfig& cfg, WakeLatency& draws, std::int64_t frames) {
-  const FrameGrid grid(TimePoint{}, framePeriodForRate(cfg.unit.frame_rate_hz), 24);
-  Expected e;
-  TimePoint now{};
-  for (std::int64_t f = 0; f < frames;) {
-    const TimePoint start = grid.frameStart(f);
-    if (start > now) now = start + draws.next();
-    const std::int64_t current = grid.frameAt(now);
-    if (current > f) {
-      const std::int64_t end = std::min(current, frames);
-      for (std::int64_t g = f; g < end; ++g) {
-        ++e.skipped;
-        e.invalid_skipped += cfg.plan.frame(g).triggers.size();
-      }
-      f = end;
-      if (f >= frames) break;
-    }
-    for (const auto& t : cfg.plan.frame(f).triggers) {
-      const TimePoint at = grid.slotStart(f, t.slot) + t.offset;
-      if (at > now) now = at + draws.next();
-      ++e.fired;
-      if (now - at > triggerSlack(t, grid.slotDuration(t.slot), cfg.unit.cameras[0]))
-        ++e.invalid_late;
-    }
-    ++f;
-  }
-  return e;
-}
+struct Outcome {
+  ExecutiveStats stats;
+  std::vector<TriggerEvent> events;
+};
 
-void expectCountersMatch(WakeLatency& injected, WakeLatency& replay, std::int64_t frames) {
+Outcome runWith(WakeLatency& latency, std::int64_t frames, int cameras = 1) {
   SimulatedClock clock;
   RecordingTriggerSink sink(1 << 20);
-  auto cfg = config();
-  cfg.injected_latency = &injected;
-  const Expected want = expectedCounters(cfg, replay, frames);
+  auto cfg = config(PlanKind::Hidden1998, cameras);
+  cfg.injected_latency = &latency;
   Executive exec(clock, cfg, &sink);
   exec.run(frames);
-  const auto s = exec.stats();
-  EXPECT_EQ(s.frames_skipped, want.skipped);
-  EXPECT_EQ(s.invalid_skipped, want.invalid_skipped);
-  EXPECT_EQ(s.invalid_late, want.invalid_late);
-  EXPECT_EQ(s.triggers, want.fired);
-  EXPECT_EQ(s.frames + s.frames_skipped, frames);
-  std::uint64_t invalid_events = 0;
-  for (const auto& ev : sink.events()) {
-    if (!ev.valid) {
-      ++invalid_events;
-      EXPECT_EQ(ev.reason, InvalidReason::LateTrigger);
+  EXPECT_EQ(sink.overflow(), 0u);
+  return {exec.stats(), sink.events()};
+}
+
+std::int64_t lateness(const TriggerEvent& e) {
+  return (e.fired - e.scheduled).count();
+}
+
+// The frames of the fired triggers, and the lateness of those that were invalid.
+std::vector<std::int64_t> firedFrames(const Outcome& r) {
+  std::vector<std::int64_t> f;
+  for (const auto& e : r.events) f.push_back(e.frame);
+  return f;
+}
+std::map<std::int64_t, std::int64_t> invalidLateness(const Outcome& r) {
+  std::map<std::int64_t, std::int64_t> m;
+  for (const auto& e : r.events)
+    if (!e.valid) {
+      EXPECT_EQ(e.reason, InvalidReason::LateTrigger) << "frame " << e.frame;
+      m[e.frame] = lateness(e);
     }
-  }
-  EXPECT_EQ(invalid_events, want.invalid_late);
+  return m;
 }
 
 TEST(Executive, FixedLatencyInsideTheSlackKeepsEveryCapture) {
-  // Slack is 694.444 - 628 = 66.444 us.
-  FixedWakeLatency a(microseconds(60)), b(microseconds(60));
-  expectCountersMatch(a, b, 600);
-  SimulatedClock clock;
-  auto cfg = config();
+  // Frame 0's trigger wait returns 60 us late; every later frame's start wait returns 60 us
+  // late, past its trigger's time (18 us), so the trigger fires at once, 42 us late. Both are
+  // inside the slack.
   FixedWakeLatency lat(microseconds(60));
-  cfg.injected_latency = &lat;
-  Executive exec(clock, cfg, nullptr);
-  exec.run(600);
-  const auto st = exec.stats();
-  EXPECT_EQ(st.invalidated, 0u);
-  EXPECT_DOUBLE_EQ(st.wake.maxUs(), 60);
-  EXPECT_DOUBLE_EQ(st.wake.percentileUs(0.5), 60);
+  const Outcome r = runWith(lat, 600);
+  EXPECT_EQ(r.stats.frames, 600);
+  EXPECT_EQ(r.stats.frames_skipped, 0);
+  EXPECT_EQ(r.stats.triggers, 600u);
+  EXPECT_EQ(r.stats.invalidated, 0u);
+  ASSERT_EQ(r.events.size(), 600u);
+  EXPECT_EQ(lateness(r.events[0]), 60'000);
+  for (std::size_t i = 1; i < r.events.size(); ++i) EXPECT_EQ(lateness(r.events[i]), 42'000);
+  // The histogram holds every timed wake; each was 60 us late.
+  EXPECT_DOUBLE_EQ(r.stats.wake.maxUs(), 60);
+  EXPECT_DOUBLE_EQ(r.stats.wake.percentileUs(0.5), 60);
 }
 
 TEST(Executive, FixedLatencyBeyondTheSlackInvalidatesEveryCapture) {
-  // The slot-0 trigger (18 us into the frame) inherits the frame wake's lateness: 90 - 18 us
-  // exceeds the 66.444 us slack.
-  FixedWakeLatency a(microseconds(90)), b(microseconds(90));
-  expectCountersMatch(a, b, 600);
-  SimulatedClock clock;
-  auto cfg = config();
+  // 90 us: frame 0's trigger 90 us late, every later one 90 - 18 = 72 us; both past 66.444 us.
   FixedWakeLatency lat(microseconds(90));
-  cfg.injected_latency = &lat;
-  Executive exec(clock, cfg, nullptr);
-  exec.run(600);
-  EXPECT_EQ(exec.stats().invalid_late, 600u);
+  const Outcome r = runWith(lat, 600);
+  EXPECT_EQ(r.stats.invalid_late, 600u);
+  EXPECT_EQ(r.stats.invalid_skipped, 0u);
+  EXPECT_EQ(r.stats.frames_skipped, 0);
+}
+
+TEST(Executive, TheSlackItselfIsValidAndOneNanosecondMoreIsNot) {
+  // A trigger that inherits its frame's lateness: 18 us + the slack makes frames 1..9 exactly
+  // at the slack (valid), while frame 0's own trigger wait is late by all of it (invalid).
+  {
+    FixedWakeLatency lat{Nanos(kTriggerOffset + kSlack)};
+    const Outcome r = runWith(lat, 10);
+    EXPECT_EQ(r.stats.invalid_late, 1u);
+    EXPECT_EQ((invalidLateness(r)), (std::map<std::int64_t, std::int64_t>{{0, 84'444}}));
+  }
+  {
+    FixedWakeLatency lat{Nanos(kTriggerOffset + kSlack + 1)};
+    EXPECT_EQ(runWith(lat, 10).stats.invalid_late, 10u);
+  }
+  // A trigger's own timed wait: frame 0's at the slack is valid (later frames: 48.4 us), one ns
+  // more is not (later frames still 48.4 us).
+  {
+    FixedWakeLatency lat{Nanos(kSlack)};
+    EXPECT_EQ(runWith(lat, 10).stats.invalid_late, 0u);
+  }
+  {
+    FixedWakeLatency lat{Nanos(kSlack + 1)};
+    const Outcome r = runWith(lat, 10);
+    EXPECT_EQ(r.stats.invalid_late, 1u);
+    EXPECT_EQ((invalidLateness(r)), (std::map<std::int64_t, std::int64_t>{{0, kSlack + 1}}));
+  }
+}
+
+TEST(Executive, AStallPastTheFrameEndSkipsThatFrame) {
+  // Draw 3 is frame 2's start wait: 17 ms puts the wake at 2P + 17 ms = 3P + 333,333 ns, inside
+  // frame 3. Frame 2 is skipped (its trigger invalid, not fired); frame 3 is processed, its
+  // trigger (due at 3P + 18 us) fires at once, 315,333 ns late. Frames 4 and 5 wait normally.
+  ScriptedLatency lat(3, 17'000'000);
+  const Outcome r = runWith(lat, 6);
+  EXPECT_EQ(r.stats.frames, 5);
+  EXPECT_EQ(r.stats.frames_skipped, 1);
+  EXPECT_EQ(r.stats.triggers, 5u);
+  EXPECT_EQ(r.stats.invalid_skipped, 1u);
+  EXPECT_EQ(r.stats.invalid_late, 1u);
+  EXPECT_EQ(r.stats.invalidated, 2u);
+  EXPECT_EQ(firedFrames(r), (std::vector<std::int64_t>{0, 1, 3, 4, 5}));
+  EXPECT_EQ(invalidLateness(r), (std::map<std::int64_t, std::int64_t>{{3, 315'333}}));
+  // Frame 3 had no waits (its start and its trigger had passed): draws 0 (frame 0), 1-2 (frame
+  // 1), 3 (frame 2's stall), 4-5 (frame 4), 6-7 (frame 5).
+  EXPECT_EQ(lat.draws(), 8u);
+}
+
+TEST(Executive, ALongerStallSkipsEveryFrameItCoversWithEachCamerasTriggers) {
+  // Two cameras: two triggers a frame, both due at the same time; the second never waits, so
+  // the draws are numbered as with one. Draw 3 (frame 2's start): 2P + 1 ms wakes at
+  // 4P + 1,000,000 ns: frames 2 and 3 skipped (4 triggers), frame 4's triggers 982 us late.
+  ScriptedLatency lat(3, 2 * kP + 1'000'000);
+  const Outcome r = runWith(lat, 6, 2);
+  EXPECT_EQ(r.stats.frames, 4);
+  EXPECT_EQ(r.stats.frames_skipped, 2);
+  EXPECT_EQ(r.stats.triggers, 8u);
+  EXPECT_EQ(r.stats.invalid_skipped, 4u);
+  EXPECT_EQ(r.stats.invalid_late, 2u);
+  EXPECT_EQ(firedFrames(r), (std::vector<std::int64_t>{0, 0, 1, 1, 4, 4, 5, 5}));
+  for (const auto& e : r.events) EXPECT_EQ(lateness(e), e.frame == 4 ? 982'000 : 0) << e.frame;
+}
+
+TEST(Executive, AStallAtTheEndSkipsOnlyTheFramesOfTheRun) {
+  // Four frames; draw 5 is frame 3's start: 40 ms reaches frame 5, but frames 4 and up are not
+  // the run's: one frame skipped, three processed.
+  ScriptedLatency lat(5, 40'000'000);
+  const Outcome r = runWith(lat, 4);
+  EXPECT_EQ(r.stats.frames, 3);
+  EXPECT_EQ(r.stats.frames_skipped, 1);
+  EXPECT_EQ(r.stats.invalid_skipped, 1u);
+  EXPECT_EQ(r.stats.invalid_late, 0u);
+}
+
+TEST(Executive, AStalledTriggerMakesTheNextFrameLateButKeepsIt) {
+  // Draw 2 is frame 1's trigger wait: 17 ms fires it at P + 18 us + 17 ms = 2P + 351,333 ns, 17 ms
+  // late. Frame 2 has started but not ended: no wait, not skipped; its trigger (2P + 18 us) fires
+  // at once, 333,333 ns late. Frame 3 waits again (draws 3 and 4, zero).
+  ScriptedLatency lat(2, 17'000'000);
+  const Outcome r = runWith(lat, 5);
+  EXPECT_EQ(r.stats.frames, 5);
+  EXPECT_EQ(r.stats.frames_skipped, 0);
+  EXPECT_EQ(r.stats.invalid_late, 2u);
+  EXPECT_EQ(invalidLateness(r),
+            (std::map<std::int64_t, std::int64_t>{{1, 17'000'000}, {2, 333'333}}));
+  EXPECT_EQ(lat.draws(), 7u);
+}
+
+// Long random runs: no hand-derived totals, but what must hold of any run. Every frame is
+// processed or skipped; every trigger of the plan is fired or counted invalid with its skipped
+// frame; each fired trigger is valid exactly when its own recorded lateness is within the
+// slack; and the late paths did run.
+void expectConsistent(const Outcome& r, std::int64_t frames) {
+  const ExecutiveStats& s = r.stats;
+  EXPECT_EQ(s.frames + s.frames_skipped, frames);
+  EXPECT_EQ(s.triggers, r.events.size());
+  EXPECT_EQ(s.triggers + s.invalid_skipped, static_cast<std::uint64_t>(frames));
+  EXPECT_EQ(s.invalidated, s.invalid_late + s.invalid_skipped);
+  std::set<std::int64_t> fired;
+  std::uint64_t late = 0;
+  for (const auto& e : r.events) {
+    fired.insert(e.frame);
+    EXPECT_EQ(e.valid, lateness(e) <= kSlack) << "frame " << e.frame << ", " << lateness(e);
+    EXPECT_GE(lateness(e), 0);
+    if (!e.valid) ++late;
+  }
+  EXPECT_EQ(static_cast<std::int64_t>(fired.size()), s.frames);
+  EXPECT_EQ(late, s.invalid_late);
+  EXPECT_GT(s.invalid_late, 0u);
+  std::printf("%lld frames, %lld skipped; %llu triggers fired, %llu late\n",
+              static_cast<long long>(s.frames), static_cast<long long>(s.frames_skipped),
+              static_cast<unsigned long long>(s.triggers),
+              static_cast<unsigned long long>(s.invalid_late));
 }
 
 TEST(Executive, SeededRandomLatency) {
-  RandomWakeLatency a(42, microseconds(5), microseconds(30), milliseconds(40));
-  RandomWakeLatency b(42, microseconds(5), microseconds(30), milliseconds(40));
-  expectCountersMatch(a, b, 3000);
+  // 5 us + an exponential tail of 30 us mean: some triggers beyond the slack (357 of 3000 with
+  // this seed; the distribution gives about 11.5 %); no draw reaches a frame (the tail would
+  // need 550 means).
+  RandomWakeLatency lat(42, microseconds(5), microseconds(30), milliseconds(40));
+  const Outcome r = runWith(lat, 3000);
+  expectConsistent(r, 3000);
+  EXPECT_EQ(r.stats.frames_skipped, 0);
 }
 
 TEST(Executive, LatencyFromACyclictestHistogramFile) {
@@ -170,10 +291,14 @@ TEST(Executive, LatencyFromACyclictestHistogramFile) {
   }
   std::ifstream in(path);
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  auto a = HistogramWakeLatency::fromText(text, path, 9);
-  auto b = HistogramWakeLatency::fromText(text, path, 9);
-  ASSERT_TRUE(a && b);
-  expectCountersMatch(*a, *b, 20000);
+  auto lat = HistogramWakeLatency::fromText(text, path, 9);
+  ASSERT_TRUE(lat) << lat.error();
+  const Outcome r = runWith(*lat, 20000);
+  expectConsistent(r, 20000);
+  // One draw in 10,000 is 20 ms, and a run of 20,000 frames takes about 38,000 draws; a stall on
+  // a frame's start wait skips that frame (one on a trigger's wait keeps it, late). With this
+  // seed: 1 frame skipped.
+  EXPECT_GT(r.stats.frames_skipped, 0);
 }
 
 TEST(Executive, LateWorkIsCountedAsOverrunSlipAndDeferred) {
