@@ -72,8 +72,11 @@ std::vector<cv::Mat> capture(const Scene& s, const std::vector<cv::Mat>& project
     cv::Mat light = s.albedo.mul(small * (1.0 - s.ambient) + s.ambient);
     cv::pow(light, s.gamma, light);
     cv::Mat noise(s.camera, CV_32F);
-    cv::randn(noise, 0.0, s.noise / 255.0);
+    // Seeded before each frame's draw, so a capture's noise is the seed's alone (it was drawn
+    // from whatever OpenCV's generator held after the previous test, so a figure depended on
+    // which tests ran before).
     cv::theRNG().state = rng();
+    cv::randn(noise, 0.0, s.noise / 255.0);
     light += noise;
     cv::Mat img;
     if (s.depth == CV_8U) {
@@ -172,6 +175,9 @@ struct Case {
   bool centred;
   const char* layout;
   int depth;
+  // docs/decoding.md's error RMS on this scene (projector px), integer and sub-pixel: fixed
+  // seeds make every run measure the same; each is held at 1.5 times.
+  double rms_integer, rms_subpixel;
 };
 
 class SyntheticTest : public testing::TestWithParam<Case> {};
@@ -210,12 +216,14 @@ TEST_P(SyntheticTest, WellLitPixelsDecodeExactly) {
   const double rms_sub = std::sqrt(sc.err_sub / static_cast<double>(sc.n_err));
   std::printf(
       "%s: %ld well lit, %.3f%% exact, %ld valid, %ld off by more than one stripe; "
-      "error RMS integer %.3f px, sub-pixel %.3f px\n",
+      "error RMS integer %.4f px, sub-pixel %.4f px\n",
       c.name, sc.lit, 100.0 * exact, sc.valid, sc.off_by_more, rms_int, rms_sub);
   EXPECT_GT(sc.lit, 150000);
   EXPECT_GE(exact, 0.999);
   EXPECT_EQ(sc.off_by_more, 0);
   EXPECT_LT(rms_sub, 0.5 * rms_int);
+  EXPECT_LE(rms_int, 1.5 * c.rms_integer);
+  EXPECT_LE(rms_sub, 1.5 * c.rms_subpixel);
 
   // With the default margins the unconfident boundary pixels are dropped instead, and no
   // valid pixel is off by more than one stripe.
@@ -233,14 +241,16 @@ TEST_P(SyntheticTest, WellLitPixelsDecodeExactly) {
   EXPECT_GT(static_cast<double>(st.exact) / static_cast<double>(st.lit), 0.97);
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Scenes, SyntheticTest,
-    testing::Values(
-        Case{"gray_pairs", 400, 300, 1, CodeFamily::kGray, false, "opencv", CV_8U},
-        Case{"gray_step2_centred", 800, 600, 2, CodeFamily::kGray, true, "refs-pairs", CV_8U},
-        Case{"gray_threshold", 400, 300, 1, CodeFamily::kGray, false, "refs-plain", CV_8U},
-        Case{"gray_16bit", 400, 300, 1, CodeFamily::kGray, false, "opencv", CV_16U}),
-    [](const auto& p) { return std::string(p.param.name); });
+INSTANTIATE_TEST_SUITE_P(Scenes, SyntheticTest,
+                         testing::Values(Case{"gray_pairs", 400, 300, 1, CodeFamily::kGray, false,
+                                              "opencv", CV_8U, 0.41, 0.048},
+                                         Case{"gray_step2_centred", 800, 600, 2, CodeFamily::kGray,
+                                              true, "refs-pairs", CV_8U, 0.82, 0.096},
+                                         Case{"gray_threshold", 400, 300, 1, CodeFamily::kGray,
+                                              false, "refs-plain", CV_8U, 0.50, 0.134},
+                                         Case{"gray_16bit", 400, 300, 1, CodeFamily::kGray, false,
+                                              "opencv", CV_16U, 0.41, 0.048}),
+                         [](const auto& p) { return std::string(p.param.name); });
 
 bool sameMaps(const DecodeResult& a, const DecodeResult& b) {
   auto same = [](const cv::Mat& x, const cv::Mat& y) {
