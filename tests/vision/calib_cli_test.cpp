@@ -99,23 +99,33 @@ class CalibCliTest : public testing::Test {
   static inline test::CommandResult calibrate_;
 };
 
-TEST_F(CalibCliTest, CalibrateWritesARigWithinTheIssuesBounds) {
+TEST_F(CalibCliTest, CalibrateWritesARigWithThePublishedFigures) {
   ASSERT_EQ(calibrate_.exit_code, 0) << calibrate_.out;
   auto rig = readRigCalibration(root_ / "calib.yml");
   ASSERT_TRUE(rig) << rig.error();
-  // Issue 4's bounds on the sample: camera <= 0.5 px, projector and joint <= 1.0 px.
-  EXPECT_LE(rig->camera_rms_px, 0.5);
-  EXPECT_LE(rig->projector_rms_px, 1.0);
-  EXPECT_LE(rig->joint_rms_px, 1.0);
+  // `procam calibrate` decodes integer codes: docs/calibration.md's integer column (camera RMS
+  // 0.299 px, projector alone 0.767 px, joint 0.762 px; camera focal lengths within 0.3 % of
+  // the shipped file, the projector's -4.4 / -2.7 %), each held at 1.5 times as
+  // calib_projector_data_test holds them, the projector's at its 5 %.
+  std::printf("rms camera %.4f projector %.4f joint %.4f px\n", rig->camera_rms_px,
+              rig->projector_rms_px, rig->joint_rms_px);
+  EXPECT_LE(rig->camera_rms_px, 1.5 * 0.299);
+  EXPECT_LE(rig->projector_rms_px, 1.5 * 0.767);
+  EXPECT_LE(rig->joint_rms_px, 1.5 * 0.762);
   EXPECT_EQ(rig->camera.size, cv::Size(1280, 1024));
   EXPECT_EQ(rig->projector.size, cv::Size(2048, 1536));
-  // Focal lengths within 5% of the shipped calibration.
   auto shipped = readRigCalibration(sample_ / "calibration_result.xml");
   ASSERT_TRUE(shipped) << shipped.error();
-  EXPECT_NEAR(rig->camera.fx() / shipped->camera.fx(), 1.0, 0.05);
-  EXPECT_NEAR(rig->camera.fy() / shipped->camera.fy(), 1.0, 0.05);
-  EXPECT_NEAR(rig->projector.fx() / shipped->projector.fx(), 1.0, 0.05);
-  EXPECT_NEAR(rig->projector.fy() / shipped->projector.fy(), 1.0, 0.05);
+  auto focal = [](const char* what, const CameraModel& got, const CameraModel& ref,
+                  double fraction) {
+    const double fx = got.fx() / ref.fx() - 1, fy = got.fy() / ref.fy() - 1;
+    std::printf("%s focal lengths %+.3f / %+.3f %% of the shipped file's\n", what, 100 * fx,
+                100 * fy);
+    EXPECT_LE(std::abs(fx), fraction) << what;
+    EXPECT_LE(std::abs(fy), fraction) << what;
+  };
+  focal("camera", rig->camera, shipped->camera, 1.5 * 0.003);
+  focal("projector", rig->projector, shipped->projector, 0.05);
   // The printed totals are the file's.
   std::smatch m;
   ASSERT_TRUE(std::regex_search(
@@ -215,7 +225,8 @@ TEST_F(CalibCliTest, ScanWithTheNewCalibrationGivesAFlatBoard) {
   const cv::Mat points = cv::imread(out("p.tiff"), cv::IMREAD_UNCHANGED);
   ASSERT_EQ(points.type(), CV_32FC3);
   // The points inside the board's inner corners (detected here in the white frame) lie on a
-  // plane: RMS well under the issue's 1.5 mm bound for sub-pixel decoding.
+  // plane: docs/calibration.md's 0.49 mm in sample (capture_2 is one of the calibration's
+  // poses), held at 1.5 times.
   auto files = listImages(capture(2));
   ASSERT_TRUE(files);
   const cv::Mat white = cv::imread((*files)[40].string(), cv::IMREAD_GRAYSCALE);
@@ -243,7 +254,7 @@ TEST_F(CalibCliTest, ScanWithTheNewCalibrationGivesAFlatBoard) {
   const double rms = w.at<double>(2) / std::sqrt(static_cast<double>(on.size()));
   std::printf("capture_2 with procam's calibration: plate RMS %.3f mm over %zu points\n", rms,
               on.size());
-  EXPECT_LT(rms, 1.5) << "plate RMS " << rms << " mm";
+  EXPECT_LE(rms, 1.5 * 0.49) << "plate RMS " << rms << " mm";
 }
 
 TEST_F(CalibCliTest, CalibrateRefusesAFolderWithTheWrongImageCount) {

@@ -2,6 +2,7 @@
 // camera model with noise, decoded maps traced through the projector model with noise.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "tests/vision/calib_synthetic.hpp"
@@ -26,11 +27,32 @@ std::vector<BoardDetection> detectAll(const ProCamRig& rig, const std::vector<Po
   return det;
 }
 
-void expectIntrinsicsNear(const CameraModel& got, const CameraModel& truth, const char* what) {
-  EXPECT_NEAR(got.fx(), truth.fx(), 0.005 * truth.fx()) << what;
-  EXPECT_NEAR(got.fy(), truth.fy(), 0.005 * truth.fy()) << what;
-  EXPECT_NEAR(got.cx(), truth.cx(), 1.0) << what;
-  EXPECT_NEAR(got.cy(), truth.cy(), 1.0) << what;
+// The largest focal-length error (%) and principal-point error (px) of a calibrated model.
+struct IntrinsicsError {
+  double focal_pct, principal_px;
+};
+IntrinsicsError intrinsicsError(const CameraModel& got, const CameraModel& truth,
+                                const char* what) {
+  const double efx = 100 * (got.fx() / truth.fx() - 1), efy = 100 * (got.fy() / truth.fy() - 1);
+  const double ecx = got.cx() - truth.cx(), ecy = got.cy() - truth.cy();
+  std::printf("%s: focal %+.4f / %+.4f %%, principal point %+.3f / %+.3f px\n", what, efx, efy, ecx,
+              ecy);
+  return {std::max(std::abs(efx), std::abs(efy)), std::max(std::abs(ecx), std::abs(ecy))};
+}
+
+// docs/calibration.md's figures for these rigs, each held at 1.5 times (the seeds below fix the
+// noise, so every run measures the same, with any number of OpenCV threads): focal length and
+// principal point errors of the camera alone 0.031 % and 0.39 px, of the camera after the
+// joint refinement 0.007 % and 0.53 px, of the projector 0.0034 % and 0.68 px.
+constexpr double kCameraFocalPct = 1.5 * 0.031, kCameraPrincipalPx = 1.5 * 0.39;
+constexpr double kJointCameraFocalPct = 1.5 * 0.007, kJointCameraPrincipalPx = 1.5 * 0.53;
+constexpr double kProjectorFocalPct = 1.5 * 0.0034, kProjectorPrincipalPx = 1.5 * 0.68;
+
+void expectIntrinsicsNear(const CameraModel& got, const CameraModel& truth, const char* what,
+                          double focal_pct, double principal_px) {
+  const IntrinsicsError e = intrinsicsError(got, truth, what);
+  EXPECT_LE(e.focal_pct, focal_pct) << what;
+  EXPECT_LE(e.principal_px, principal_px) << what;
 }
 
 class CalibSynthetic : public ::testing::Test {
@@ -55,7 +77,7 @@ TEST_F(CalibSynthetic, CameraFromRenderedBoards) {
   std::printf("camera rms %.4f px fx %.3f (%.3f) fy %.3f cx %.3f (%.3f) cy %.3f (%.3f)\n",
               cal->rms_px, cal->model.fx(), rig_.camera.fx(), cal->model.fy(), cal->model.cx(),
               rig_.camera.cx(), cal->model.cy(), rig_.camera.cy());
-  expectIntrinsicsNear(cal->model, rig_.camera, "camera");
+  expectIntrinsicsNear(cal->model, rig_.camera, "camera", kCameraFocalPct, kCameraPrincipalPx);
   EXPECT_LT(cal->rms_px, 0.3);
   EXPECT_EQ(cal->usedViews().size(), poses_.size());
   // Board poses recovered: the board centre within a few mm at 1 m (the camera alone). The
@@ -85,10 +107,13 @@ TEST_F(CalibSynthetic, ProjectorAndJointRefinementRecoverTruth) {
       "%.4f) in %d iterations\n",
       rot, trans, got.camera_rms_px, got.projector_rms_px, got.joint_rms_px,
       pc->joint_camera_rms_px, pc->joint_projector_rms_px, pc->joint_iterations);
-  expectIntrinsicsNear(got.camera, rig_.camera, "camera (joint)");
-  expectIntrinsicsNear(got.projector, rig_.projector, "projector");
-  EXPECT_LT(rot, 0.05);
-  EXPECT_LT(trans, 0.5);
+  expectIntrinsicsNear(got.camera, rig_.camera, "camera (joint)", kJointCameraFocalPct,
+                       kJointCameraPrincipalPx);
+  expectIntrinsicsNear(got.projector, rig_.projector, "projector", kProjectorFocalPct,
+                       kProjectorPrincipalPx);
+  // Published: 0.0064 degree and 0.154 mm.
+  EXPECT_LE(rot, 1.5 * 0.0064);
+  EXPECT_LE(trans, 1.5 * 0.154);
   // Projector residuals at the injected noise: RMS of a 2D Gaussian of 0.3 px per axis ~ 0.42.
   EXPECT_NEAR(pc->joint_projector_rms_px, 0.3 * std::sqrt(2.0), 0.05);
 }

@@ -7,6 +7,8 @@
 #include <cstdlib>
 #include <limits>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "tests/vision/calib_synthetic.hpp"
 #include "vision/triangulation.hpp"
@@ -112,20 +114,30 @@ VolumeMaps volumeMaps(const ProCamRig& rig, std::uint64_t seed) {
   return m;
 }
 
+// docs/calibration.md's worst table errors (mm) for a rig and seed, each held at 1.5 times: the
+// inputs are fixed, so each kernel measures the same on every run. Ray-ray is the only path the
+// kernels differ on; NaN: an axis the rig is not tested on.
+struct WorstFigures {
+  double ray_ray_generic, ray_ray_avx2, columns, rows;
+};
+
 // The table against exact triangulation of the same float inputs, every 3rd pixel in both
-// directions, for each axis.
-void expectTableMatchesExact(const ProCamRig& rig, std::uint64_t seed,
-                             std::vector<TriangulationAxis> axes = {TriangulationAxis::kBoth,
-                                                                    TriangulationAxis::kColumns,
-                                                                    TriangulationAxis::kRows}) {
+// directions, for each axis the figures name.
+void expectTableMatchesExact(const ProCamRig& rig, std::uint64_t seed, const WorstFigures& fig) {
   const Triangulator tri(rig);
   auto table = TriangulationTable::build(rig);
   ASSERT_TRUE(table) << table.error();
+  std::vector<std::pair<TriangulationAxis, double>> axes = {
+      {TriangulationAxis::kBoth,
+       table->kernel() == TriangulationKernel::kAvx2 ? fig.ray_ray_avx2 : fig.ray_ray_generic},
+      {TriangulationAxis::kColumns, fig.columns},
+      {TriangulationAxis::kRows, fig.rows}};
+  std::erase_if(axes, [](const auto& a) { return std::isnan(a.second); });
   const cv::Size cells = table->projectorGridCells();
   std::printf("projector grid %dx%d cells (%zu KB)\n", cells.width, cells.height,
               std::size_t(cells.width + 1) * (cells.height + 1) * sizeof(cv::Vec2f) / 1024);
   const VolumeMaps m = volumeMaps(rig, seed);
-  for (auto axis : axes) {
+  for (const auto& [axis, published] : axes) {
     cv::Mat points, gap;
     ASSERT_TRUE(table->triangulate(m.col, m.row, axis, points, &gap));
     double worst = 0;
@@ -149,17 +161,22 @@ void expectTableMatchesExact(const ProCamRig& rig, std::uint64_t seed,
         worst = std::max(worst, cv::norm(cv::Vec3d(p[0], p[1], p[2]) - *ref));
         ++compared;
       }
-    std::printf("axis %d: %d pixels, worst table error %.5f mm, %d invalid\n",
-                static_cast<int>(axis), compared, worst, missing);
+    std::printf(
+        "%s kernel, axis %d: %d pixels, worst table error %.5f mm (published %.4f), %d "
+        "invalid\n",
+        triangulationKernelName(table->kernel()), static_cast<int>(axis), compared, worst,
+        published, missing);
     EXPECT_GT(compared, 50000);  // about half of the camera's view lies in the projector's
     EXPECT_EQ(missing, 0);
-    EXPECT_LT(worst, 0.01);
+    EXPECT_LE(worst, 1.5 * published) << "axis " << static_cast<int>(axis);
   }
 }
 
 TEST(Triangulation, TableMatchesExactAcrossWorkingVolume) {
   const ProCamRig rig = test::syntheticRig();
-  expectTableMatchesExact(rig, 3);
+  expectTableMatchesExact(
+      rig, 3,
+      {.ray_ray_generic = 0.0009, .ray_ray_avx2 = 0.0012, .columns = 0.0007, .rows = 0.0010});
   // For this lens the projector grid is coarse enough to stay in cache (8-pixel cells, 127 KB,
   // where a per-pixel table would be 8 MB).
   auto table = TriangulationTable::build(rig);
@@ -169,14 +186,18 @@ TEST(Triangulation, TableMatchesExactAcrossWorkingVolume) {
 
 // A strong projector lens (barrel distortion of a wide-angle lens, tangential terms, and the
 // rational model's k4..k6): the undistortion grid (which refines itself down to one pixel for
-// such a lens) must still hold the table to 0.01 mm. Rows alone are left out: on this rig the
-// rows' fixed-point search along the epipolar line fails on ~2% of pixels (a known limit, see
-// docs/calibration.md); columns and ray-ray are what scans use.
+// such a lens) must still hold the table to its published figures. Rows alone are left out: on this
+// rig the rows' fixed-point search along the epipolar line fails on ~2% of pixels (a known limit,
+// see docs/calibration.md); columns and ray-ray are what scans use.
 TEST(Triangulation, TableMatchesExactWithStrongRationalProjectorLens) {
   ProCamRig rig = test::syntheticRig();
   rig.projector.dist = {-0.25, 0.15, 0.001, -0.0015, -0.03, 0.05, -0.02, 0.01};
   rig.projector.dist_count = 8;
-  expectTableMatchesExact(rig, 7, {TriangulationAxis::kBoth, TriangulationAxis::kColumns});
+  expectTableMatchesExact(rig, 7,
+                          {.ray_ray_generic = 0.0023,
+                           .ray_ray_avx2 = 0.0021,
+                           .columns = 0.0020,
+                           .rows = std::numeric_limits<double>::quiet_NaN()});
 }
 
 TEST(Triangulation, SparseUpdateRecomputesOnlyTheListedPixels) {
