@@ -70,12 +70,12 @@ constexpr const char* kFnName[kFnCount] = {"operator new",
 std::atomic<bool> g_counting{false};
 std::array<std::atomic<std::uint64_t>, kFnCount> g_calls{};
 
-void count(Fn f) {
+[[maybe_unused]] void count(Fn f) {
   if (g_counting.load(std::memory_order_relaxed))
     g_calls[static_cast<std::size_t>(f)].fetch_add(1, std::memory_order_relaxed);
 }
 
-std::uint64_t total() {
+[[maybe_unused]] std::uint64_t total() {
   std::uint64_t n = 0;
   for (const auto& c : g_calls) n += c.load();
   return n;
@@ -238,13 +238,13 @@ void operator delete[](void* p, std::align_val_t, const std::nothrow_t&) noexcep
 namespace procam::sched {
 namespace {
 
-void resetCounts() {
+[[maybe_unused]] void resetCounts() {
   for (auto& c : g_calls) c.store(0);
 }
 
 // Keeps a pointer alive in the optimiser's eyes: a new/delete or malloc/free pair it can see
 // whole may otherwise be removed, and the self-check below would count nothing.
-void escape(void* p) {
+[[maybe_unused]] void escape(void* p) {
   asm volatile("" : : "g"(p) : "memory");
 }
 
