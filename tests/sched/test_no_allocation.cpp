@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <cstdlib>
 #include <new>
+#include <vector>
 
 #include "sched/executive.hpp"
 #include "sched/plan_builder.hpp"
@@ -307,9 +308,10 @@ TEST(NoAllocation, EveryAllocationFunctionIsCounted) {
 }
 
 // Wake latency with scripted stalls over a seeded random base (5 us + an exponential tail of
-// 10 us mean): every 61st draw 20 ms (longer than a frame: a wake that late finds the frame gone,
-// and the frames it covered are skipped), and 29 draws after each stall one of 150 us (beyond
-// the 66 us trigger slack: a late, invalid trigger, the frame kept). Allocation-free itself.
+// 10 us mean): every 61st draw 20 ms, longer than a frame (on a frame start's wait the frame is
+// over when the thread wakes and is skipped; on a trigger's wait that trigger and the next
+// frame's fire late), and 29 draws after each stall one of 150 us (beyond the 66 us trigger
+// slack: a late, invalid trigger, the frame kept). Allocation-free itself.
 class StallingLatency final : public WakeLatency {
  public:
   Nanos next() override {
