@@ -144,6 +144,29 @@ PsnrFigures psnr(const cv::Mat& levels, const cv::Mat& reference, const cv::Mat&
   return f;
 }
 
+GainOffset fitGainOffset(const cv::Mat& raw, const cv::Mat& desired, const cv::Mat& mask) {
+  // The normal equations of d = g r + o.
+  double n = 0, sr = 0, sd = 0, srr = 0, srd = 0;
+  for (int y = 0; y < raw.rows; ++y)
+    for (int x = 0; x < raw.cols; ++x) {
+      if (!mask.at<std::uint8_t>(y, x)) continue;
+      const double r = raw.at<float>(y, x), d = desired.at<float>(y, x);
+      n += 1, sr += r, sd += d, srr += r * r, srd += r * d;
+    }
+  GainOffset fit;
+  const double det = n * srr - sr * sr;
+  if (n < 2 || det <= 0) return fit;
+  fit.gain = (n * srd - sr * sd) / det;
+  fit.offset = (sd - fit.gain * sr) / n;
+  return fit;
+}
+
+cv::Mat applyGainOffset(const cv::Mat& raw, const GainOffset& fit) {
+  cv::Mat out;
+  raw.convertTo(out, CV_32F, fit.gain, fit.offset);
+  return cv::max(out, 0.0f);
+}
+
 GreyDifference greyDifference(const cv::Mat& a, const cv::Mat& b, const cv::Mat& mask) {
   GreyDifference d;
   double sum = 0;

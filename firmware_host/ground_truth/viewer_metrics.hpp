@@ -67,6 +67,17 @@ struct PsnrFigures {
 };
 PsnrFigures psnr(const cv::Mat& levels, const cv::Mat& reference_levels, const cv::Mat& mask);
 
+// An independent measure (issue 21): the eye's raw image (CV_32F, the light it took in) matched
+// to the desired linear image by one gain and one offset for the whole image (least squares over
+// `mask`), instead of viewerLinear's per-pixel normalisation by the eye's white and black images,
+// which divides out what blending and brightness get wrong. Returns the matched image, linear
+// (CV_32F, not below 0), for greyLevels and psnr.
+struct GainOffset {
+  double gain = 0, offset = 0;
+};
+GainOffset fitGainOffset(const cv::Mat& raw, const cv::Mat& desired_linear, const cv::Mat& mask);
+cv::Mat applyGainOffset(const cv::Mat& raw, const GainOffset& fit);
+
 struct GreyDifference {
   double max_levels = 0, mean_levels = 0;
   std::size_t pixels = 0;

@@ -634,10 +634,13 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
       "of the picture the display was packing then, drawn for where the eye was some frames "
       "before (the display redraws when the head has moved 100 mm, at the --render-every "
       "cadence or when the display changed, and a redraw takes frames of its own): the error "
-      "the viewer sees until the next drawing.\n\n"
+      "the viewer sees until the next drawing. Both are normalised per pixel by the eye's "
+      "white and black images; 'one gain' matches the corrected picture's raw eye image to the "
+      "desired one with one gain and offset for the whole image, so blend seams and brightness "
+      "errors count in it.\n\n"
       "| frame | eye (mm) | corrected PSNR (dB) | shown PSNR (dB) | shown drawn frames before | "
-      "uncorrected PSNR (dB) | covered px | scanning on/off max (levels) |\n"
-      "|---|---|---|---|---|---|---|---|\n";
+      "uncorrected PSNR (dB) | covered px | scanning on/off max (levels) | one gain PSNR (dB) |\n"
+      "|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& w : walk)
     md += formatNumbers("| %.0f | (%.0f, %.0f, %.0f) ", static_cast<double>(w.frame - start),
                         w.eye_mm[0], w.eye_mm[1], w.eye_mm[2]) +
@@ -645,8 +648,9 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
           (w.shown ? formatNumbers("| %.1f | %.0f ", w.shown->psnr_db,
                                    static_cast<double>(w.frame - w.shown_drawn_for))
                    : std::string("| - | - ")) +
-          formatNumbers("| %.1f | %.0f | %.3f |\n", w.uncorrected.psnr_db,
-                        static_cast<double>(w.corrected.pixels), w.scanning.max_levels);
+          formatNumbers("| %.1f | %.0f | %.3f | %.1f |\n", w.uncorrected.psnr_db,
+                        static_cast<double>(w.corrected.pixels), w.scanning.max_levels,
+                        w.corrected_global.psnr_db);
   c.report.section("The viewer's image against the desired image", md);
   for (std::size_t i = 0; i < walk.size(); ++i) {
     auto r = c.report.picture(c.out, "viewer_" + std::to_string(i) + "_corrected.png",

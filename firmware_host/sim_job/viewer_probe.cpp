@@ -116,6 +116,10 @@ std::expected<ViewerFigures, std::string> ViewerProbe::measure(
   const cv::Mat want = unit::greyLevels(unit::desiredLinear(desired));
   const cv::Mat seen = unit::greyLevels(unit::viewerLinear(content_sum, white_sum, black_sum));
   out.corrected = unit::psnr(seen, want, mask);
+  const cv::Mat want_linear = unit::desiredLinear(desired);
+  out.global_fit = unit::fitGainOffset(content_sum, want_linear, mask);
+  out.corrected_global =
+      unit::psnr(unit::greyLevels(unit::applyGainOffset(content_sum, out.global_fit)), want, mask);
   if (with_shown) {
     out.shown = unit::psnr(unit::greyLevels(unit::viewerLinear(shown_sum, white_sum, black_sum)),
                            want, mask);

@@ -29,6 +29,10 @@ struct ViewerFigures {
   cv::Vec3d eye_mm;
   std::int64_t frame = 0;
   unit::PsnrFigures corrected, uncorrected;
+  // The corrected picture's raw eye image with one gain and offset for the whole image
+  // (fitGainOffset), not normalised per pixel: blend and brightness errors count.
+  unit::PsnrFigures corrected_global;
+  unit::GainOffset global_fit;
   // The picture the display last packed (measure()'s `shown`), drawn for an earlier gaze while
   // a redraw is on its way, seen from this one: the error a pending redraw leaves.
   std::optional<unit::PsnrFigures> shown;
