@@ -1,5 +1,6 @@
 #include "firmware_host/sim_job/viewer_probe.hpp"
 
+#include <algorithm>
 #include <array>
 #include <optional>
 
@@ -118,6 +119,20 @@ std::expected<ViewerFigures, std::string> ViewerProbe::measure(
   out.corrected = unit::psnr(seen, want, mask);
   const cv::Mat want_linear = unit::desiredLinear(desired);
   out.global_fit = unit::fitGainOffset(content_sum, want_linear, mask);
+  {
+    std::vector<float> lit;
+    for (int y = 0; y < mask.rows; ++y)
+      for (int x = 0; x < mask.cols; ++x)
+        if (mask.at<std::uint8_t>(y, x))
+          lit.push_back(white_sum.at<float>(y, x) - black_sum.at<float>(y, x));
+    if (lit.size() > 20) {
+      std::sort(lit.begin(), lit.end());
+      const auto at = [&](double q) {
+        return lit[static_cast<std::size_t>(q * static_cast<double>(lit.size() - 1))];
+      };
+      if (at(0.5) > 0) out.white_spread = (at(0.95) - at(0.05)) / at(0.5);
+    }
+  }
   out.corrected_global =
       unit::psnr(unit::greyLevels(unit::applyGainOffset(content_sum, out.global_fit)), want, mask);
   if (with_shown) {

@@ -33,6 +33,9 @@ struct ViewerFigures {
   // (fitGainOffset), not normalised per pixel: blend and brightness errors count.
   unit::PsnrFigures corrected_global;
   unit::GainOffset global_fit;
+  // Brightness on its own: the eye's full-white image less its black one over the covered
+  // pixels, (p95 - p05) / median (0: perfectly even). What the normalised figure divides out.
+  double white_spread = 0;
   // The picture the display last packed (measure()'s `shown`), drawn for an earlier gaze while
   // a redraw is on its way, seen from this one: the error a pending redraw leaves.
   std::optional<unit::PsnrFigures> shown;

@@ -101,12 +101,13 @@ TEST_F(ViewerWalk, CorrectedBeatsUncorrectedScanningIsInvisibleBlendIsUniform) {
     std::printf(
         "eye %d at (%.0f, %.0f, %.0f) frames %lld..%lld: covered %zu of %d px; corrected PSNR "
         "%.2f dB (rms %.2f levels), uncorrected %.2f dB (rms %.2f); scanning on/off max %.5f "
-        "mean %.6f levels; with one gain and offset %.2f dB (gain %.4g, offset %.4g)\n",
+        "mean %.6f levels; with one gain and offset %.2f dB (gain %.4g, offset %.4g); white "
+        "field spread %.3f\n",
         position, (*head)[0], (*head)[1], (*head)[2], static_cast<long long>(f0),
         static_cast<long long>(f0 + kFrames - 1), good.pixels, kEye.area(), good.psnr_db,
         good.rms_levels, bad.psnr_db, bad.rms_levels, fig->scanning.max_levels,
         fig->scanning.mean_levels, fig->corrected_global.psnr_db, fig->global_fit.gain,
-        fig->global_fit.offset);
+        fig->global_fit.offset, fig->white_spread);
     EXPECT_GT(good.pixels, static_cast<std::size_t>(kEye.area() / 4)) << "too little is covered";
     EXPECT_EQ(bad.pixels, good.pixels) << "both compare over the same covered pixels";
     EXPECT_GE(good.psnr_db, 28.0) << "eye " << position;
@@ -117,6 +118,10 @@ TEST_F(ViewerWalk, CorrectedBeatsUncorrectedScanningIsInvisibleBlendIsUniform) {
     // them out.
     EXPECT_GE(fig->corrected_global.psnr_db, 21.35 - 3.5) << "eye " << position;
     EXPECT_GT(fig->global_fit.gain, 0.0) << "eye " << position;
+    // Brightness on its own: the white field's (p95 - p05) / median, 1.03-1.12 measured (the
+    // white image varies by about three times across the desktop), held at 1.5x the highest.
+    EXPECT_LE(fig->white_spread, 1.5 * 1.12) << "eye " << position;
+    EXPECT_GT(fig->white_spread, 0.0) << "eye " << position;
     EXPECT_LE(bad.psnr_db, good.psnr_db - 6.0) << "eye " << position;
     EXPECT_GT(fig->scanning.pixels, 0u);
     EXPECT_LT(fig->scanning.max_levels, 1.0) << "eye " << position;
