@@ -238,8 +238,8 @@ std::expected<UnitCalibrationResult, std::string> calibrateUnit(PlaneCapture& ca
   };
   auto stopped = [&] { return opt.stop && opt.stop(); };
   auto stopMessage = [&] {
-    return "stopped after " + std::to_string(poses) + " of " +
-           std::to_string(poses_total) + " board poses, nothing calibrated";
+    return "stopped after " + std::to_string(poses) + " of " + std::to_string(poses_total) +
+           " board poses, nothing calibrated";
   };
   std::vector<View> views;
   for (int p = 0; p < nproj; ++p) {
