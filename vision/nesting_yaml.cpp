@@ -160,7 +160,12 @@ class YamlScanner {
   }
 
   // The start of the text (OpenCV's parse, first pass): directives, then "---" or a root.
-  YamlStep startDocument() {
+  YamlStep startDocument() { return document(/*after_one=*/false); }
+
+  // Directives, then "---" and a root. After a finished document (`after_one`) a '-' there is
+  // the text OpenCV loops on; otherwise what follows is a root without "---" (after one, OpenCV
+  // refuses it: read on as a new root).
+  YamlStep document(bool after_one) {
     for (;;) {
       skipGap();
       if (eof()) return YamlStep::kDone;
@@ -171,6 +176,10 @@ class YamlScanner {
       if (t_.substr(p_, 3) == "---") {
         p_ += 3;
         return rootValue();
+      }
+      if (after_one && cur() == '-') {
+        out_.stall_line = line_;
+        return YamlStep::kDone;
       }
       return YamlStep::kValue;
     }
@@ -313,25 +322,7 @@ class YamlScanner {
   }
 
   // What OpenCV accepts after a finished document: directives, then "---" and the next root.
-  YamlStep nextDocument() {
-    for (;;) {
-      skipGap();
-      if (eof()) return YamlStep::kDone;
-      if (cur() == '%') {
-        skipToLineEnd();
-        continue;
-      }
-      if (t_.substr(p_, 3) == "---") {
-        p_ += 3;
-        return rootValue();
-      }
-      if (cur() == '-') {
-        out_.stall_line = line_;
-        return YamlStep::kDone;
-      }
-      return YamlStep::kValue;  // refused by OpenCV; read on as a new root
-    }
-  }
+  YamlStep nextDocument() { return document(/*after_one=*/true); }
 
   YamlStep flowFirst() {
     skipGap();
