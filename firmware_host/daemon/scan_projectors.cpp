@@ -10,12 +10,17 @@ unit::ScanOptions scanOptions() {
 
 std::expected<ProjectorScans, std::string> scanCalibratedProjectors(
     unit::PlaneCapture& capture, const unit::UnitCalibration& calib,
-    const std::function<void(const std::string&)>& progress) {
+    const std::function<void(const std::string&)>& progress, const std::function<bool()>& stop) {
   ProjectorScans out;
   const unit::ScanOptions options = scanOptions();
+  int to_scan = 0;
+  for (const auto& proj : calib.projectors) to_scan += proj.calibrated ? 1 : 0;
   for (int p = 0; p < static_cast<int>(calib.projectors.size()); ++p) {
     const auto& proj = calib.projectors[static_cast<std::size_t>(p)];
     if (!proj.calibrated) continue;
+    if (stop && stop())
+      return std::unexpected("scan: stopped after " + std::to_string(out.scanned) + " of " +
+                             std::to_string(to_scan) + " projectors, no model built");
     if (progress) progress(proj.name);
     // Columns and rows, each bit against the white/black midpoint, decoded at the stripe
     // centres: the way the hidden scanning decodes the unit's code set (its plan carries the 10

@@ -29,9 +29,11 @@ struct ProjectorScans {
   std::size_t decoded = 0, dropped = 0, dropped_later = 0;
 };
 
-// Fails when no calibrated camera-projector pair was scanned.
+// Fails when no calibrated camera-projector pair was scanned, and when `stop` (asked before
+// each projector) says so: "stopped after K of N projectors" (a signal's clean stop).
 std::expected<ProjectorScans, std::string> scanCalibratedProjectors(
     unit::PlaneCapture& capture, const unit::UnitCalibration& calibration,
-    const std::function<void(const std::string&)>& progress = {});
+    const std::function<void(const std::string&)>& progress = {},
+    const std::function<bool()>& stop = {});
 
 }  // namespace procam::host

@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "firmware_host/daemon/scan_projectors.hpp"
+#include "firmware_host/daemon/signals.hpp"
 #include "firmware_host/ground_truth/depth_truth.hpp"
 #include "firmware_host/sim_job/job_stages.hpp"
 #include "firmware_host/surface_model/plane_scan.hpp"
@@ -20,10 +21,13 @@ std::expected<void, std::string> runScanStage(JobContext& c) {
   // Projectors scanned of those calibrated, counted as each one's scan begins.
   std::int64_t to_scan = 0, scanning = 0;
   for (const auto& p : calib.projectors) to_scan += p.calibrated ? 1 : 0;
-  auto scanned_sets = scanCalibratedProjectors(capture, calib, [&](const std::string& what) {
-    c.progress.count("scan", "projector", scanning++, to_scan);
-    c.progress.update("scan", what);
-  });
+  auto scanned_sets = scanCalibratedProjectors(
+      capture, calib,
+      [&](const std::string& what) {
+        c.progress.count("scan", "projector", scanning++, to_scan);
+        c.progress.update("scan", what);
+      },
+      stopRequested);
   if (!scanned_sets) return std::unexpected(scanned_sets.error());
   const auto& [scans, maps, scanned, planes, decoded, dropped, dropped_later] = *scanned_sets;
   c.progress.update("scan", "building the surface model");

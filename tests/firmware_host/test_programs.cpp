@@ -98,7 +98,8 @@ TEST(Programs, DaemonRunsTheExecutiveInRealTime) {
   EXPECT_NE(job.out.find("monotonic only with --mode timing"), std::string::npos) << job.out;
 }
 
-// A signal during the job's calibration stops it before the next board pose: exit 0, a stop message
+// A signal during the job's calibration stops it before the next board pose (during the scan,
+// before the next projector): exit 0, a stop message
 // naming the stage and how far it got, a report that says so, no calibration written, and
 // nothing saying "done". A second signal ends the process at once (128 + its number).
 TEST(Programs, DaemonStopsOnASignalAndSaysWhere) {
@@ -106,14 +107,15 @@ TEST(Programs, DaemonStopsOnASignalAndSaysWhere) {
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   const std::string unit = (sourceDir() / "hw/units/default.yaml").string();
-  // The shell starts the job, waits for its first board pose, then sends `signals`.
-  auto stopWith = [&](const std::string& name, const std::string& signals) {
+  // The shell starts the job, waits for `line` in its output, then sends `signals`.
+  auto stopWith = [&](const std::string& name, const std::string& signals,
+                      const std::string& line = "board pose 1 of") {
     const auto out = dir / name, log = dir / (name + ".log");
     return runCommand(
         "sh -c '" + kProcamd + " --unit " + unit + " --simulate --clock free --mode all --out " +
-        out.string() + " > " + log.string() +
-        " 2>&1 & pid=$!; n=0; until grep -q \"board pose 1 of\" " + log.string() +
-        "; do kill -0 $pid || break; sleep 0.1; n=$((n+1)); [ $n -lt 1200 ] || break; done; " +
+        out.string() + " > " + log.string() + " 2>&1 & pid=$!; n=0; until grep -q \"" + line +
+        "\" " + log.string() +
+        "; do kill -0 $pid || break; sleep 0.1; n=$((n+1)); [ $n -lt 3000 ] || break; done; " +
         signals + "; wait $pid; echo rc=$?; cat " + log.string() + "'");
   };
   auto once = stopWith("once", "kill -TERM $pid");
@@ -135,6 +137,12 @@ TEST(Programs, DaemonStopsOnASignalAndSaysWhere) {
               twice.out.find("rc=143") != std::string::npos)
       << twice.out;
   EXPECT_EQ(twice.out.find("procamd: stopped by a signal"), std::string::npos) << twice.out;
+  // During the scan (after the calibration, written): before the next projector, no model.
+  auto scan = stopWith("scan", "kill -TERM $pid", "scan] projector 1 of");
+  EXPECT_NE(scan.out.find("rc=0"), std::string::npos) << scan.out;
+  EXPECT_NE(scan.out.find("(scan: stopped after "), std::string::npos) << scan.out;
+  EXPECT_TRUE(std::filesystem::exists(dir / "scan" / "calibration.yml"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "scan" / "model.ply"));
   std::filesystem::remove_all(dir);
 }
 
