@@ -110,7 +110,8 @@ TEST_F(ViewerWalk, CorrectedBeatsUncorrectedScanningIsInvisibleBlendIsUniform) {
         fig->global_fit.offset, fig->white_spread);
     EXPECT_GT(good.pixels, static_cast<std::size_t>(kEye.area() / 4)) << "too little is covered";
     EXPECT_EQ(bad.pixels, good.pixels) << "both compare over the same covered pixels";
-    EXPECT_GE(good.psnr_db, 28.0) << "eye " << position;
+    // docs/display_runtime.md: 37.70-38.17 dB, held at the RMS error 1.5 times over (3.5 dB).
+    EXPECT_GE(good.psnr_db, 37.70 - 3.5) << "eye " << position;
     // The independent measure (one gain and offset for the whole image, issue 21): 21.35-21.67
     // dB measured, held at the RMS error 1.5 times over (20 log10 1.5 = 3.5 dB less). Far below
     // the normalised figure (37.7-38.2 dB): the walls' and desk's reflectance, the projectors'
@@ -144,11 +145,14 @@ TEST_F(ViewerWalk, CorrectedBeatsUncorrectedScanningIsInvisibleBlendIsUniform) {
           u.overlap_p95, 100 * u.overlap_within_10pct, 100 * u.overlap_within_bounds,
           none.overlap_mean);
       EXPECT_GT(u.overlap_pixels, 1000u) << "the walk's middle view should include overlaps";
-      EXPECT_NEAR(u.single_mean, 1.0, 0.05);
-      EXPECT_NEAR(u.overlap_mean, 1.0, 0.1);
-      EXPECT_GE(u.overlap_p05, 0.7);
-      EXPECT_LE(u.overlap_p95, 1.3);
-      EXPECT_GE(u.overlap_within_bounds, 0.95);
+      // docs/display_runtime.md's figures, their errors from 1 held at 1.5 times: single mean
+      // 0.997, overlap mean 0.993, p05 0.900, p95 1.057; 99.4 % within the single lights' bounds
+      // held at 99 %.
+      EXPECT_NEAR(u.single_mean, 1.0, 1.5 * 0.003);
+      EXPECT_NEAR(u.overlap_mean, 1.0, 1.5 * 0.007);
+      EXPECT_GE(u.overlap_p05, 1.0 - 1.5 * 0.100);
+      EXPECT_LE(u.overlap_p95, 1.0 + 1.5 * 0.057);
+      EXPECT_GE(u.overlap_within_bounds, 0.99);
       EXPECT_GT(none.overlap_mean, 1.7);  // unblended, an overlap is the sum of its projectors
       if (!dump.empty()) {
         cv::imwrite(dump + "/blend_overlaps.png", blend->overlap);
