@@ -114,10 +114,10 @@ std::expected<ViewerFigures, std::string> ViewerProbe::measure(
   const auto eye = unit::simEye(display_->eyeView(gaze, frame));
   const cv::Mat surface = unit::displaySurfacePixels(world_, eye);
   const cv::Mat mask = unit::coveredPixels(white_sum, black_sum, {}, surface);
-  const cv::Mat want = unit::greyLevels(unit::desiredLinear(desired));
+  const cv::Mat want_linear = unit::desiredLinear(desired);
+  const cv::Mat want = unit::greyLevels(want_linear);
   const cv::Mat seen = unit::greyLevels(unit::viewerLinear(content_sum, white_sum, black_sum));
   out.corrected = unit::psnr(seen, want, mask);
-  const cv::Mat want_linear = unit::desiredLinear(desired);
   out.global_fit = unit::fitGainOffset(content_sum, want_linear, mask);
   {
     std::vector<float> lit;

@@ -176,6 +176,7 @@ void HiddenScanStream::runStep(const Step& step) {
       p.foot_col = vision::codeFootprint(p.result.col, cap, m.changed);
       p.foot_row =
           p.result.row.empty() ? cv::Mat() : vision::codeFootprint(p.result.row, cap, m.changed);
+      p.changed_box = cv::boundingRect(m.changed);
       break;
     }
     case StepKind::Kept: {
@@ -184,7 +185,7 @@ void HiddenScanStream::runStep(const Step& step) {
       const PlaneEdges& e = edges_[pairProjector(step.pair)][k.index];
       const bool cols = e.axis == vision::Axis::kCols;
       if (e.distance.empty() || (!cols && p.result.row.empty())) break;
-      const cv::Rect box = cv::boundingRect(m.changed);
+      const cv::Rect& box = p.changed_box;
       cv::Mat mask_box = m.mask(box);
       vision::markBetweenAwayFromEdges(k.image(box), m.white(box), m.black(box), m.changed(box),
                                        (cols ? p.result.col : p.result.row)(box),

@@ -136,6 +136,7 @@ class HiddenScanStream {
     bool completing = false;      // the set is complete: its finish and hand-on are queued
     vision::DecodeResult result;  // the completed set's maps (reused from set to set)
     cv::Mat foot_col, foot_row;   // their footprints, for the changed pixels' tests
+    cv::Rect changed_box;         // the rectangle around the changed pixels (Footprint step)
   };
   enum class StepKind : std::uint8_t {
     Noise,      // the camera's noise from the set's first code plane
