@@ -5,6 +5,7 @@
 #include "vision/atomic_file.hpp"
 #include "vision/calib_format.hpp"
 #include "vision/storage_file.hpp"
+#include "vision/storage_matrix.hpp"
 
 #include <opencv2/core/persistence.hpp>
 
@@ -30,25 +31,12 @@ struct Reader {
                                              int rows, int cols) const {
     const cv::FileNode n = parent[key];
     if (n.empty()) return Err(where(parent, key) + " is missing");
-    cv::Mat m;
-    try {
-      n >> m;
-    } catch (const cv::Exception&) {
-      return Err(where(parent, key) +
-                 " is not a matrix, expected an opencv-matrix with rows, cols, dt and data");
-    }
-    if (m.empty() || m.channels() != 1)
-      return Err(where(parent, key) + " is not a single-channel matrix");
-    if (rows > 0 && (m.rows * m.cols != rows * cols || (rows > 1 && cols > 1 && m.rows != rows)))
-      return Err(detail::format("{} is {}x{}, expected {}x{}", where(parent, key), m.rows, m.cols,
+    auto m = readRealMatrix(n);
+    if (!m) return Err(where(parent, key) + " " + m.error());
+    if (rows > 0 && (m->rows * m->cols != rows * cols || (rows > 1 && cols > 1 && m->rows != rows)))
+      return Err(detail::format("{} is {}x{}, expected {}x{}", where(parent, key), m->rows, m->cols,
                                 rows, cols));
-    cv::Mat d;
-    m.convertTo(d, CV_64F);
-    for (int i = 0; i < static_cast<int>(d.total()); ++i)
-      if (!std::isfinite(d.at<double>(i)))
-        return Err(detail::format("{} has a non-finite entry ({}) at index {}", where(parent, key),
-                                  d.at<double>(i), i));
-    return d;
+    return *m;
   }
 
   std::expected<int, std::string> positiveInt(const cv::FileNode& parent,

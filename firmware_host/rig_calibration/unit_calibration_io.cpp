@@ -7,6 +7,7 @@
 
 #include "vision/atomic_file.hpp"
 #include "vision/storage_file.hpp"
+#include "vision/storage_matrix.hpp"
 
 namespace procam::unit {
 namespace {
@@ -40,25 +41,12 @@ struct Reader {
                                              const std::string& expected) const {
     const cv::FileNode n = node[key];
     if (n.empty()) return Err(field(where, key) + ": missing, expected " + expected);
-    cv::Mat m;
-    try {
-      n >> m;
-    } catch (const cv::Exception&) {
-      m.release();
-    }
-    if (m.empty() || m.channels() != 1)
-      return Err(field(where, key) + ": value is not a matrix, expected " + expected);
-    if (rows > 0 && (m.rows != rows || m.cols != cols))
-      return Err(field(where, key) + ": value is " + std::to_string(m.rows) + "x" +
-                 std::to_string(m.cols) + ", expected " + expected);
-    cv::Mat d;
-    m.convertTo(d, CV_64F);
-    for (int i = 0; i < static_cast<int>(d.total()); ++i)
-      if (!std::isfinite(d.at<double>(i)))
-        return Err(field(where, key) + ": entry " + std::to_string(i) + " is " +
-                   std::to_string(d.at<double>(i)) + ", expected " + expected +
-                   " of finite numbers");
-    return d;
+    auto m = vision::readRealMatrix(n);
+    if (!m) return Err(field(where, key) + ": value " + m.error() + " (" + expected + ")");
+    if (rows > 0 && (m->rows != rows || m->cols != cols))
+      return Err(field(where, key) + ": value is " + std::to_string(m->rows) + "x" +
+                 std::to_string(m->cols) + ", expected " + expected);
+    return *m;
   }
 
   std::expected<int, std::string> integer(const cv::FileNode& node, const std::string& where,

@@ -185,6 +185,12 @@ TEST_F(UnitCalibrationIo, BadFilesNameFileFieldValueAndExpectation) {
     expectMessage(readUnitCalibration(p), p, {"cameras[0].T", "1x3", "expected a 3x1"});
   }
   {
+    // An integer element type: OpenCV would read 484.5 as 255 and the file would be used.
+    const auto p = edited("camera_matrix: !!opencv-matrix\n", "dt: d", "dt: u", "", "");
+    expectMessage(readUnitCalibration(p), p,
+                  {"cameras[0].camera_matrix", "element type 'u'", "expected 'd' or 'f'"});
+  }
+  {
     // A rotation that is not one: the first entry of the first camera's R set to 2.
     const auto p = edited("R: !!opencv-matrix\n", "data: [ ", "data: [ 2., ", "", "");
     const auto r = readUnitCalibration(p);

@@ -158,6 +158,14 @@ TEST_F(CalibIo, BadFilesGiveOneClearError) {
           "cols: 1\n  dt: d\n  data: [ 1., 2., 3. ]\nframeWidth: 640\nframeHeight: 480\n"
           "screenResX: 800\nscreenResY: 600\n",
       {"Rp", "not a rotation"});
+  // dt: u read 1000 as 255 (and i would truncate): only real element types are calibrations.
+  for (const char* dt : {"u", "i", "w"})
+    expectRefused(f,
+                  "camera_matrix: !!opencv-matrix\n  rows: 3\n  cols: 3\n  dt: " + std::string(dt) +
+                      "\n  data: [ 1000, 0, 640, 0, 1000, 480, 0, 0, 1 ]\n"
+                      "distortion_coefficients: " +
+                      D + "image_width: 640\nimage_height: 480\n",
+                  {"bad.yml", "camera_matrix", "element type '", "expected 'd' or 'f'"});
   expectRefused(f, "focal: 1000\nwidth: 640\n", {"unknown calibration layout", "focal", "width"});
   expectRefused(
       f,
