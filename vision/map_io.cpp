@@ -8,8 +8,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "vision/atomic_file.hpp"
 #include "vision/image_file.hpp"
+#include "vision/output_set.hpp"
 
 namespace procam::vision {
 
@@ -151,8 +151,8 @@ std::expected<cv::Mat, std::string> readMap(const fs::path& file) {
   }
 }
 
-std::expected<void, std::string> writeOutputs(
-    const fs::path& dir, std::span<const OutputImage> images,
+std::expected<void, std::string> stageOutputs(
+    const fs::path& dir, std::span<const OutputImage> images, OutputSet& outputs,
     const std::function<void(std::size_t, std::size_t)>& progress) {
   std::vector<std::vector<std::uint8_t>> encoded(images.size());
   for (std::size_t i = 0; i < images.size(); ++i) {
@@ -174,35 +174,25 @@ std::expected<void, std::string> writeOutputs(
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) return std::unexpected(dir.string() + ": cannot create (" + ec.message() + ")");
-  std::vector<fs::path> temps;
-  auto cleanup = [&] {
-    std::error_code ignored;
-    for (const auto& t : temps) fs::remove(t, ignored);
-  };
   for (std::size_t i = 0; i < images.size(); ++i) {
-    // A set, not one file: every image is written under its temporary name first and only then
-    // are they all renamed, so a failure leaves none of them (atomic_file.hpp names the
-    // temporaries).
-    const fs::path temp = temporaryPathFor(dir / images[i].name);
-    temps.push_back(temp);
-    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
+    const fs::path staged = outputs.stage(dir / images[i].name);
+    std::ofstream out(staged, std::ios::binary | std::ios::trunc);
     out.write(reinterpret_cast<const char*>(encoded[i].data()),
               static_cast<std::streamsize>(encoded[i].size()));
     out.close();
-    if (!out) {
-      cleanup();
-      return std::unexpected(temp.string() + ": cannot write, expected a writable folder");
-    }
-  }
-  for (std::size_t i = 0; i < images.size(); ++i) {
-    fs::rename(temps[i], dir / images[i].name, ec);
-    if (ec) {
-      cleanup();
-      return std::unexpected((dir / images[i].name).string() + ": cannot rename into place (" +
-                             ec.message() + ")");
-    }
+    if (!out)
+      return std::unexpected((dir / images[i].name).string() +
+                             ": cannot write, expected a writable folder with room");
   }
   return {};
+}
+
+std::expected<void, std::string> writeOutputs(
+    const fs::path& dir, std::span<const OutputImage> images,
+    const std::function<void(std::size_t, std::size_t)>& progress) {
+  OutputSet outputs;
+  if (auto staged = stageOutputs(dir, images, outputs, progress); !staged) return staged;
+  return outputs.commit();
 }
 
 }  // namespace procam::vision

@@ -14,6 +14,8 @@
 
 namespace procam::vision {
 
+class OutputSet;
+
 // Image files (png, tif, tiff, bmp, pgm, ppm, jpg, jpeg) in a folder, in natural order
 // ("img2" before "img10").
 std::expected<std::vector<std::filesystem::path>, std::string> listImages(
@@ -39,6 +41,12 @@ struct OutputImage {
 // renames them into place. On failure no temporary is left and no output is touched.
 std::expected<void, std::string> writeOutputs(
     const std::filesystem::path& dir, std::span<const OutputImage> images,
+    const std::function<void(std::size_t, std::size_t)>& progress = {});
+
+// The same images staged into a command's `outputs`, which puts them in place with its other
+// files (output_set.hpp); nothing is in place until it commits.
+std::expected<void, std::string> stageOutputs(
+    const std::filesystem::path& dir, std::span<const OutputImage> images, OutputSet& outputs,
     const std::function<void(std::size_t, std::size_t)>& progress = {});
 
 }  // namespace procam::vision

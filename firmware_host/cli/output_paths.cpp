@@ -1,5 +1,6 @@
 #include "firmware_host/cli/output_paths.hpp"
 
+#include <cctype>
 #include <system_error>
 
 namespace procam::cli {
@@ -37,6 +38,19 @@ std::optional<std::string> overlappingPaths(const std::vector<PathArg>& outputs,
                ": expected each output its own path";
   }
   return std::nullopt;
+}
+
+std::optional<std::string> wrongExtension(const PathArg& output,
+                                          const std::vector<std::string>& extensions,
+                                          const std::string& format) {
+  std::string ext = output.path.extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  for (const std::string& e : extensions)
+    if (ext == e) return std::nullopt;
+  std::string expected;
+  for (std::size_t i = 0; i < extensions.size(); ++i)
+    expected += (i == 0 ? "" : i + 1 == extensions.size() ? " or " : ", ") + extensions[i];
+  return quoted(output) + ": extension '" + ext + "', expected " + expected + " (" + format + ")";
 }
 
 void addInputs(std::vector<PathArg>& inputs, const std::string& option,

@@ -22,6 +22,14 @@ struct PathArg {
 std::optional<std::string> overlappingPaths(const std::vector<PathArg>& outputs,
                                             const std::vector<PathArg>& inputs);
 
+// An output's format follows its extension, and an extension that names another format is
+// refused (`--depth d.png` wrote an 8-bit PNG where a float TIFF was asked for): "--depth
+// 'd.png': extension '.png', expected .tif or .tiff (a 32-bit float TIFF)", or nullopt when the
+// extension (compared without case) is one of `extensions`.
+std::optional<std::string> wrongExtension(const PathArg& output,
+                                          const std::vector<std::string>& extensions,
+                                          const std::string& format);
+
 // Every file `files` lists, as inputs of `option` ("--images DIR" and its captures).
 void addInputs(std::vector<PathArg>& inputs, const std::string& option,
                const std::vector<std::filesystem::path>& files);

@@ -336,5 +336,31 @@ TEST_F(CalibCliTest, ScanRefusesABrokenCalibrationAndBadOptions) {
                  "out/no");
 }
 
+// The format follows the extension (a float depth map asked for as .png was written as 8-bit),
+// and a scan's files appear together or not at all: a picture that cannot be put in place
+// leaves no cloud and no depth map behind.
+TEST_F(CalibCliTest, ScanOutputsFollowTheirExtensionsAndAppearTogether) {
+  const std::string args = " --calib " + (sample_ / "calibration_result.xml").string() +
+                           " --images " + capture(0) + " " + kCode;
+  auto r = procam("scan" + args + " --out " + out("c.ply") + " --depth " + out("d.png"));
+  expectBadInput(r, "--depth '" + out("d.png") + "': extension '.png'");
+  EXPECT_NE(r.out.find("expected .tif or .tiff (a 32-bit float TIFF)"), std::string::npos) << r.out;
+  expectBadInput(procam("scan" + args + " --out " + out("c.txt")), "--out '" + out("c.txt"));
+
+  const fs::path dir = root_ / "together";
+  fs::remove_all(dir);
+  fs::create_directories(dir / "preview.png");  // a folder where the picture should go
+  std::ofstream(dir / "preview.png" / "keep") << "x";
+  r = procam("scan" + args + " --out " + (dir / "c.ply").string() + " --depth " +
+             (dir / "d.tiff").string() + " --depth-png " + (dir / "preview.png").string());
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.out.find("preview.png"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("no output was changed"), std::string::npos) << r.out;
+  std::vector<std::string> left;
+  for (const auto& e : fs::directory_iterator(dir)) left.push_back(e.path().filename().string());
+  EXPECT_EQ(left, std::vector<std::string>{"preview.png"}) << r.out;
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace procam::vision

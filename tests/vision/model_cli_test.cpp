@@ -83,6 +83,36 @@ TEST(ModelCli, BadInputWritesNothing) {
   EXPECT_FALSE(fs::exists(dir / "mesh.ply"));
 }
 
+// The mesh and its report appear together or not at all, each in the format its extension
+// names.
+TEST(ModelCli, OutputsFollowTheirExtensionsAndAppearTogether) {
+  const fs::path dir = freshDir("model_cli_outputs");
+  const std::string points = (dir / "points.tiff").string();
+  ASSERT_TRUE(writePointMapTiff(points, wallPoints()));
+  const auto jpg =
+      test::runCommand(kProcam + " model --points " + points + " --out " +
+                       (dir / "mesh.ply").string() + " --report " + (dir / "dev.jpg").string());
+  EXPECT_EQ(jpg.exit_code, 2) << jpg.out;
+  EXPECT_NE(jpg.out.find("--report '" + (dir / "dev.jpg").string() +
+                         "': extension '.jpg', expected .png"),
+            std::string::npos)
+      << jpg.out;
+  fs::create_directories(dir / "dev.png" / "in_the_way");  // the report cannot be put in place
+  const auto blocked =
+      test::runCommand(kProcam + " model --points " + points + " --out " +
+                       (dir / "mesh.ply").string() + " --report " + (dir / "dev.png").string());
+  EXPECT_EQ(blocked.exit_code, 1) << blocked.out;
+  EXPECT_NE(blocked.out.find("no output was changed"), std::string::npos) << blocked.out;
+  EXPECT_FALSE(fs::exists(dir / "mesh.ply"));
+  std::size_t entries = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir)) ++entries;
+  EXPECT_EQ(entries, 2u);  // points.tiff and the folder: nothing staged left behind
+  const auto reg = test::runCommand(kProcam + " register --clouds " + points + " " + points +
+                                    " --out " + (dir / "m.obj").string());
+  EXPECT_EQ(reg.exit_code, 2) << reg.out;
+  EXPECT_NE(reg.out.find("extension '.obj', expected .ply"), std::string::npos) << reg.out;
+}
+
 TEST(RegisterCli, MergesTwoOverlappingClouds) {
   const fs::path dir = freshDir("register_cli");
   ASSERT_TRUE(writeCloudPly(dir / "a.ply", cornerCloud({0, 0, 0})));

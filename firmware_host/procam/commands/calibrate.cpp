@@ -26,6 +26,7 @@
 #include "vision/code_pattern.hpp"
 #include "vision/decoder.hpp"
 #include "vision/map_io.hpp"
+#include "vision/output_set.hpp"
 #include "vision/sequence_layout.hpp"
 
 namespace procam {
@@ -166,6 +167,10 @@ int runCalibrate(int argc, char** argv) {
       if (auto listed = vision::listImages(d)) addInputs(inputs, "--captures", *listed);
     if (auto clash = cli::overlappingPaths({{"--out", out}}, inputs))
       return fail(cli::kExitBadInput, *clash);
+    // OpenCV's FileStorage picks the syntax from the extension.
+    if (auto wrong = cli::wrongExtension({"--out", out}, {".yml", ".yaml", ".xml", ".json"},
+                                         "an OpenCV FileStorage calibration"))
+      return fail(cli::kExitBadInput, *wrong);
   }
   vision::DecodeOptions options;
   options.subpixel = subpixel;
@@ -241,6 +246,9 @@ int runCalibrate(int argc, char** argv) {
   std::printf("projector centre in the camera frame: (%.1f, %.1f, %.1f) mm\n",
               R.cam_to_proj.centreOfTarget()[0], R.cam_to_proj.centreOfTarget()[1],
               R.cam_to_proj.centreOfTarget()[2]);
+  // The calibration and its view reports together or not at all.
+  vision::OutputSet outputs;
+  std::size_t report_count = 0;
   if (report_dir) {
     std::vector<vision::OutputImage> images;
     for (std::size_t v = 0; v < camera->views.size(); ++v) {
@@ -252,11 +260,15 @@ int runCalibrate(int argc, char** argv) {
       images.push_back({reportName(view.name),
                         viewReport(*board, *camera, view, pv, whites[v], decoded[v]), ""});
     }
-    if (auto w = vision::writeOutputs(*report_dir, images); !w)
-      return fail(cli::kExitFailure, w.error() + "\nnothing written");
-    std::printf("wrote %zu view reports to %s\n", images.size(), report_dir->string().c_str());
+    if (auto w = vision::stageOutputs(*report_dir, images, outputs); !w)
+      return fail(cli::kExitFailure, w.error() + "; nothing written");
+    report_count = images.size();
   }
-  if (auto w = vision::writeRigCalibration(out, R); !w) return fail(cli::kExitFailure, w.error());
+  if (auto w = vision::writeRigCalibration(outputs.stage(out), R); !w)
+    return fail(cli::kExitFailure, outputs.inTargetsWords(w.error()) + "; nothing written");
+  if (auto w = outputs.commit(); !w) return fail(cli::kExitFailure, w.error());
+  if (report_dir)
+    std::printf("wrote %zu view reports to %s\n", report_count, report_dir->string().c_str());
   std::printf("wrote %s in %.1f s\n", out.string().c_str(),
               static_cast<double>(sched::toNanos(clock.now()) - sched::toNanos(start)) * 1e-9);
   return cli::kExitOk;

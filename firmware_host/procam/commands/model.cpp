@@ -12,6 +12,7 @@
 #include "vision/model_io.hpp"
 #include "vision/model_units.hpp"
 #include "vision/obj_io.hpp"
+#include "vision/output_set.hpp"
 #include "vision/ply_io.hpp"
 #include "vision/simplify.hpp"
 #include "vision/simplify_deviation.hpp"
@@ -50,11 +51,14 @@ int runModel(int argc, char** argv) {
   const std::string prog = args.program();
   const std::filesystem::path out = out_text;
   const std::string ext = out.extension().string();
-  if (ext != ".ply" && ext != ".obj") {
-    std::fprintf(stderr, "%s: --out: '%s' has extension '%s', expected .ply or .obj\n",
-                 prog.c_str(), out.string().c_str(), ext.c_str());
-    return procam::cli::kExitBadInput;
-  }
+  for (const auto& wrong :
+       {procam::cli::wrongExtension({"--out", out}, {".ply", ".obj"}, "a binary PLY or OBJ mesh"),
+        report ? procam::cli::wrongExtension({"--report", *report}, {".png"}, "a PNG picture")
+               : std::nullopt})
+    if (wrong) {
+      std::fprintf(stderr, "%s: %s\n", prog.c_str(), wrong->c_str());
+      return procam::cli::kExitBadInput;
+    }
   std::vector<std::string> files{first_map};
   for (const auto& p : args.positionals()) files.push_back(p);
 
@@ -105,18 +109,22 @@ int runModel(int argc, char** argv) {
     sum2 += r->stats.rms_deviation_mm * r->stats.rms_deviation_mm * double(covered);
     if (i == 0) first_deviation = r->deviation;
   }
-  auto written = ext == ".ply" ? pv::writeMeshPly(out, mesh) : pv::writeMeshObj(out, mesh);
-  if (!written) {
-    std::fprintf(stderr, "%s: %s\n", prog.c_str(), written.error().c_str());
+  // The mesh and its report together or not at all.
+  pv::OutputSet outputs;
+  auto failWrite = [&](const std::string& msg) {
+    std::fprintf(stderr, "%s: %s\n", prog.c_str(), outputs.inTargetsWords(msg).c_str());
     return procam::cli::kExitFailure;
-  }
-  if (report) {
-    auto w = pv::writeImageAtomically(*report, pv::deviationHeatMap(first_deviation, eps));
-    if (!w) {
-      std::fprintf(stderr, "%s: --report: %s\n", prog.c_str(), w.error().c_str());
-      return procam::cli::kExitFailure;
-    }
-  }
+  };
+  const std::filesystem::path mesh_file = outputs.stage(out);
+  auto written =
+      ext == ".ply" ? pv::writeMeshPly(mesh_file, mesh) : pv::writeMeshObj(mesh_file, mesh);
+  if (!written) return failWrite(written.error());
+  if (report)
+    if (auto w = pv::writeImageAtomically(outputs.stage(*report),
+                                          pv::deviationHeatMap(first_deviation, eps));
+        !w)
+      return failWrite("--report: " + w.error());
+  if (auto w = outputs.commit(); !w) return failWrite(w.error());
   const double covered = double(points - uncovered);
   std::printf("points in        %zu\n", points);
   std::printf("vertices out     %zu\n", mesh.vertices.size());

@@ -96,6 +96,8 @@ int runRegister(int argc, char** argv) {
           inputs.push_back({spec == &codes_a ? "--codes-a" : "--codes-b", part});
       }
     if (auto clash = procam::cli::overlappingPaths({{"--out", out}}, inputs)) return bad(*clash);
+    if (auto wrong = procam::cli::wrongExtension({"--out", out}, {".ply"}, "a binary PLY cloud"))
+      return bad(*wrong);
   }
 
   if (codes) {

@@ -24,6 +24,7 @@
 #include "vision/calib_io.hpp"
 #include "vision/image_file.hpp"
 #include "vision/model_io.hpp"
+#include "vision/output_set.hpp"
 
 namespace {
 
@@ -176,23 +177,30 @@ int runRender(int argc, char** argv) {
   std::error_code ec;
   fs::create_directories(out, ec);
   if (ec) return bad("--out: " + out.string() + ": " + ec.message());
+  // Every projector's three pictures together or not at all.
+  procam::vision::OutputSet outputs;
+  std::vector<fs::path> written;
   for (int i = 0; i < ren.projectorCount(); ++i) {
     const std::string base = "projector" + std::to_string(i);
     cv::Mat packed_rgba = ren.packedFrame(i), packed_bgr;
     cv::cvtColor(packed_rgba, packed_bgr, cv::COLOR_RGBA2BGR);
-    // writeImageAtomically writes a temporary name beside the file, then renames it.
     const std::pair<std::string, cv::Mat> files[] = {{base + "_frame.png", ren.driveImage(i)},
                                                      {base + "_packed.png", packed_bgr},
                                                      {base + "_blend.png", ren.blendMask16(i)}};
     for (const auto& [name, image] : files) {
-      auto w = procam::vision::writeImageAtomically(out / name, image);
+      auto w = procam::vision::writeImageAtomically(outputs.stage(out / name), image);
       if (!w) {
-        std::fprintf(stderr, "%s: %s\n", prog.c_str(), w.error().c_str());
+        std::fprintf(stderr, "%s: %s\n", prog.c_str(), outputs.inTargetsWords(w.error()).c_str());
         return procam::cli::kExitFailure;
       }
-      std::printf("wrote %s\n", (out / name).string().c_str());
+      written.push_back(out / name);
     }
   }
+  if (auto w = outputs.commit(); !w) {
+    std::fprintf(stderr, "%s: %s\n", prog.c_str(), w.error().c_str());
+    return procam::cli::kExitFailure;
+  }
+  for (const fs::path& f : written) std::printf("wrote %s\n", f.string().c_str());
   return procam::cli::kExitOk;
 }
 

@@ -24,6 +24,8 @@
 #include "vision/code_pattern.hpp"
 #include "vision/decoder.hpp"
 #include "vision/map_io.hpp"
+#include "vision/model_io.hpp"
+#include "vision/output_set.hpp"
 #include "vision/sequence_layout.hpp"
 #include "vision/triangulation_io.hpp"
 #include "vision/triangulation_table.hpp"
@@ -134,6 +136,13 @@ int runScan(int argc, char** argv) {
     if (depth_png) written.push_back({"--depth-png", *depth_png});
     if (auto clash = cli::overlappingPaths(written, inputs))
       return fail(cli::kExitBadInput, *clash);
+    const std::vector<std::string> tiff = {".tif", ".tiff"};
+    for (const cli::PathArg& o : written)
+      if (auto wrong = o.option == "--out" ? cli::wrongExtension(o, {".ply"}, "binary PLY")
+                       : o.option == "--depth-png"
+                           ? cli::wrongExtension(o, {".png"}, "PNG")
+                           : cli::wrongExtension(o, tiff, "a 32-bit float TIFF"))
+        return fail(cli::kExitBadInput, *wrong);
   }
   auto rig = vision::readRigCalibration(calib);
   if (!rig) return fail(cli::kExitBadInput, rig.error());
@@ -175,23 +184,26 @@ int runScan(int argc, char** argv) {
   for (std::size_t i = 0; i < frames->size(); ++i)
     if ((*frames)[i].role == vision::FrameRole::kWhite) grey = (*captures)[i];
   if (!grey.empty() && grey.depth() != CV_8U) grey.convertTo(grey, CV_8U, 1.0 / 257);
+  // All four files or none: a depth picture that fails must not leave the cloud behind.
+  vision::OutputSet outputs;
+  auto failWrite = [&](const std::string& msg) {
+    return fail(cli::kExitFailure, outputs.inTargetsWords(msg));
+  };
   if (points)
-    if (auto w = vision::writePointMapTiff(*points, xyz); !w)
-      return fail(cli::kExitFailure, w.error());
+    if (auto w = vision::writePointMapTiff(outputs.stage(*points), xyz); !w)
+      return failWrite(w.error());
   if (depth)
-    if (auto w = vision::writeDepthTiff(*depth, xyz); !w) return fail(cli::kExitFailure, w.error());
+    if (auto w = vision::writeDepthTiff(outputs.stage(*depth), xyz); !w)
+      return failWrite(w.error());
   vision::PlyExtras extras;
   if (!grey.empty()) extras.colour = &grey;
   if (!gap.empty()) extras.ray_gap = &gap;
-  auto n = vision::writePly(out, xyz, extras);
-  if (!n) return fail(cli::kExitFailure, n.error());
-  if (depth_png) {
-    const fs::path png = *depth_png;
-    const vision::OutputImage image{png.filename().string(), depthPreview(xyz), ""};
-    const fs::path png_dir = png.parent_path().empty() ? fs::path(".") : png.parent_path();
-    if (auto w = vision::writeOutputs(png_dir, std::span(&image, 1)); !w)
-      return fail(cli::kExitFailure, w.error());
-  }
+  auto n = vision::writePly(outputs.stage(out), xyz, extras);
+  if (!n) return failWrite(n.error());
+  if (depth_png)
+    if (auto w = vision::writeImageAtomically(outputs.stage(*depth_png), depthPreview(xyz)); !w)
+      return failWrite(w.error());
+  if (auto w = outputs.commit(); !w) return fail(cli::kExitFailure, w.error());
 
   std::vector<float> gaps;
   if (!gap.empty())
