@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <set>
 
+#include "vision/printable_text.hpp"
+
 namespace procam::hw {
 namespace {
 
@@ -54,8 +56,9 @@ void Diagnostics::add(const YAML::Mark& mark, const std::string& subject,
 
 void Diagnostics::addAt(int line, const std::string& subject, const std::string& problem,
                         const std::string& expected) {
-  lines_.emplace_back(line, file_ + ":" + std::to_string(line) + ": " + subject + ": " + problem +
-                                ": expected " + expected);
+  // Keys and values come from the file: shown printable, never as terminal controls.
+  lines_.emplace_back(line, vision::printable(file_ + ":" + std::to_string(line) + ": " + subject +
+                                              ": " + problem + ": expected " + expected));
 }
 
 std::string Diagnostics::text() const {

@@ -1,11 +1,14 @@
 #include "firmware_host/cli/args.hpp"
 
+#include "firmware_host/cli/print_error.hpp"
+
 #include <cstdio>
 #include <deque>
 #include <stdexcept>
 
 #include <CLI/CLI.hpp>
 
+#include "firmware_host/cli/print_error.hpp"
 #include "firmware_host/cli/usage_formatter.hpp"
 
 namespace procam::cli {
@@ -131,8 +134,7 @@ std::optional<int> ArgParser::parse(int argc, char** argv) {
     return kExitOk;
   } catch (const CLI::ParseError& e) {
     const std::string& prog = program();
-    std::fprintf(stderr, "%s: %s\n(see %s --help)\n", prog.c_str(),
-                 impl_->describe(e, argc, argv).c_str(), prog.c_str());
+    printError(prog, impl_->describe(e, argc, argv) + "\n(see " + prog + " --help)");
     return kExitBadInput;
   }
   return std::nullopt;
@@ -151,8 +153,7 @@ int ArgParser::refuse(const std::string& name, const std::string& expected) cons
   else if (o)
     text = o->get_default_str();
   const std::string& prog = program();
-  std::fprintf(stderr, "%s: %s '%s': expected %s\n(see %s --help)\n", prog.c_str(), name.c_str(),
-               text.c_str(), expected.c_str(), prog.c_str());
+  printError(prog, name + " '" + text + "': expected " + expected + "\n(see " + prog + " --help)");
   return kExitBadInput;
 }
 

@@ -11,6 +11,7 @@
 #include <opencv2/core.hpp>
 
 #include "firmware_host/cli/args.hpp"
+#include "firmware_host/cli/print_error.hpp"
 
 namespace procam::cli {
 namespace {
@@ -23,7 +24,7 @@ std::string& programName() {
 
 [[noreturn]] void onTerminate() {
   const Escaped e = describeEscaped(std::current_exception());
-  std::fprintf(stderr, "%s: %s\n", programName().c_str(), e.message.c_str());
+  printError(programName(), e.message);
   std::fflush(stderr);
   std::_Exit(e.exit_code);
 }
@@ -72,7 +73,7 @@ int guardedMain(const std::string& program, const std::function<int()>& body) {
     return body();
   } catch (...) {
     const Escaped e = describeEscaped(std::current_exception());
-    std::fprintf(stderr, "%s: %s\n", program.c_str(), e.message.c_str());
+    printError(program, e.message);
     return e.exit_code;
   }
 }

@@ -2,6 +2,8 @@
 
 #include <string>
 
+#include "vision/printable_text.hpp"
+
 namespace procam::logging {
 namespace {
 
@@ -55,7 +57,7 @@ void StderrSink::sink_it_(const spdlog::details::log_msg& msg) {
   std::string line(msg.logger_name.data(), msg.logger_name.size());
   line += ": ";
   line += levelPrefix(msg.level, text);
-  line += text;
+  line += vision::printable(text);  // messages quote values from files and peers
   line += '\n';
   put(out_, line);
   std::fflush(out_);

@@ -6,6 +6,7 @@
 #include "firmware_host/cli/args.hpp"
 #include "firmware_host/cli/command_registry.hpp"
 #include "firmware_host/cli/guarded_main.hpp"
+#include "firmware_host/cli/print_error.hpp"
 
 namespace {
 
@@ -37,7 +38,7 @@ int run(int argc, char** argv) {
       return c.run(argc - 1, argv + 1);
     }
   }
-  std::fprintf(stderr, "procam: unknown command '%s' (see procam --help)\n", name.c_str());
+  procam::cli::printError("procam", "unknown command '" + name + "' (see procam --help)");
   return procam::cli::kExitBadInput;
 }
 

@@ -21,6 +21,7 @@
 #include "firmware_host/cli/guarded_main.hpp"
 #include "firmware_host/cli/numbers.hpp"
 #include "firmware_host/cli/output_paths.hpp"
+#include "firmware_host/cli/print_error.hpp"
 #include "firmware_host/daemon/daemon_run.hpp"
 #include "firmware_host/daemon/hardware_run.hpp"
 #include "firmware_host/daemon/signals.hpp"
@@ -40,7 +41,7 @@ std::optional<std::string> installationFile(const std::optional<std::string>& gi
   if (given) return *given;
   auto unit = procam::hw::loadUnitFile(unit_file);
   if (!unit) {
-    std::fprintf(stderr, "procamd: %s\n", unit.error().c_str());
+    procam::cli::printError("procamd", unit.error());
     return std::nullopt;
   }
   if (unit->simulation.installation.empty()) {
@@ -225,7 +226,7 @@ int run(int argc, char** argv) {
       written.push_back({"--out (" + name + ")", std::filesystem::path(out) / name});
     if (!record_costs.empty()) written.push_back({"--record-costs", record_costs});
     if (auto clash = cli::overlappingPaths(written, inputs)) {
-      std::fprintf(stderr, "procamd: %s\n", clash->c_str());
+      cli::printError("procamd", *clash);
       return cli::kExitBadInput;
     }
   }

@@ -272,5 +272,33 @@ TEST(BadInputs, AFixedOutputNameThatIsAnInputIsRefused) {
   EXPECT_EQ(contents(mask), "not really a png");
 }
 
+// Values from files and options reach the terminal as text, never as control sequences: a
+// unit file's name that sets the terminal's title and colours is shown as \x1b..., in every
+// program that reads it, and so is an option's value.
+TEST(BadInputs, ValuesAreShownPrintableNeverAsTerminalControls) {
+  TempDir dir;
+  const std::string esc = "\x1b]0;owned\x07\x1b[31m";
+  std::ifstream in(sourceDir() / "hw/units/default.yaml");
+  std::string unit((std::istreambuf_iterator<char>(in)), {});
+  const auto at = unit.find("name: wall_north");
+  ASSERT_NE(at, std::string::npos);
+  unit.replace(at, 16, "name: \"" + esc + "\"");
+  const fs::path bad_unit = dir.path() / "unit.yaml";
+  writeFile(bad_unit, unit);
+  const std::vector<std::string> commands = {
+      "procam plan --unit " + bad_unit.string(),
+      "procamd --unit " + bad_unit.string() + " --simulate --mode run --frames 60 --out " +
+          (dir.path() / "o").string(),
+      "procam scan --calib x.yml --images . --out c.ply --triangulate \"$(printf '\\033[2J')\"",
+  };
+  for (const auto& c : commands) {
+    const auto r = runCommand("timeout -k 5 30 " + programPath(c));
+    EXPECT_EQ(r.exit_code, 2) << c << "\n" << r.out;
+    EXPECT_EQ(r.out.find('\x1b'), std::string::npos) << c << ": a raw ESC reached the terminal";
+    EXPECT_EQ(r.out.find('\x07'), std::string::npos) << c;
+    EXPECT_NE(r.out.find("\\x1b"), std::string::npos) << c << "\n" << r.out;
+  }
+}
+
 }  // namespace
 }  // namespace procam::test

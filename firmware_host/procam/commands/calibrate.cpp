@@ -18,6 +18,7 @@
 #include "firmware_host/cli/command_registry.hpp"
 #include "firmware_host/cli/numbers.hpp"
 #include "firmware_host/cli/output_paths.hpp"
+#include "firmware_host/cli/print_error.hpp"
 #include "sched/monotonic_clock.hpp"
 #include "vision/calib_board.hpp"
 #include "vision/calib_camera.hpp"
@@ -129,7 +130,7 @@ int runCalibrate(int argc, char** argv) {
       .option("--out", "FILE", "calibration file to write (YAML)", out_text, cli::required());
   if (auto rc = args.parse(argc, argv)) return *rc;
   auto fail = [&](int code, const std::string& msg) {
-    std::fprintf(stderr, "%s: %s\n", argv[0], msg.c_str());
+    procam::cli::printError(argv[0], msg);
     return code;
   };
   const sched::MonotonicClock clock;

@@ -15,6 +15,7 @@
 #include "firmware_host/cli/numbers.hpp"
 #include "firmware_host/cli/output_paths.hpp"
 #include "firmware_host/cli/pixel_size.hpp"
+#include "firmware_host/cli/print_error.hpp"
 #include "sched/monotonic_clock.hpp"
 #include "vision/code_pattern.hpp"
 #include "vision/decoder.hpp"
@@ -83,7 +84,7 @@ int runDecode(int argc, char** argv) {
       .option("--out", "DIR", "output folder (created if missing)", out, cli::required());
   if (auto rc = args.parse(argc, argv)) return *rc;
   auto fail = [&](const std::string& msg) {
-    std::fprintf(stderr, "%s: %s\n", argv[0], msg.c_str());
+    procam::cli::printError(argv[0], msg);
     return cli::kExitBadInput;
   };
   const sched::MonotonicClock clock;
@@ -126,7 +127,7 @@ int runDecode(int argc, char** argv) {
   outputs.push_back({"confidence.tiff", maps->confidence, {}});
   auto written = vision::writeOutputs(out, outputs);
   if (!written) {
-    std::fprintf(stderr, "%s: %s\n", argv[0], written.error().c_str());
+    procam::cli::printError(argv[0], written.error());
     return cli::kExitFailure;
   }
   const cv::Size size = captures->front().size();

@@ -9,6 +9,7 @@
 #include "firmware_host/cli/args.hpp"
 #include "firmware_host/cli/command_registry.hpp"
 #include "firmware_host/cli/output_paths.hpp"
+#include "firmware_host/cli/print_error.hpp"
 #include "vision/model_io.hpp"
 #include "vision/model_units.hpp"
 #include "vision/obj_io.hpp"
@@ -56,7 +57,7 @@ int runModel(int argc, char** argv) {
         report ? procam::cli::wrongExtension({"--report", *report}, {".png"}, "a PNG picture")
                : std::nullopt})
     if (wrong) {
-      std::fprintf(stderr, "%s: %s\n", prog.c_str(), wrong->c_str());
+      procam::cli::printError(prog, *wrong);
       return procam::cli::kExitBadInput;
     }
   std::vector<std::string> files{first_map};
@@ -67,7 +68,7 @@ int runModel(int argc, char** argv) {
     for (const auto& f : files) inputs.push_back({"--points", f});
     if (report) written.push_back({"--report", *report});
     if (auto clash = procam::cli::overlappingPaths(written, inputs)) {
-      std::fprintf(stderr, "%s: %s\n", prog.c_str(), clash->c_str());
+      procam::cli::printError(prog, *clash);
       return procam::cli::kExitBadInput;
     }
   }
@@ -76,7 +77,7 @@ int runModel(int argc, char** argv) {
   for (const auto& f : files) {
     auto m = pv::readPointMap(f);
     if (!m) {
-      std::fprintf(stderr, "%s: --points: %s\n", prog.c_str(), m.error().c_str());
+      procam::cli::printError(prog, "--points: " + m.error());
       return procam::cli::kExitBadInput;
     }
     maps.push_back(*m);
@@ -96,7 +97,7 @@ int runModel(int argc, char** argv) {
     auto r = pv::simplifyPointMap(maps[i], o);
     std::fputc('\n', stderr);
     if (!r) {
-      std::fprintf(stderr, "%s: %s: %s\n", prog.c_str(), files[i].c_str(), r.error().c_str());
+      procam::cli::printError(prog, files[i] + ": " + r.error());
       return procam::cli::kExitBadInput;
     }
     const int base = int(mesh.vertices.size());
@@ -112,7 +113,7 @@ int runModel(int argc, char** argv) {
   // The mesh and its report together or not at all.
   pv::OutputSet outputs;
   auto failWrite = [&](const std::string& msg) {
-    std::fprintf(stderr, "%s: %s\n", prog.c_str(), outputs.inTargetsWords(msg).c_str());
+    procam::cli::printError(prog, outputs.inTargetsWords(msg));
     return procam::cli::kExitFailure;
   };
   const std::filesystem::path mesh_file = outputs.stage(out);

@@ -10,6 +10,7 @@
 #include "firmware_host/cli/code_options.hpp"
 #include "firmware_host/cli/command_registry.hpp"
 #include "firmware_host/cli/pixel_size.hpp"
+#include "firmware_host/cli/print_error.hpp"
 #include "vision/code_pattern.hpp"
 #include "vision/map_io.hpp"
 #include "vision/sequence_layout.hpp"
@@ -61,7 +62,7 @@ int runPatterns(int argc, char** argv) {
       .option("--out", "DIR", "output folder (created if missing)", out, cli::required());
   if (auto rc = args.parse(argc, argv)) return *rc;
   auto fail = [&](const std::string& msg) {
-    std::fprintf(stderr, "%s: %s\n", argv[0], msg.c_str());
+    procam::cli::printError(argv[0], msg);
     return cli::kExitBadInput;
   };
   vision::CodeParams params{
@@ -85,7 +86,7 @@ int runPatterns(int argc, char** argv) {
   auto written = vision::writeOutputs(
       out, outputs, [](std::size_t d, std::size_t t) { progressBar("encoding", d, t); });
   if (!written) {
-    std::fprintf(stderr, "%s: %s\n", argv[0], written.error().c_str());
+    procam::cli::printError(argv[0], written.error());
     return cli::kExitFailure;
   }
   std::printf("wrote %zu frames (%dx%d, %s, %d+%d bits, step %d) and sequence.yaml to %s\n",

@@ -5,6 +5,7 @@
 
 #include "firmware_host/cli/args.hpp"
 #include "firmware_host/cli/command_registry.hpp"
+#include "firmware_host/cli/print_error.hpp"
 #include "firmware_host/daemon/plan_table.hpp"
 #include "hw/unit_description.hpp"
 #include "sched/plan_builder.hpp"
@@ -31,21 +32,21 @@ int runPlan(int argc, char** argv) {
 
   auto unit = procam::hw::loadUnitFile(file);
   if (!unit) {
-    std::fprintf(stderr, "%s\n", unit.error().c_str());
+    std::fprintf(stderr, "%s\n", unit.error().c_str());  // "FILE:LINE: ..." lines, printable
     return procam::cli::kExitBadInput;
   }
   procam::sched::PlanRequest request = unit->plan;
   if (kind) {
     auto chosen = procam::sched::parsePlanKind(*kind, request);
     if (!chosen) {
-      std::fprintf(stderr, "%s: --kind: %s\n", args.program().c_str(), chosen.error().c_str());
+      procam::cli::printError(args.program(), "--kind: " + chosen.error());
       return procam::cli::kExitBadInput;
     }
     request = *chosen;
   }
   auto plan = procam::sched::buildPlan(request, unit->timing);
   if (!plan) {
-    std::fprintf(stderr, "%s: %s\n", file.c_str(), plan.error().c_str());
+    procam::cli::printError(file, plan.error());
     return procam::cli::kExitBadInput;
   }
   std::fputs(procam::host::formatPlanTable(*plan, unit->timing).c_str(), stdout);

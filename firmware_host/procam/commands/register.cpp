@@ -13,6 +13,7 @@
 #include "firmware_host/cli/command_registry.hpp"
 #include "firmware_host/cli/numbers.hpp"
 #include "firmware_host/cli/output_paths.hpp"
+#include "firmware_host/cli/print_error.hpp"
 #include "vision/map_io.hpp"
 #include "vision/model_io.hpp"
 #include "vision/ply_io.hpp"
@@ -77,7 +78,7 @@ int runRegister(int argc, char** argv) {
   if (auto rc = args.parse(argc, argv)) return *rc;
   const std::string prog = args.program();
   auto bad = [&](const std::string& msg) {
-    std::fprintf(stderr, "%s: %s\n", prog.c_str(), msg.c_str());
+    procam::cli::printError(prog, msg);
     return procam::cli::kExitBadInput;
   };
   const bool codes = codes_a || codes_b;
@@ -155,7 +156,7 @@ int runRegister(int argc, char** argv) {
   }
   auto w = pv::writeCloudPly(out, model);
   if (!w) {
-    std::fprintf(stderr, "%s: %s\n", prog.c_str(), w.error().c_str());
+    procam::cli::printError(prog, w.error());
     return procam::cli::kExitFailure;
   }
   std::printf("wrote %s\n", out.string().c_str());

@@ -17,6 +17,7 @@
 #include "firmware_host/cli/numbers.hpp"
 #include "firmware_host/cli/output_paths.hpp"
 #include "firmware_host/cli/pixel_size.hpp"
+#include "firmware_host/cli/print_error.hpp"
 #include "render/egl_context.hpp"
 #include "render/mesh_io.hpp"
 #include "render/renderer.hpp"
@@ -80,7 +81,7 @@ int runRender(int argc, char** argv) {
   if (auto rc = args.parse(argc, argv)) return *rc;
   const std::string prog = args.program();
   auto bad = [&](const std::string& message) {
-    std::fprintf(stderr, "%s: %s\n", prog.c_str(), message.c_str());
+    procam::cli::printError(prog, message);
     return procam::cli::kExitBadInput;
   };
 
@@ -150,13 +151,13 @@ int runRender(int argc, char** argv) {
   request.display_leds = "rgb";
   auto plan = procam::sched::buildPlan(request, unit);
   if (!plan) {
-    std::fprintf(stderr, "%s: slot plan: %s\n", prog.c_str(), plan.error().c_str());
+    procam::cli::printError(prog, "slot plan: " + plan.error());
     return procam::cli::kExitFailure;
   }
 
   auto ctx = pr::EglContext::create();
   if (!ctx) {
-    std::fprintf(stderr, "%s: EGL: %s\n", prog.c_str(), ctx.error().c_str());
+    procam::cli::printError(prog, "EGL: " + ctx.error());
     return procam::cli::kExitFailure;
   }
   pr::RendererOptions options;
@@ -166,7 +167,7 @@ int runRender(int argc, char** argv) {
   if (!r) return bad("--calib: " + r.error());
   pr::Renderer& ren = **r;
   auto step = [&](std::expected<void, std::string> ok, const char* what) {
-    if (!ok) std::fprintf(stderr, "%s: %s: %s\n", prog.c_str(), what, ok.error().c_str());
+    if (!ok) procam::cli::printError(prog, std::string(what) + ": " + ok.error());
     return ok.has_value();
   };
   if (!step(ren.setSurface(*surface), "surface") || !step(ren.setScene(scene), "scene") ||
@@ -190,14 +191,14 @@ int runRender(int argc, char** argv) {
     for (const auto& [name, image] : files) {
       auto w = procam::vision::writeImageAtomically(outputs.stage(out / name), image);
       if (!w) {
-        std::fprintf(stderr, "%s: %s\n", prog.c_str(), outputs.inTargetsWords(w.error()).c_str());
+        procam::cli::printError(prog, outputs.inTargetsWords(w.error()));
         return procam::cli::kExitFailure;
       }
       written.push_back(out / name);
     }
   }
   if (auto w = outputs.commit(); !w) {
-    std::fprintf(stderr, "%s: %s\n", prog.c_str(), w.error().c_str());
+    procam::cli::printError(prog, w.error());
     return procam::cli::kExitFailure;
   }
   for (const fs::path& f : written) std::printf("wrote %s\n", f.string().c_str());

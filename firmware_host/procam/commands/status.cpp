@@ -6,6 +6,7 @@
 #include "firmware_host/cli/args.hpp"
 #include "firmware_host/cli/command_registry.hpp"
 #include "firmware_host/cli/endpoint.hpp"
+#include "firmware_host/cli/print_error.hpp"
 #include "firmware_host/console/console_client.hpp"
 
 namespace {
@@ -31,7 +32,7 @@ int runStatus(int argc, char** argv) {
   for (int i = 0; i < 4; ++i) {
     auto doc = procam::console::fetchJson(at, paths[i], token);
     if (!doc) {
-      std::fprintf(stderr, "%s: %s\n", args.program().c_str(), doc.error().c_str());
+      procam::cli::printError(args.program(), doc.error());
       return procam::cli::kExitFailure;
     }
     docs[i] = std::move(*doc);

@@ -21,6 +21,7 @@
 #include "firmware_host/cli/duration.hpp"
 #include "firmware_host/cli/endpoint.hpp"
 #include "firmware_host/cli/numbers.hpp"
+#include "firmware_host/cli/print_error.hpp"
 #include "firmware_host/tracker/tracker_datagram.hpp"
 #include "firmware_host/tracker/tracker_path.hpp"
 #include "firmware_host/tracker/tracker_stereo.hpp"
@@ -30,7 +31,7 @@ namespace procam {
 namespace {
 
 int bad(const char* program, const std::string& message) {
-  std::fprintf(stderr, "%s: %s\n", program, message.c_str());
+  procam::cli::printError(program, message);
   return cli::kExitBadInput;
 }
 

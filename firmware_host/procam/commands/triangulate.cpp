@@ -19,6 +19,7 @@
 #include "firmware_host/cli/code_options.hpp"
 #include "firmware_host/cli/command_registry.hpp"
 #include "firmware_host/cli/output_paths.hpp"
+#include "firmware_host/cli/print_error.hpp"
 #include "sched/monotonic_clock.hpp"
 #include "vision/calib_io.hpp"
 #include "vision/code_pattern.hpp"
@@ -100,7 +101,7 @@ int runScan(int argc, char** argv) {
               depth_png);
   if (auto rc = args.parse(argc, argv)) return *rc;
   auto fail = [&](int code, const std::string& msg) {
-    std::fprintf(stderr, "%s: %s\n", argv[0], msg.c_str());
+    procam::cli::printError(argv[0], msg);
     return code;
   };
   const sched::MonotonicClock clock;
