@@ -105,6 +105,7 @@ TEST(Blend, AlphasSumToOneAndRampSmoothly) {
   // see (the normalisation uses the same weights); a missed one leaves light on a shadow's edge.
   double worst_weight = 0;
   long weight_over = 0;
+  const double kWeightLimit = 1.5 / opt.blend.ramp_px;
   for (int i = 0; i < n; ++i) {
     const PinholeView& vi = views[static_cast<std::size_t>(i)];
     const glm::dvec3 ci = vi.centreInWorld();
@@ -128,14 +129,15 @@ TEST(Blend, AlphasSumToOneAndRampSmoothly) {
         const double ref = std::min(1.0, dist.at<float>(v + 1, u + 1) / opt.blend.ramp_px);
         const double d = std::abs(w.at<float>(v, u) - ref);
         worst_weight = std::max(worst_weight, d);
-        // The reference's band behind a silhouette is up to a pixel wider than the depth map's.
-        if (d > 2.0 / opt.blend.ramp_px && weight_over++ < 5)
+        // docs/rendering.md: within one pixel (the reference's band behind a silhouette is up to
+        // a pixel wider than the depth map's; measured exactly one, 1 / ramp), held at 1.5 pixels.
+        if (d > kWeightLimit && weight_over++ < 5)
           ADD_FAILURE() << "projector " << i << " pixel " << u << "," << v << ": edge weight "
                         << w.at<float>(v, u) << ", ray cast reference " << ref;
       }
   }
   std::printf("blend: edge weights vs ray-cast footprints: worst difference %.4f (limit %.4f)\n",
-              worst_weight, 2.0 / opt.blend.ramp_px);
+              worst_weight, kWeightLimit);
   EXPECT_EQ(weight_over, 0);
   long overlap = 0, checked = 0, bad = 0, boundary = 0, ramp_pairs = 0, thin_pairs = 0;
   double worst_sum = 0, worst_step = 0, worst_thin = 0;
@@ -223,18 +225,23 @@ TEST(Blend, AlphasSumToOneAndRampSmoothly) {
         }
       }
   }
+  const double boundary_fraction =
+      static_cast<double>(boundary) / static_cast<double>(checked + boundary);
   std::printf(
-      "blend: %ld pixels checked, %ld in overlaps, %ld at shadow boundaries left out; worst "
+      "blend: %ld pixels checked, %ld in overlaps, %ld at shadow boundaries left out (%.2f %% of "
+      "the lit pixels); worst "
       "|sum - 1| = %.5f (limit %.5f), %ld over; worst step %.4f over %ld pairs with sum w >= 1 "
       "(limit %.4f, ramp %.0f px); worst step * sum w %.4f over %ld pairs with sum w < 1 "
       "(limit %.4f)\n",
-      checked, overlap, boundary, worst_sum, 1.0 / 255, bad, worst_step, ramp_pairs,
-      2.0 / opt.blend.ramp_px, opt.blend.ramp_px, worst_thin, thin_pairs, 2.0 / opt.blend.ramp_px);
+      checked, overlap, boundary, 100.0 * boundary_fraction, worst_sum, 1.0 / 255, bad, worst_step,
+      ramp_pairs, 2.0 / opt.blend.ramp_px, opt.blend.ramp_px, worst_thin, thin_pairs,
+      2.0 / opt.blend.ramp_px);
   EXPECT_GT(overlap, checked / 10) << "the projectors must overlap for this test to mean anything";
   // Shadow boundaries are lines (here the shadows of the board's three free edges in two other
-  // projectors, a band of about 3 pixels each): more than 5 % of the pixels left out would mean
-  // the rule swallows more than the depth maps' resolution explains.
-  EXPECT_LT(boundary, checked / 20);
+  // projectors, a band of about 3 pixels each): docs/rendering.md's 1.7 % of the lit pixels, held
+  // at 1.5 times (2.55 %); more would mean the rule swallows more than the depth maps' resolution
+  // explains, and hides that many pixels from the sum check.
+  EXPECT_LT(boundary_fraction, 1.5 * 0.017);
   EXPECT_EQ(bad, 0);
   EXPECT_LT(worst_step, 2.0 / opt.blend.ramp_px);
   EXPECT_LT(worst_thin, 2.0 / opt.blend.ramp_px);

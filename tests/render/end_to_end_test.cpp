@@ -2,10 +2,10 @@
 // overlapping projectors (gamma responses, one with lens distortion) render the desired image for
 // a tracked eye; the simulated light path (light_path.hpp: drive image -> response -> lens ->
 // surface -> eye, with shadows) gives what the viewer sees, which must match the desired image
-// with a PSNR of at least 30 dB over the covered pixels. The same viewer is then shown the
-// conventional uncorrected single-pass projection (the desired image sent straight to the middle
-// projector: no pass 2, no blending, no lens or response correction), which must be worse.
-// Both figures are printed. PROCAM_RENDER_TEST_DUMP=DIR writes the images.
+// over the covered pixels within 3.5 dB of docs/rendering.md's PSNR (kPublished). The same viewer
+// is then shown the conventional uncorrected single-pass projection (the desired image sent
+// straight to the middle projector: no pass 2, no blending, no lens or response correction), which
+// must be worse. Both figures are printed. PROCAM_RENDER_TEST_DUMP=DIR writes the images.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -23,6 +23,15 @@ namespace {
 // Fewer pixels under AddressSanitizer (a Debug build): the same checks, a quarter of the work.
 const cv::Size kProjector = smallTestSizes() ? cv::Size(200, 150) : cv::Size(400, 300);
 const cv::Size kEye = smallTestSizes() ? cv::Size(160, 120) : cv::Size(320, 240);
+
+// docs/rendering.md's figures for this test (issue 21: held within 1.5 times of the published
+// RMS error, 20 log10 1.5 = 3.5 dB of PSNR): corrected 38.2 dB, uncorrected 17.4 dB at the full
+// size; 36.0 and 17.6 dB at the half size of the sanitizer build.
+struct PublishedDb {
+  double corrected, uncorrected;
+};
+const PublishedDb kPublished = smallTestSizes() ? PublishedDb{36.0, 17.6} : PublishedDb{38.2, 17.4};
+constexpr double kRmsOneAndAHalfDb = 3.5;
 
 std::vector<ProjectorSetup> figure7Projectors() {
   std::vector<ProjectorSetup> s = {
@@ -102,7 +111,10 @@ TEST(EndToEnd, ViewerSeesTheDesiredImageOnFigure7) {
 
   // The projectors must light most of what the eye sees, or the figure means little.
   EXPECT_GT(n_corrected, kEye.area() / 3);
-  EXPECT_GE(corrected_db, 30.0);
+  EXPECT_GE(corrected_db, kPublished.corrected - kRmsOneAndAHalfDb);
+  // The baseline both ways (its RMS error within 1.5 times of the published one, either side): a
+  // better one would overstate what the correction gains, a worse one leave the page stale.
+  EXPECT_NEAR(uncorrected_db, kPublished.uncorrected, kRmsOneAndAHalfDb);
   EXPECT_LT(uncorrected_db, corrected_db);
 }
 

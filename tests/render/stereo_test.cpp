@@ -2,7 +2,8 @@
 // Figure 7 through the simulated light path: a picture floating 500 mm in front of the surface
 // (so the eyes disagree about where it lands on the board and wall) is rendered with
 // renderStereoFrame for frames 0 and 1; each eye, looking at the frame meant for it, must see its
-// own desired image at >= 30 dB, and better than it sees the other eye's frame.
+// own desired image within 3.5 dB of docs/rendering.md's PSNR, and better than it sees the other
+// eye's frame.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -92,8 +93,16 @@ TEST(Stereo, EachEyeSeesItsOwnFrame) {
       "stereo (frame-sequential, ipd 63 mm): left eye %.2f dB on its frame, %.2f dB on the right "
       "eye's; right eye %.2f dB on its frame, %.2f dB on the left eye's\n",
       same[0], cross[0], same[1], cross[1]);
+  // docs/rendering.md's figures, each eye at its own (issue 21: PSNR within 3.5 dB, an RMS error
+  // 1.5 times the published one): own frame 37.9 / 37.1 dB, the other eye's 18.8 / 18.7 dB at the
+  // full size; 35.4 / 35.9 and 18.8 / 18.8 dB at the half size of the sanitizer build. The other
+  // eye's frame is held both ways, as the end-to-end test's uncorrected baseline.
+  const double published_same[2] = {smallTestSizes() ? 35.4 : 37.9, smallTestSizes() ? 35.9 : 37.1};
+  const double published_cross[2] = {18.8, smallTestSizes() ? 18.8 : 18.7};
+  constexpr double kRmsOneAndAHalfDb = 3.5;
   for (int e = 0; e < 2; ++e) {
-    EXPECT_GE(same[e], 30.0) << "eye " << e;
+    EXPECT_GE(same[e], published_same[e] - kRmsOneAndAHalfDb) << "eye " << e;
+    EXPECT_NEAR(cross[e], published_cross[e], kRmsOneAndAHalfDb) << "eye " << e;
     EXPECT_LT(cross[e], same[e] - 1.0) << "eye " << e << ": the frames do not differ by eye";
   }
 }
