@@ -226,7 +226,7 @@ TEST(TrackerPath, ParsesInterpolatesAndRefusesWithTheLine) {
 }
 
 // Constant velocity: the model is exact, so the prediction is exact to rounding at any lead
-// within max_lead.
+// within max_lead, 100 ms included (docs/tracker.md: < 1e-6 mm at every lead up to 100 ms).
 TEST(ConstantVelocityPredictor, IsExactOnAConstantVelocityPath) {
   ConstantVelocityPredictor p;
   const cv::Vec3d x0(500, 800, 1650), v(1200, -700, 30);  // mm/s
@@ -236,7 +236,7 @@ TEST(ConstantVelocityPredictor, IsExactOnAConstantVelocityPath) {
     p.add({sched::atNanos(k * step), {x0 + v * t, x0 + v * t}, 1});
   }
   const std::int64_t newest = 39 * step;
-  for (std::int64_t lead_ms : {0, 5, 20, 40, 99}) {
+  for (std::int64_t lead_ms : {0, 5, 20, 40, 99, 100}) {
     const std::int64_t t = newest + lead_ms * 1'000'000;
     auto e = p.at(sched::atNanos(t));
     ASSERT_TRUE(e);

@@ -222,6 +222,13 @@ TEST(UdpTracker, PredictionOnACircleMeetsTheDerivedBoundAndBeatsHolding) {
       "circle R %.0f mm, 1.57 m/s, lead 40 ms: predicted worst %.3f mm mean %.3f mm "
       "(bound %.3f mm); held worst %.3f mm mean %.3f mm\n",
       R, worst, sum / n, bound, worst_hold, sum_hold / n);
+  // docs/tracker.md publishes the bound (11.88 mm), the predicted error (9.72 mm, worst and mean:
+  // on a circle it is the same every frame) and holding's error (62.79 mm). The bound and the
+  // chord are formulas: held at the page's figures to their printed resolution. The predicted
+  // error is held under the derived bound, 1.22 times the published figure (the rule's 1.5x would
+  // be 14.58 mm, looser than the bound), and so is the mean, which cannot exceed the worst.
+  EXPECT_NEAR(bound, 11.88, 0.005);
+  EXPECT_NEAR(chord, 62.79, 0.005);
   EXPECT_LE(worst, bound);
   EXPECT_NEAR(worst_hold, chord, 1e-6);  // holding is off by the chord, every frame
   EXPECT_LT(worst, worst_hold / 4);
