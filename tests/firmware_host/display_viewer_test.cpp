@@ -5,9 +5,10 @@
 // integrates the light at the eye over each frame. The eye image is normalised per pixel by the
 // eye images of a white and a black desired image through the same path (viewer_metrics.hpp) and
 // compared with the desired image in sRGB grey levels over the covered display-surface pixels.
-//  - two-pass correction: PSNR >= 28 dB; the uncorrected baseline (every projector shows the
-//    desired image directly, normalised by its own white field) reported and at least 6 dB worse;
-//  - scanning on vs off (code words zeroed, same frame): < 1 grey level anywhere;
+//  - two-pass correction: PSNR within 3.5 dB of docs/display_runtime.md's; the uncorrected
+//    baseline (every projector shows the desired image directly, normalised by its own white
+//    field) within 3.5 dB of its published figure either way and at least 6 dB worse;
+//  - scanning on vs off (code words zeroed, same frame): within 1.5x the published difference;
 //  - blend uniformity over overlaps of the white field as the viewer sees it, against each
 //    projector's light alone: bounded, and far from the unblended sum.
 // The eye integrates kFrames consecutive frames (the temporal dither is made to be averaged by
@@ -84,6 +85,24 @@ class ViewerWalk : public ::testing::Test {
   cv::Mat picture_;
 };
 
+// docs/display_runtime.md's table, per eye position: the probe's first frame, the covered pixels
+// and the uncorrected PSNR (the corrected one and the blend are held below at their own rules).
+struct PublishedEye {
+  std::int64_t frame;
+  std::size_t covered;
+  double uncorrected_db;
+};
+constexpr PublishedEye kPublished[3] = {
+    {112, 49874, 21.85}, {222, 55320, 21.77}, {332, 42608, 20.43}};
+// Pixel counts are agreements, held within 2 %: a rule for covered pixels that drops or adds more
+// changes what every figure here is measured over.
+constexpr double kCountTolerance = 0.02;
+void expectCount(std::size_t measured, std::size_t published, const char* what) {
+  EXPECT_NEAR(static_cast<double>(measured), static_cast<double>(published),
+              kCountTolerance * static_cast<double>(published))
+      << what;
+}
+
 TEST_F(ViewerWalk, CorrectedBeatsUncorrectedScanningIsInvisibleBlendIsUniform) {
   const std::string dump = dumpDir();
   host::ViewerProbe probe(*office_.world, *display_, picture_, kDesktopMm, kFrames);
@@ -100,15 +119,18 @@ TEST_F(ViewerWalk, CorrectedBeatsUncorrectedScanningIsInvisibleBlendIsUniform) {
     const PsnrFigures& bad = fig->uncorrected;
     std::printf(
         "eye %d at (%.0f, %.0f, %.0f) frames %lld..%lld: covered %zu of %d px; corrected PSNR "
-        "%.2f dB (rms %.2f levels), uncorrected %.2f dB (rms %.2f); scanning on/off max %.5f "
-        "mean %.6f levels; with one gain and offset %.2f dB (gain %.4g, offset %.4g); white "
+        "%.2f dB (rms %.2f levels), uncorrected %.2f dB (rms %.2f); scanning on/off max %.2e "
+        "mean %.2e levels; with one gain and offset %.2f dB (gain %.4g, offset %.4g); white "
         "field spread %.3f\n",
         position, (*head)[0], (*head)[1], (*head)[2], static_cast<long long>(f0),
         static_cast<long long>(f0 + kFrames - 1), good.pixels, kEye.area(), good.psnr_db,
         good.rms_levels, bad.psnr_db, bad.rms_levels, fig->scanning.max_levels,
         fig->scanning.mean_levels, fig->corrected_global.psnr_db, fig->global_fit.gain,
         fig->global_fit.offset, fig->white_spread);
+    const PublishedEye& published = kPublished[position];
+    EXPECT_EQ(f0, published.frame) << "eye " << position;
     EXPECT_GT(good.pixels, static_cast<std::size_t>(kEye.area() / 4)) << "too little is covered";
+    expectCount(good.pixels, published.covered, "covered pixels");
     EXPECT_EQ(bad.pixels, good.pixels) << "both compare over the same covered pixels";
     // docs/display_runtime.md: 37.70-38.17 dB, held at the RMS error 1.5 times over (3.5 dB).
     EXPECT_GE(good.psnr_db, 37.70 - 3.5) << "eye " << position;
@@ -124,8 +146,14 @@ TEST_F(ViewerWalk, CorrectedBeatsUncorrectedScanningIsInvisibleBlendIsUniform) {
     EXPECT_LE(fig->white_spread, 1.5 * 1.12) << "eye " << position;
     EXPECT_GT(fig->white_spread, 0.0) << "eye " << position;
     EXPECT_LE(bad.psnr_db, good.psnr_db - 6.0) << "eye " << position;
+    // The uncorrected baseline both ways, its RMS error within 1.5 times of the published one
+    // (3.5 dB either side): a better baseline would overstate what the correction gains.
+    EXPECT_NEAR(bad.psnr_db, published.uncorrected_db, 3.5) << "eye " << position;
     EXPECT_GT(fig->scanning.pixels, 0u);
-    EXPECT_LT(fig->scanning.max_levels, 1.0) << "eye " << position;
+    // Imperceptibility: scanning on against off differs by at most 0.00003-0.00006 grey levels
+    // (the hidden pair adds to flat light; what is left is rounding), held at 1.5 times the top.
+    // A pattern plane whose complement were a frame off would differ by whole levels.
+    EXPECT_LE(fig->scanning.max_levels, 1.5 * 0.00006) << "eye " << position;
     if (!dump.empty()) {
       const std::string base = dump + "/viewer" + std::to_string(position);
       cv::imwrite(base + "_corrected_vs_desired.png", fig->corrected_side_by_side);
@@ -153,7 +181,13 @@ TEST_F(ViewerWalk, CorrectedBeatsUncorrectedScanningIsInvisibleBlendIsUniform) {
       EXPECT_GE(u.overlap_p05, 1.0 - 1.5 * 0.100);
       EXPECT_LE(u.overlap_p95, 1.0 + 1.5 * 0.057);
       EXPECT_GE(u.overlap_within_bounds, 0.99);
-      EXPECT_GT(none.overlap_mean, 1.7);  // unblended, an overlap is the sum of its projectors
+      // 92.9 % within 10 % of 1: the 7.1 % outside held at 1.5 times (10.65 %).
+      EXPECT_GE(u.overlap_within_10pct, 1.0 - 1.5 * 0.071);
+      expectCount(u.single_pixels, 21286, "single-projector pixels");
+      expectCount(u.overlap_pixels, 33552, "overlap pixels");
+      // Unblended, an overlap is the sum of its projectors: 2.004 published, its error from 2
+      // (the two projectors of most overlaps) held at 1.5 times.
+      EXPECT_NEAR(none.overlap_mean, 2.0, 1.5 * 0.004);
       if (!dump.empty()) {
         cv::imwrite(dump + "/blend_overlaps.png", blend->overlap);
         for (int j = 0; j < display_->projectorCount(); ++j)
