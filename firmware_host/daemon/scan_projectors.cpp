@@ -30,6 +30,10 @@ std::expected<ProjectorScans, std::string> scanCalibratedProjectors(
     auto frames = vision::parseLayout(unit::kFastScanLayout, *spec);
     if (!frames) return std::unexpected("scan: " + proj.name + ": " + frames.error());
     auto scan = unit::scanProjector(capture, p, *spec, *frames, options);
+    if (!scan && stop && stop())
+      return std::unexpected("scan: stopped after " + std::to_string(out.scanned) + " of " +
+                             std::to_string(to_scan) + " projectors, no model built (" + proj.name +
+                             ": " + scan.error() + ")");
     if (!scan) return std::unexpected("scan: " + scan.error());
     out.planes += static_cast<int>(frames->size() + (scan->motion.empty() ? 0 : 2));
     ++out.scanned;
@@ -37,7 +41,7 @@ std::expected<ProjectorScans, std::string> scanCalibratedProjectors(
   }
   if (progress) progress("references again: what changed since each projector's set");
   if (auto r = unit::confirmScans(capture, out.scans, options); !r)
-    return std::unexpected("scan: " + r.error());
+    return std::unexpected("scan: " + r.error() + (stop && stop() ? ", no model built" : ""));
   if (options.motion.enabled) out.planes += 2 * out.scanned;
   for (const auto& scan : out.scans)
     for (int cam = 0; cam < static_cast<int>(scan.cameras.size()); ++cam) {

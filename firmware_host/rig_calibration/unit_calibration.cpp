@@ -267,6 +267,8 @@ std::expected<UnitCalibrationResult, std::string> calibrateUnit(PlaneCapture& ca
         return std::unexpected("calibrate: placing the board for " + view.name + ": " +
                                placed.error());
       auto shots = capture.capturePlanes(p, planes);
+      if (!shots && stopped())
+        return std::unexpected(stopMessage() + " (" + view.name + ": " + shots.error() + ")");
       if (!shots) return std::unexpected("calibrate: " + view.name + ": " + shots.error());
       out.captures += static_cast<int>(planes.size());
       std::string line =
@@ -313,6 +315,8 @@ std::expected<UnitCalibrationResult, std::string> calibrateUnit(PlaneCapture& ca
     const cv::Mat white(unit.projectors[p].height, unit.projectors[p].width, CV_8UC1,
                         cv::Scalar(255));
     auto shots = capture.capturePlanes(p, std::span<const cv::Mat>(&white, 1));
+    if (!shots && stopped())
+      return std::unexpected(stopMessage() + " (" + view.name + ": " + shots.error() + ")");
     if (!shots) return std::unexpected("calibrate: " + view.name + ": " + shots.error());
     ++out.captures;
     std::string line = view.name + " (" + std::to_string(i + 1) + "/" +

@@ -57,7 +57,8 @@ std::string refinementLines(const unit::UnitCalibrationResult& r,
 std::expected<void, std::string> runCalibrateStage(JobContext& c) {
   auto& world = c.unit->world();
   const double t0 = c.wallSeconds();
-  unit::RigPlaneCapture capture(*c.unit);
+  // A signal ends the capture in progress after its current frame.
+  unit::RigPlaneCapture capture(*c.unit, {.stop = stopRequested});
   c.progress.update("calibrate", "planning board poses");
   const auto poses = unit::planBoardPoses(world, c.board);
   const unit::BoardSession session = unit::simBoardSession(world, c.board, poses);

@@ -524,14 +524,14 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
     to_decode.push_back(m);
   };
   // A set's heavier steps wait for what is left of a decode run's budget (hidden_scan_stream.hpp).
+  // A signal ends the run after the frame in progress (and the report says where).
+  hooks.stop = stopRequested;
   hooks.on_decode = [&](const unit::DecodeRun& run) {
     StageTimes::Scope timed(times, "hidden-scan decode");
     for (; !to_decode.empty(); to_decode.pop_front()) stream->accept(to_decode.front());
     stream->runQueued(*run.clock, run.budget_end);
   };
   hooks.on_diagnostics = [&](const unit::UnitStats&) {
-    // A signal ends the run after the frame in progress (and the report says where).
-    if (stopRequested()) c.unit->requestStop();
     if (!failure.empty() || stopRequested()) return;
     c.progress.count("run", "frame", rendered_frame - start, end - start);
     // One update at a time: the sets decoded meanwhile wait for the next.
@@ -550,7 +550,6 @@ std::expected<void, std::string> runDisplayStage(JobContext& c) {
   using WallClock = std::chrono::steady_clock;
   hooks.on_render = [&](const unit::RenderRequest& req) {
     // After an error or a stop nothing more is drawn: the projectors keep their last frame.
-    if (stopRequested()) c.unit->requestStop();
     if (!failure.empty() || stopRequested()) return;
     const auto w0 = WallClock::now();
     rendered_frame = req.frame;

@@ -17,7 +17,8 @@ namespace procam::host {
 std::expected<void, std::string> runScanStage(JobContext& c) {
   const double t0 = c.wallSeconds();
   const auto& calib = *c.calibration;
-  unit::RigPlaneCapture capture(*c.unit);
+  // A signal ends the capture in progress after its current frame.
+  unit::RigPlaneCapture capture(*c.unit, {.stop = stopRequested});
   // Projectors scanned of those calibrated, counted as each one's scan begins.
   std::int64_t to_scan = 0, scanning = 0;
   for (const auto& p : calib.projectors) to_scan += p.calibrated ? 1 : 0;

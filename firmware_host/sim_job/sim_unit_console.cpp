@@ -350,7 +350,8 @@ void SimUnitConsole::publishBlendMasks(const unit::PublishedSurface& surface) {
 std::expected<void, std::string> SimUnitConsole::calibrate() {
   auto& world = unit_.world();
   const unit::SimChessboard& board = *options_.board;
-  unit::RigPlaneCapture rig(unit_);
+  // Stopping ends the capture in progress after its frame, not after its retries.
+  unit::RigPlaneCapture rig(unit_, {.stop = [this] { return stop_.load(); }});
   StoppableCapture capture(rig, stop_);
   setProgress("calibrating: planning board poses");
   const auto poses = unit::planBoardPoses(world, board);

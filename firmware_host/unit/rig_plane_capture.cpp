@@ -94,6 +94,7 @@ std::expected<std::vector<std::vector<cv::Mat>>, std::string> RigPlaneCapture::c
         return;
       out[static_cast<std::size_t>(c.pattern)][static_cast<std::size_t>(c.camera)] = c.image;
     };
+    hooks.stop = opt_.stop;
     ++runs_;
     if (auto r = unit_.runPlan(plan, static_cast<std::int64_t>(plan.frames.size()) + 1, hooks); !r)
       return std::unexpected("capturePlanes: " + r.error());
@@ -104,6 +105,10 @@ std::expected<std::vector<std::vector<cv::Mat>>, std::string> RigPlaneCapture::c
         still.push_back(i);
     }
     todo = std::move(still);
+    if (opt_.stop && opt_.stop())
+      return std::unexpected("stopped after " + std::to_string(planes.size() - todo.size()) +
+                             " of " + std::to_string(planes.size()) + " planes of projector " +
+                             pd.name);
   }
   if (!todo.empty())
     return std::unexpected("capturePlanes: projector " + pd.name + ": plane " +

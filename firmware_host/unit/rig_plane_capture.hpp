@@ -7,6 +7,8 @@
 // plane; planes whose capture came back invalid (a lost frame, a late trigger) are shown again in a
 // further run, up to `attempts` runs. Same result as SimLightPlaneCapture, so calibration code runs
 // on either.
+#include <functional>
+
 #include "firmware_host/unit/plan_runner.hpp"
 #include "firmware_host/unit/plane_capture.hpp"
 #include "firmware_host/unit/unit_types.hpp"
@@ -16,6 +18,9 @@ namespace procam::unit {
 struct RigCaptureOptions {
   int lead_in = 20;  // dark frames before the first plane (the lock locks after ~10)
   int attempts = 3;  // runs before a plane without a valid capture is an error
+  // Asked every frame (RunHooks::stop): true ends the capture after the current frame, and
+  // capturePlanes returns "stopped after K of N planes ..." (a signal's clean stop).
+  std::function<bool()> stop;
 };
 
 class RigPlaneCapture final : public PlaneCapture {

@@ -218,7 +218,8 @@ void UnitRunLoop::presentTask(sched::Executive& executive, const sched::SlotPlan
   devices_.present(base + f, p.frame(f + 1), executive.grid().frameStart(f + 1), source, st_);
   if (failed_.load(std::memory_order_relaxed) || !devices_.failure().empty())
     executive.requestStop();
-  if (stop_asked_.exchange(false, std::memory_order_relaxed)) {
+  const bool hook_stop = hooks_ != nullptr && hooks_->stop && hooks_->stop();
+  if (stop_asked_.exchange(false, std::memory_order_relaxed) || hook_stop) {
     stopped_early_ = true;
     executive.requestStop();
   }

@@ -75,6 +75,10 @@ struct RunHooks {
   // In the table's "decode" task (worker), when set: the work on the captures on_capture kept
   // (the capture task only dequeues and matches, within its own budget). Empty: a no-op.
   std::function<void(const DecodeRun&)> on_decode;
+  // Asked in every frame's present task, when set: true ends the run after that frame, as
+  // requestStop() does (a signal's stop within one frame of unit time). It must be cheap and
+  // never block: it runs in the real-time thread.
+  std::function<bool()> stop;
 };
 
 struct UnitStats {

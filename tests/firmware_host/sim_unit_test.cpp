@@ -418,5 +418,34 @@ TEST(RigPlaneCapture, RefusesWrongPlanes) {
   EXPECT_FALSE(rig.capturePlanes(9, bad));
 }
 
+// A signal's stop (RigCaptureOptions::stop, polled in every frame's present task) ends a
+// capture within a frame of unit time, not after the set or its retries: asked 8 frames into
+// the planes, the run is over one frame period later (plus the frame in flight's capture).
+TEST(RigPlaneCapture, AStopEndsTheCaptureWithinAFrame) {
+  auto u = makeUnit(options(true));
+  const cv::Size size(u->unit().projectors[0].width, u->unit().projectors[0].height);
+  const std::vector<cv::Mat> planes(30, cv::Mat(size, CV_8UC1, cv::Scalar(255)));
+  const sched::Nanos period = sched::framePeriodForRate(u->unit().timing.frame_rate_hz);
+  const RigCaptureOptions defaults;
+  const sched::TimePoint asked = u->clock().now() + period * (defaults.lead_in + 8);
+  int polls_after = 0;
+  RigPlaneCapture rig(*u, {.stop = [&] {
+    const bool stop = u->clock().now() >= asked;
+    polls_after += stop ? 1 : 0;
+    return stop;
+  }});
+  auto got = rig.capturePlanes(0, planes);
+  ASSERT_FALSE(got) << "the capture ran to its end";
+  EXPECT_NE(got.error().find("stopped after"), std::string::npos) << got.error();
+  EXPECT_NE(got.error().find("of 30 planes"), std::string::npos) << got.error();
+  EXPECT_EQ(rig.runs(), 1) << "a stopped capture is not retried";
+  const double frames_after =
+      static_cast<double>((u->clock().now() - asked).count()) / static_cast<double>(period.count());
+  std::printf("stop asked at frame %d of the run: the run ended %.2f frames later (%s)\n",
+              defaults.lead_in + 8, frames_after, got.error().c_str());
+  EXPECT_GE(polls_after, 1);
+  EXPECT_LE(frames_after, 1.35);  // docs/procamd.md: 0.90 frames, held at 1.5x
+}
+
 }  // namespace
 }  // namespace procam::unit

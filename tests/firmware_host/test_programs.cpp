@@ -98,10 +98,10 @@ TEST(Programs, DaemonRunsTheExecutiveInRealTime) {
   EXPECT_NE(job.out.find("monotonic only with --mode timing"), std::string::npos) << job.out;
 }
 
-// A signal during the job's calibration stops it before the next board pose (during the scan,
-// before the next projector): exit 0, a stop message
-// naming the stage and how far it got, a report that says so, no calibration written, and
-// nothing saying "done". A second signal ends the process at once (128 + its number).
+// A signal during the job's calibration stops it within the frame in progress (during the scan
+// too): exit 0, a stop message naming the stage and how far it got, a report that says so, no
+// calibration written, and nothing saying "done". A second signal ends the process at once
+// (128 + its number).
 TEST(Programs, DaemonStopsOnASignalAndSaysWhere) {
   const auto dir = std::filesystem::temp_directory_path() / "procam_programs_signal";
   std::filesystem::remove_all(dir);
@@ -137,10 +137,13 @@ TEST(Programs, DaemonStopsOnASignalAndSaysWhere) {
               twice.out.find("rc=143") != std::string::npos)
       << twice.out;
   EXPECT_EQ(twice.out.find("procamd: stopped by a signal"), std::string::npos) << twice.out;
-  // During the scan (after the calibration, written): before the next projector, no model.
+  // During the scan (after the calibration, written): in the second projector's planes, no model.
   auto scan = stopWith("scan", "kill -TERM $pid", "scan] projector 1 of");
   EXPECT_NE(scan.out.find("rc=0"), std::string::npos) << scan.out;
-  EXPECT_NE(scan.out.find("(scan: stopped after "), std::string::npos) << scan.out;
+  EXPECT_NE(scan.out.find("(scan: stopped after 1 of 4 projectors, no model built (wall_east: "),
+            std::string::npos)
+      << scan.out;
+  EXPECT_NE(scan.out.find("planes of projector wall_east"), std::string::npos) << scan.out;
   EXPECT_TRUE(std::filesystem::exists(dir / "scan" / "calibration.yml"));
   EXPECT_FALSE(std::filesystem::exists(dir / "scan" / "model.ply"));
   std::filesystem::remove_all(dir);
