@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "vision/calib_format.hpp"
+#include "vision/opencv_error.hpp"
 
 namespace procam::vision {
 
@@ -111,7 +112,7 @@ BoardDetection detectBoard(const BoardSpec& board, const cv::Mat& grey, const st
     }
     d.corners = std::move(c);
   } catch (const cv::Exception& e) {
-    d.failure = std::string("OpenCV detection failed: ") + e.what();
+    d.failure = "board detection: " + openCvRefusal(e);
   }
   return d;
 }

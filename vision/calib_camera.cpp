@@ -6,6 +6,7 @@
 #include <opencv2/calib3d.hpp>
 
 #include "vision/calib_format.hpp"
+#include "vision/opencv_error.hpp"
 
 namespace procam::vision {
 
@@ -61,7 +62,7 @@ std::expected<Solve, std::string> solve(const std::vector<cv::Point3f>& object,
     s.rms = cv::calibrateCamera(obj, image, size, K, D, rvecs, tvecs, flags,
                                 {cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 100, 1e-12});
   } catch (const cv::Exception& e) {
-    return std::unexpected(std::string("cv::calibrateCamera failed: ") + e.what());
+    return std::unexpected("camera calibration: " + openCvRefusal(e));
   }
   s.model.K = cv::Matx33d(K.ptr<double>());
   s.model.size = size;

@@ -7,6 +7,7 @@
 
 #include "vision/calib_format.hpp"
 #include "vision/calib_joint.hpp"
+#include "vision/opencv_error.hpp"
 
 namespace procam::vision {
 
@@ -60,7 +61,7 @@ std::expected<ProjectorFit, std::string> fitProjector(
                                 {cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 100, 1e-10});
   } catch (const cv::Exception& e) {
     return std::unexpected(std::string("projector calibration: cv::calibrateCamera failed: ") +
-                           e.what());
+                           openCvRefusal(e));
   }
   f.model.K = cv::Matx33d(K.ptr<double>());
   f.model.size = size;

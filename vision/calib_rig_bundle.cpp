@@ -10,6 +10,7 @@
 #include <memory>
 
 #include "vision/calib_rig_bundle_residuals.hpp"
+#include "vision/opencv_error.hpp"
 
 namespace procam::vision {
 namespace {
@@ -514,7 +515,7 @@ std::expected<BundleResult, std::string> refineUnitBundle(const BundleProblem& p
   try {
     return b.solve();
   } catch (const cv::Exception& e) {
-    return std::unexpected(std::string("joint refinement: OpenCV: ") + e.what());
+    return std::unexpected("joint refinement: " + openCvRefusal(e));
   }
 }
 

@@ -1,4 +1,5 @@
 #include "vision/change_detection.hpp"
+#include "vision/opencv_error.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -147,7 +148,7 @@ std::expected<ChangeReport, std::string> detectCodeChange(const cv::Mat& rc, con
     classify(differs, o, drift, r);
     return r;
   } catch (const cv::Exception& e) {
-    return std::unexpected(std::string("change detection: OpenCV: ") + e.what());
+    return std::unexpected("change detection: " + openCvRefusal(e));
   }
 }
 
@@ -173,7 +174,7 @@ std::expected<ChangeReport, std::string> detectDepthChange(const cv::Mat& a, con
     classify(differs, o, false, r);
     return r;
   } catch (const cv::Exception& e) {
-    return std::unexpected(std::string("change detection: OpenCV: ") + e.what());
+    return std::unexpected("change detection: " + openCvRefusal(e));
   }
 }
 
@@ -237,7 +238,7 @@ std::expected<ChangeReport, std::string> detectTextureChange(const cv::Mat& ref,
     classify(differs, o, drift, r);
     return r;
   } catch (const cv::Exception& e) {
-    return std::unexpected(std::string("change detection: OpenCV: ") + e.what());
+    return std::unexpected("change detection: " + openCvRefusal(e));
   }
 }
 

@@ -9,6 +9,7 @@
 #include "vision/decode_fused.hpp"
 #include "vision/decode_plan.hpp"
 #include "vision/decoder.hpp"
+#include "vision/opencv_error.hpp"
 #include "vision/subpixel.hpp"
 
 namespace procam::vision {
@@ -148,7 +149,7 @@ std::expected<void, std::string> decode(const CodeSpec& spec, std::span<const Fr
     }
     return refine(*plan, captures, out);
   } catch (const cv::Exception& e) {
-    return std::unexpected("decode: " + e.msg);
+    return std::unexpected("decode: " + openCvRefusal(e));
   } catch (const std::bad_alloc&) {
     return std::unexpected("decode: out of memory");
   }

@@ -6,6 +6,7 @@
 #include <variant>
 
 #include "vision/decode_plan.hpp"
+#include "vision/opencv_error.hpp"
 #include "vision/subpixel.hpp"
 
 namespace procam::vision {
@@ -264,7 +265,7 @@ std::expected<StreamingDecoder, std::string> StreamingDecoder::create(
     }
     return StreamingDecoder(std::move(impl));
   } catch (const cv::Exception& e) {
-    return std::unexpected("decode: cannot allocate the decoder state (" + e.msg + ")");
+    return std::unexpected("decode: cannot allocate the decoder state (" + openCvRefusal(e) + ")");
   } catch (const std::bad_alloc&) {
     return std::unexpected("decode: cannot allocate the decoder state, out of memory");
   }
@@ -285,7 +286,7 @@ std::expected<void, std::string> StreamingDecoder::add(std::size_t index, const 
   try {
     return std::visit([&](auto& s) { return s.add(index, capture); }, impl_->stream);
   } catch (const cv::Exception& e) {
-    return std::unexpected("decode: frame " + std::to_string(index) + ": " + e.msg);
+    return std::unexpected("decode: frame " + std::to_string(index) + ": " + openCvRefusal(e));
   }
 }
 
@@ -307,7 +308,7 @@ std::expected<void, std::string> StreamingDecoder::finish(DecodeResult& out) {
   try {
     return std::visit([&](auto& s) { return s.finish(out); }, impl_->stream);
   } catch (const cv::Exception& e) {
-    return std::unexpected("decode: " + e.msg);
+    return std::unexpected("decode: " + openCvRefusal(e));
   }
 }
 

@@ -6,6 +6,7 @@
 #include <opencv2/calib3d.hpp>
 
 #include "vision/calib_format.hpp"
+#include "vision/opencv_error.hpp"
 
 namespace procam::vision {
 
@@ -144,7 +145,7 @@ std::expected<Pose, std::string> cameraPoseFromCodes(const std::vector<CodeCorre
     }
     cv::solvePnPRefineLM(o2, i2, K, cam.distortionMat(), rvec, tvec);
   } catch (const cv::Exception& e) {
-    return std::unexpected(std::string("camera pose from codes: ") + e.what());
+    return std::unexpected(std::string("camera pose from codes: ") + openCvRefusal(e));
   }
   return Pose::fromRodrigues(cv::Vec3d(rvec.ptr<double>()), cv::Vec3d(tvec.ptr<double>()));
 }

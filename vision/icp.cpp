@@ -6,6 +6,7 @@
 #include "vision/device_pose.hpp"
 #include "vision/icp_kdtree.hpp"
 #include "vision/local_plane.hpp"
+#include "vision/opencv_error.hpp"
 
 namespace procam::vision {
 
@@ -117,7 +118,7 @@ std::expected<IcpResult, std::string> icp(const PointCloud& source, const PointC
     r.iterations = std::min(r.iterations, o.max_iterations);
     return r;
   } catch (const cv::Exception& e) {
-    return std::unexpected(std::string("icp: OpenCV: ") + e.what());
+    return std::unexpected("icp: " + openCvRefusal(e));
   }
 }
 

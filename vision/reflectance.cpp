@@ -1,4 +1,5 @@
 #include "vision/reflectance.hpp"
+#include "vision/opencv_error.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -33,7 +34,7 @@ std::expected<cv::Mat, std::string> reflectanceFromFrames(const cv::Mat& black,
                              std::to_string(min_contrast) + " of full scale (projector off?)");
     return out;
   } catch (const cv::Exception& e) {
-    return std::unexpected(std::string("reflectance: OpenCV: ") + e.what());
+    return std::unexpected("reflectance: " + openCvRefusal(e));
   }
 }
 

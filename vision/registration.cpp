@@ -9,6 +9,7 @@
 #include "vision/finite_point.hpp"
 #include "vision/icp_kdtree.hpp"
 #include "vision/local_plane.hpp"
+#include "vision/opencv_error.hpp"
 
 namespace procam::vision {
 namespace {
@@ -176,7 +177,7 @@ std::expected<Registration, std::string> registerFromCodes(const CodedView& a, c
     r.a_to_b = refined->source_to_target;
     return r;
   } catch (const cv::Exception& e) {
-    return std::unexpected(std::string("registration: OpenCV: ") + e.what());
+    return std::unexpected("registration: " + openCvRefusal(e));
   }
 }
 

@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "vision/finite_point.hpp"
+#include "vision/opencv_error.hpp"
 #include "vision/simplify_deviation.hpp"
 
 namespace procam::vision {
@@ -415,7 +416,7 @@ std::expected<SimplifyResult, std::string> simplifyPointMap(const cv::Mat& point
     if (o.progress) o.progress(1.0);
     return r;
   } catch (const cv::Exception& e) {
-    return std::unexpected(std::string("simplify: OpenCV: ") + e.what());
+    return std::unexpected("simplify: " + openCvRefusal(e));
   }
 }
 

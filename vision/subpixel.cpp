@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "vision/gray_code.hpp"
+#include "vision/opencv_error.hpp"
 
 namespace procam::vision {
 
@@ -240,7 +241,7 @@ std::expected<void, std::string> refineSubpixel(const CodeSpec& spec, const Subp
       }
     }
   } catch (const cv::Exception& e) {
-    return std::unexpected("subpixel: " + e.msg);
+    return std::unexpected("subpixel: " + openCvRefusal(e));
   }
   return {};
 }

@@ -9,6 +9,7 @@
 #include "vision/atomic_file.hpp"
 #include "vision/calib_format.hpp"
 #include "vision/finite_point.hpp"
+#include "vision/opencv_error.hpp"
 #include "vision/ply_io.hpp"
 
 namespace procam::vision {
@@ -26,7 +27,7 @@ std::expected<void, std::string> writeTiff(const std::filesystem::path& path, co
           if (!cv::imwrite(tmp.string(), m, params))
             return Err(path.string() + ": TIFF encoder refused to write");
         } catch (const cv::Exception& e) {
-          return Err(path.string() + ": cannot write TIFF: " + e.what());
+          return Err(path.string() + ": cannot write TIFF: " + openCvRefusal(e));
         }
         return {};
       });

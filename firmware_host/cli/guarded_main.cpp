@@ -12,6 +12,7 @@
 
 #include "firmware_host/cli/args.hpp"
 #include "firmware_host/cli/print_error.hpp"
+#include "vision/opencv_error.hpp"
 
 namespace procam::cli {
 namespace {
@@ -42,9 +43,8 @@ Escaped describeEscaped(std::exception_ptr error) {
   } catch (const cv::Exception& e) {
     // OpenCV's own words stay out of the message: where it gave up says enough.
     if (e.code == cv::Error::StsNoMem) return {kExitFailure, memory};
-    return {kExitBadInput, "stopped: OpenCV refused an input (in " +
-                               (e.func.empty() ? std::string("an image operation") : e.func) +
-                               "): expected inputs within docs/limits.md's bounds"};
+    return {kExitBadInput, "stopped: " + vision::openCvRefusal(e) +
+                               ": expected inputs within docs/limits.md's bounds"};
   } catch (const std::bad_alloc&) {
     return {kExitFailure, memory};
   } catch (const std::filesystem::filesystem_error& e) {

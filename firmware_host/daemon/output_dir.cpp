@@ -1,4 +1,5 @@
 #include "firmware_host/daemon/output_dir.hpp"
+#include "vision/opencv_error.hpp"
 
 #include <fstream>
 #include <system_error>
@@ -34,7 +35,7 @@ std::expected<void, std::string> OutputDir::writePng(std::string_view name,
       if (image.empty() || !cv::imwrite(tmp.string(), image))
         return std::unexpected((dir_ / name).string() + ": cannot write the PNG");
     } catch (const cv::Exception& e) {
-      return std::unexpected((dir_ / name).string() + ": " + e.what());
+      return std::unexpected((dir_ / name).string() + ": " + vision::openCvRefusal(e));
     }
     return {};
   });

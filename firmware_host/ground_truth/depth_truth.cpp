@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "vision/atomic_file.hpp"
+#include "vision/opencv_error.hpp"
 #include "vision/ply_io.hpp"
 
 namespace procam::unit {
@@ -157,7 +158,7 @@ std::expected<void, std::string> writeDepthErrorPng(const std::filesystem::path&
     if (!cv::imencode(".png", colour, bytes))
       return std::unexpected(path.string() + ": PNG encoding failed");
   } catch (const cv::Exception& e) {
-    return std::unexpected(path.string() + ": " + e.what());
+    return std::unexpected(path.string() + ": " + vision::openCvRefusal(e));
   }
   return vision::writeBytesAtomically(path, std::string(bytes.begin(), bytes.end()));
 }

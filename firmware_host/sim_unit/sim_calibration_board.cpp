@@ -1,4 +1,5 @@
 #include "firmware_host/sim_unit/sim_calibration_board.hpp"
+#include "vision/opencv_error.hpp"
 
 #include <cmath>
 
@@ -58,7 +59,7 @@ std::expected<void, std::string> addSimChessboard(hw::sim::Installation& inst,
   try {
     written = cv::imwrite(png.string(), tex);
   } catch (const cv::Exception& e) {
-    return std::unexpected(png.string() + ": " + e.what());
+    return std::unexpected(png.string() + ": " + vision::openCvRefusal(e));
   }
   if (!written) return std::unexpected(png.string() + ": could not write the board's texture");
 

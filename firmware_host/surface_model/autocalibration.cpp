@@ -9,6 +9,7 @@
 
 #include "vision/device_pose.hpp"
 #include "vision/finite_point.hpp"
+#include "vision/opencv_error.hpp"
 
 namespace procam::unit {
 namespace {
@@ -43,7 +44,7 @@ std::expected<PoseRecovery, std::string> solve(const std::string& what, const Co
                             static_cast<float>(o.ransac_px), 0.999, inliers, cv::SOLVEPNP_EPNP))
       return std::unexpected(what + ": no consistent pose (RANSAC found no inlier set)");
   } catch (const cv::Exception& e) {
-    return std::unexpected(what + ": " + e.what());
+    return std::unexpected(what + ": " + vision::openCvRefusal(e));
   }
   std::vector<std::size_t> chosen;
   for (int k = 0; k < inliers.rows; ++k)
@@ -63,7 +64,7 @@ std::expected<PoseRecovery, std::string> solve(const std::string& what, const Co
       cv::solvePnPRefineLM(w, x, K, dist, rv, tv);
       pose = vision::Pose::fromRodrigues(cv::Vec3d(rv.ptr<double>()), cv::Vec3d(tv.ptr<double>()));
     } catch (const cv::Exception& e) {
-      return std::unexpected(what + ": refinement failed: " + e.what());
+      return std::unexpected(what + ": refinement failed: " + vision::openCvRefusal(e));
     }
     double sum2 = 0;
     for (std::size_t k : chosen) {

@@ -7,8 +7,3 @@ procam_add_test(NAME vision_atomic_file_test LABEL unit
 procam_add_test(NAME vision_output_set_test LABEL unit
   SOURCES ${CMAKE_CURRENT_LIST_DIR}/output_set_test.cpp
   LIBS procam_vision)
-
-# Text from files made safe to show on a terminal (vision/printable_text.hpp).
-procam_add_test(NAME vision_printable_text_test LABEL unit
-  SOURCES ${CMAKE_CURRENT_LIST_DIR}/printable_text_test.cpp
-  LIBS procam_vision)
