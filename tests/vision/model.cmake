@@ -19,6 +19,11 @@ if(MESHOPTIMIZER_INCLUDE AND MESHOPTIMIZER_LIB)
   procam_add_test(NAME vision_simplify_bench LABEL bench
                   SOURCES ${CMAKE_CURRENT_LIST_DIR}/simplify_bench.cpp
                   LIBS model_test_scene procam_vision ${MESHOPTIMIZER_LIB})
+  # The comparison's figures (docs/surface_model.md) for meshoptimizer's side; procam's side is
+  # vision_simplify_test, which is built everywhere.
+  procam_add_test(NAME vision_simplify_meshopt_test LABEL unit TIMEOUT 120
+                  SOURCES ${CMAKE_CURRENT_LIST_DIR}/simplify_meshopt_test.cpp
+                  LIBS model_test_scene procam_vision ${MESHOPTIMIZER_LIB})
 else()
   message(STATUS "meshoptimizer not found: vision_simplify_bench not built")
 endif()

@@ -4,6 +4,8 @@
 #include <limits>
 #include <random>
 
+#include "vision/icp.hpp"
+
 namespace procam::test {
 
 std::optional<double> Scene::intersect(const cv::Vec3d& o, const cv::Vec3d& d, int* label) const {
@@ -182,5 +184,35 @@ cv::Mat renderTextureImage(const Scene& scene, const vision::CameraModel& cam,
       img.at<uchar>(y, x) = cv::saturate_cast<uchar>(value + noise * n(rng));
     }
   return img;
+}
+
+const cv::Mat& figureWallMap() {
+  static const cv::Mat wall = renderPointMap(wallScene(), testCamera(640, 480, 520),
+                                             lookAt({-800, 0, 0}, {0, 0, 2500}), 0.1, 11);
+  return wall;
+}
+
+const cv::Mat& figureOfficeMap() {
+  static const cv::Mat office = renderPointMap(officeScene(), testCamera(640, 480, 520),
+                                               lookAt({0, -300, 0}, {0, 250, 2200}), 0.1, 7);
+  return office;
+}
+
+const FigureRegistrationCase& figureRegistrationCase() {
+  static const FigureRegistrationCase c = [] {
+    FigureRegistrationCase x;
+    const auto cam = testCamera(320, 240, 400);
+    const vision::Pose w2a = lookAt({-350, -300, 0}, {-600, 250, 2300});
+    const vision::Pose w2b = lookAt({350, -280, 40}, {600, 250, 2300});
+    x.a = vision::cloudFromPointMap(renderPointMap(officeScene(), cam, w2a, 0.2, 1));
+    x.b = vision::cloudFromPointMap(renderPointMap(officeScene(), cam, w2b, 0.2, 2));
+    vision::estimateNormals(x.b);
+    x.truth = w2a.inverse().then(w2b);
+    x.start = x.truth.then(
+        vision::Pose::fromRodrigues(cv::normalize(cv::Vec3d(0.3, -0.8, 0.5)) * (2.0 * CV_PI / 180),
+                                    cv::normalize(cv::Vec3d(1, 0.5, -0.7)) * 20.0));
+    return x;
+  }();
+  return c;
 }
 }  // namespace procam::test

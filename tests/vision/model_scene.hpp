@@ -9,6 +9,7 @@
 #include <opencv2/core.hpp>
 
 #include "vision/camera_model.hpp"
+#include "vision/mesh.hpp"
 
 namespace procam::test {
 
@@ -57,6 +58,22 @@ CodeView renderCodes(const Scene& scene, const vision::CameraModel& cam,
 
 // A pose looking from `eye` towards `target` (camera y axis close to world +y).
 vision::Pose lookAt(const cv::Vec3d& eye, const cv::Vec3d& target);
+
+// The two point maps docs/surface_model.md publishes simplification figures for, shared by
+// vision_simplify_bench (the times) and vision_simplify_test (the results): a 640x480 camera
+// 2.5 m from a wall seen at 20 degrees, and the office scene, both with 0.1 mm depth noise.
+const cv::Mat& figureWallMap();
+const cv::Mat& figureOfficeMap();
+
+// The registration case docs/surface_model.md publishes ICP figures for, shared by
+// vision_registration_bench (the times) and vision_registration_test (the results): two 320x240
+// cameras' point maps of the office (0.2 mm noise), B's normals estimated, the true A -> B pose
+// and a start 2 cm and 2 degrees off it.
+struct FigureRegistrationCase {
+  vision::PointCloud a, b;
+  vision::Pose truth, start;
+};
+const FigureRegistrationCase& figureRegistrationCase();
 
 }  // namespace procam::test
 

@@ -8,37 +8,11 @@
 #include "vision/registration.hpp"
 
 namespace pv = procam::vision;
-using procam::test::lookAt;
 
 namespace {
 
-struct Data {
-  pv::PointCloud a, b;
-  pv::Pose truth, start;
-};
-
-const Data& data() {
-  static const Data d = [] {
-    Data x;
-    const auto cam = procam::test::testCamera(320, 240, 400);
-    const pv::Pose w2a = lookAt({-350, -300, 0}, {-600, 250, 2300});
-    const pv::Pose w2b = lookAt({350, -280, 40}, {600, 250, 2300});
-    x.a = pv::cloudFromPointMap(
-        procam::test::renderPointMap(procam::test::officeScene(), cam, w2a, 0.2, 1));
-    x.b = pv::cloudFromPointMap(
-        procam::test::renderPointMap(procam::test::officeScene(), cam, w2b, 0.2, 2));
-    pv::estimateNormals(x.b);
-    x.truth = w2a.inverse().then(w2b);
-    x.start = x.truth.then(
-        pv::Pose::fromRodrigues(cv::normalize(cv::Vec3d(0.3, -0.8, 0.5)) * (2.0 * CV_PI / 180),
-                                cv::normalize(cv::Vec3d(1, 0.5, -0.7)) * 20.0));
-    return x;
-  }();
-  return d;
-}
-
 void run(benchmark::State& state, pv::IcpMetric metric) {
-  const Data& d = data();
+  const auto& d = procam::test::figureRegistrationCase();
   pv::RegistrationOptions o;
   o.icp.metric = metric;
   o.icp.max_iterations = 100;

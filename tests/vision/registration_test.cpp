@@ -93,6 +93,37 @@ TEST(Registration, IcpFromPoseTwoCentimetresTwoDegreesOff) {
               r->icp.iterations, r->icp.rms_mm, r->icp.plane_rms_mm, err);
 }
 
+// docs/surface_model.md's ICP figures, on vision_registration_bench's case (100 iterations at
+// most): point-to-plane converges to 0.15 mm in 11 iterations, held at 1.5x (0.225 mm, 16
+// iterations); point-to-point from the same start does not converge in 100 and stays 24.7 mm
+// off, held within 1.5x of that either way (the comparison the page draws, not our error).
+TEST(Registration, TheBenchmarksIcpFiguresAreHeld) {
+  const auto& d = procam::test::figureRegistrationCase();
+  auto run = [&](pv::IcpMetric metric) {
+    pv::RegistrationOptions o;
+    o.icp.metric = metric;
+    o.icp.max_iterations = 100;
+    return pv::registerClouds(d.a, d.b, d.start, o);
+  };
+  const auto plane = run(pv::IcpMetric::kPointToPlane);
+  ASSERT_TRUE(plane) << plane.error();
+  const double plane_err = poseError(plane->a_to_b, d.truth, d.a);
+  std::printf("point-to-plane: %d iterations, converged %d, error %.3f mm\n", plane->icp.iterations,
+              int(plane->icp.converged), plane_err);
+  EXPECT_TRUE(plane->icp.converged);
+  EXPECT_LE(plane_err, 0.225) << "published 0.15 mm";
+  EXPECT_LE(plane->icp.iterations, 16) << "published 11 iterations";
+
+  const auto point = run(pv::IcpMetric::kPointToPoint);
+  ASSERT_TRUE(point) << point.error();
+  const double point_err = poseError(point->a_to_b, d.truth, d.a);
+  std::printf("point-to-point: %d iterations, converged %d, error %.3f mm\n", point->icp.iterations,
+              int(point->icp.converged), point_err);
+  EXPECT_FALSE(point->icp.converged);
+  EXPECT_GT(point_err, 24.7 / 1.5);
+  EXPECT_LT(point_err, 24.7 * 1.5);
+}
+
 TEST(Registration, MergedModelHasNoDoubledSurfaces) {
   const Rig rig;
   const auto a = view(rig, rig.w2a, 0.2, 5), b = view(rig, rig.w2b, 0.2, 6);

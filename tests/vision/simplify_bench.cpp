@@ -3,27 +3,19 @@
 // measured the same way (every input point against the triangle over it). Medians of 5.
 #include <benchmark/benchmark.h>
 
-#include <meshoptimizer.h>
-
+#include "tests/vision/meshopt_reference.hpp"
 #include "tests/vision/model_scene.hpp"
 #include "vision/simplify.hpp"
 #include "vision/simplify_deviation.hpp"
 
 namespace pv = procam::vision;
-using procam::test::lookAt;
 
 namespace {
 
 constexpr double kEpsilon = 1.0;
 
 const cv::Mat& scene(int which) {
-  static const cv::Mat wall = procam::test::renderPointMap(
-      procam::test::wallScene(), procam::test::testCamera(640, 480, 520),
-      lookAt({-800, 0, 0}, {0, 0, 2500}), 0.1, 11);
-  static const cv::Mat office = procam::test::renderPointMap(
-      procam::test::officeScene(), procam::test::testCamera(640, 480, 520),
-      lookAt({0, -300, 0}, {0, 250, 2200}), 0.1, 7);
-  return which == 0 ? wall : office;
+  return which == 0 ? procam::test::figureWallMap() : procam::test::figureOfficeMap();
 }
 const char* sceneName(int which) {
   return which == 0 ? "wall" : "office";
@@ -60,27 +52,9 @@ void BM_ProcamSimplify(benchmark::State& state) {
 void BM_Meshoptimizer(benchmark::State& state) {
   const cv::Mat& P = scene(int(state.range(0)));
   const pv::TriangleMesh full = pv::organisedMesh(P);
-  std::vector<unsigned> idx;
-  for (const auto& f : full.faces)
-    for (int k = 0; k < 3; ++k) idx.push_back(unsigned(f[k]));
-  const float* pos = &full.vertices[0][0];
-  const float scale = meshopt_simplifyScale(pos, full.vertices.size(), sizeof(cv::Vec3f));
-  std::vector<unsigned> dst(idx.size());
-  std::size_t n = 0;
-  for (auto _ : state) {
-    float err = 0;
-    // Target error in meshoptimizer's relative units; borders locked so no holes open.
-    n = meshopt_simplify(dst.data(), idx.data(), idx.size(), pos, full.vertices.size(),
-                         sizeof(cv::Vec3f), 0, float(kEpsilon / scale), meshopt_SimplifyLockBorder,
-                         &err);
-    benchmark::DoNotOptimize(n);
-  }
-  pv::TriangleMesh out;
-  out.vertices = full.vertices;
-  out.pixel = full.pixel;
-  for (std::size_t i = 0; i + 2 < n; i += 3)
-    out.faces.emplace_back(int(dst[i]), int(dst[i + 1]), int(dst[i + 2]));
-  report(state, P, out, full.faces.size());
+  procam::test::MeshoptimizerReference meshopt(full);
+  for (auto _ : state) benchmark::DoNotOptimize(meshopt.simplify(kEpsilon));
+  report(state, P, meshopt.result(), full.faces.size());
 }
 
 }  // namespace

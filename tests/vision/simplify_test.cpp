@@ -83,23 +83,53 @@ TEST(PointTriangleDistance, MatchesDenseSampling) {
   }
 }
 
+// Points of a map more than eps off the mesh over them (measureDeviation, as the benchmark
+// counts them).
+std::size_t pointsOverEpsilon(const pv::DeviationReport& d, double eps) {
+  std::size_t n = 0;
+  for (int y = 0; y < d.per_pixel.rows; ++y)
+    for (int x = 0; x < d.per_pixel.cols; ++x) n += d.per_pixel.at<float>(y, x) > eps;
+  return n;
+}
+
+// docs/surface_model.md's figures for procam's simplifier, eps 1 mm, on vision_simplify_bench's
+// maps: the wall 160 triangles, max 0.60 mm; the office 13,608 triangles, max 0.98 mm, no point
+// over eps. Held at 1.5x (triangles and deviation; the office's deviation at eps itself, the
+// guarantee, which is tighter) and the office's points over eps at 0.
 TEST(Simplify, PlanarWallEliminatesAtLeastNinetyPercent) {
   // 640x480 camera 2.5 m from a wall, 0.1 mm depth noise, seen obliquely (20 degrees).
-  const auto cam = procam::test::testCamera(640, 480, 520);
-  const cv::Mat P = procam::test::renderPointMap(procam::test::wallScene(), cam,
-                                                 lookAt({-800, 0, 0}, {0, 0, 2500}), 0.1, 11);
+  const cv::Mat& P = procam::test::figureWallMap();
   auto r = pv::simplifyPointMap(P, {.epsilon_mm = 1.0});
   ASSERT_TRUE(r) << r.error();
   EXPECT_GE(r->stats.elimination, 0.90);
   EXPECT_LE(r->stats.max_deviation_mm, 1.0);
   EXPECT_EQ(r->stats.uncovered, 0u);
   EXPECT_EQ(r->stats.points_in, std::size_t(640 * 480));
+  const pv::DeviationReport d = pv::measureDeviation(P, r->mesh);
+  EXPECT_LE(r->mesh.faces.size(), 240u) << "published 160 triangles";
+  EXPECT_LE(d.max_mm, 0.90) << "published 0.60 mm";
   RecordProperty("elimination", std::to_string(r->stats.elimination));
   std::printf(
-      "wall: %zu points -> %zu vertices, %zu triangles (%.2f%% eliminated), max %.3f mm, "
-      "rms %.3f mm, %d rounds\n",
+      "wall: %zu points -> %zu vertices, %zu triangles (%.2f%% eliminated, %.3f%% fewer "
+      "triangles), max %.3f mm, rms %.3f mm, %d rounds\n",
       r->stats.points_in, r->stats.vertices_out, r->stats.triangles_out, 100 * r->stats.elimination,
-      r->stats.max_deviation_mm, r->stats.rms_deviation_mm, r->stats.rounds);
+      100.0 * (1.0 - double(r->mesh.faces.size()) / double(pv::organisedMesh(P).faces.size())),
+      d.max_mm, r->stats.rms_deviation_mm, r->stats.rounds);
+}
+
+TEST(Simplify, TheOfficeFigureIsHeld) {
+  const cv::Mat& P = procam::test::figureOfficeMap();
+  auto r = pv::simplifyPointMap(P, {.epsilon_mm = 1.0});
+  ASSERT_TRUE(r) << r.error();
+  const pv::DeviationReport d = pv::measureDeviation(P, r->mesh);
+  const std::size_t full = pv::organisedMesh(P).faces.size();
+  std::printf("office 640x480: %zu -> %zu triangles (%.2f%% fewer), max %.3f mm, %zu over eps\n",
+              full, r->mesh.faces.size(),
+              100.0 * (1.0 - double(r->mesh.faces.size()) / double(full)), d.max_mm,
+              pointsOverEpsilon(d, 1.0));
+  EXPECT_LE(r->mesh.faces.size(), 20412u) << "published 13,608 triangles";
+  EXPECT_LE(d.max_mm, 1.0) << "published 0.98 mm, bounded by eps";
+  EXPECT_EQ(pointsOverEpsilon(d, 1.0), 0u);
 }
 
 TEST(Simplify, DeviationBoundHoldsAtEveryInputPoint) {
