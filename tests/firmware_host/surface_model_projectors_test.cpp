@@ -3,16 +3,19 @@
 // with the true devices as the calibration, and judged against the simulation's truth: per pair
 // and surface the decoded codes and the pair's own depth, then the fused model per surface.
 //
-// Why these bounds (docs/surface_model_runtime.md has the figures). Stripe-centre codes are
-// quantised to the projector pixel: 1/sqrt(12) px an axis, sqrt(2/12) = 0.41 px for the two
-// together, which is what every pair measures; anything that decodes wrong codes (light of
-// another projector, low contrast, a person moving through the sequence) shows as codes more
-// than 2 px off or as codes where the truth says the projector lights nothing. Fused depth:
-// 1.2-2.8 mm RMS and p99 under 6 mm on every surface; bounds ~1.35x above the worst.
+// Why these bounds (docs/surface_model_runtime.md publishes the figures; docs/figures.md maps
+// them to the assertions at issue 21's rule). Stripe-centre codes are quantised to the projector
+// pixel: 1/sqrt(12) px an axis, sqrt(2/12) = 0.41 px for the two together, which is what every
+// pair measures; anything that decodes wrong codes (light of another projector, low contrast, a
+// person moving through the sequence) shows as codes more than 2 px off or as codes where the
+// truth says the projector lights nothing. Fused depth: 0.4-2.75 mm RMS, p99 under 6 mm on every
+// surface, each held at 1.5x its own.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
 #include <memory>
 
 #include "firmware_host/ground_truth/depth_truth.hpp"
@@ -28,15 +31,59 @@
 namespace procam::unit {
 namespace {
 
-constexpr double kCodeRmsPx = 0.5;       // measured 0.41 on every pair
-constexpr double kWrongFraction = 0.02;  // of lit pixels; measured at most 1.4% (the poster)
-// Codes where the truth says the projector lights nothing: up to 0.55% of a pair's pixels, along
+// Per pair (the page's "every pair, person still" row). Code RMS: sqrt(2/12) on every pair, held
+// within 0.01 px. Wrong codes (> 2 px off): 0-9 a pair (the poster's), held at 1.5x the top.
+constexpr double kCodeRmsPx = 0.408, kCodeRmsTolerancePx = 0.01;
+constexpr double kMaxWrong = 1.5 * 9;
+// Codes where the truth says the projector lights nothing: up to 0.55 % of a pair's pixels, along
 // its beam's and shadows' edges (the lens spreads light about a pixel past them), nearly all
-// within millimetres of the truth; 0.07% (wall_north's) more than 25 mm off. A person walking
-// through wall_south's sequence made 87% of that pair's codes such codes.
-constexpr double kUnlitFraction = 0.01, kUnlitFarFraction = 0.0015;
-constexpr double kSurfaceRmsMm = 3.7, kSurfaceP99Mm = 8.0, kBiasMm = 0.15;
-constexpr double kAllRmsMm = 2.9, kAllP99Mm = 7.0, kCoverage = 0.72;
+// within millimetres of the truth; up to 0.065 % (wall_north's) more than 25 mm off. Held at 1.5x
+// the top. A person walking through wall_south's sequence made 87 % of that pair's codes such
+// codes.
+constexpr double kUnlitFraction = 1.5 * 0.0055, kUnlitFarFraction = 1.5 * 0.00065;
+// The pair's own depth: 0.55-2.80 mm RMS; held at 4 mm (tighter than 1.5x the top, 4.2 mm).
+constexpr double kPairDepthRmsMm = 4.0;
+// Decoded pixels a pair: 3,802-108,718 (cam_left / wall_south to cam_right / desk), the ends held
+// within 1 %.
+constexpr double kFewestDecoded = 3802, kMostDecoded = 108718;
+// wall_south's pairs on the person: cam_left's head and cam_right's torso, decoded pixels (within
+// 1 %) and the pair's depth RMS (at 1.5x).
+struct PairFigure {
+  const char *camera, *surface;
+  double decoded, depth_rms_mm;
+};
+constexpr PairFigure kWallSouthFigures[] = {{"cam_left", "person.head", 3024, 0.54},
+                                            {"cam_right", "person.torso", 5113, 0.60}};
+
+// The fused model, the page's "after" table: each surface at 1.5x its own RMS and p99, its pixels
+// within 1 %; |mean| over 5000 pixels at 1.5x the largest (0.06 mm, cam_right's west wall); the
+// whole view at 2.9 / 7 mm (tighter than 1.5x its 2.10 mm / 5.13 mm) and coverage within 0.01 of
+// 0.738-0.739.
+struct SurfaceFigure {
+  const char *camera, *surface;
+  double pixels, rms_mm, p99_mm;
+};
+constexpr SurfaceFigure kFusedFigures[] = {
+    {"cam_left", "board.face", 10173, 1.42, 3.34},
+    {"cam_left", "desk.top", 15391, 1.43, 3.46},
+    {"cam_left", "person.head", 3346, 0.43, 1.01},
+    {"cam_left", "person.torso", 778, 0.40, 0.91},
+    {"cam_left", "poster.print", 7722, 0.99, 2.05},
+    {"cam_left", "room.floor", 43936, 2.06, 4.81},
+    {"cam_left", "room.wall_east", 46659, 2.71, 5.84},
+    {"cam_left", "room.wall_north", 76035, 2.18, 4.79},
+    {"cam_left", "room.wall_west", 17588, 1.29, 2.66},
+    {"cam_right", "board.face", 10378, 1.42, 3.45},
+    {"cam_right", "desk.top", 15680, 1.44, 3.46},
+    {"cam_right", "person.torso", 5114, 0.56, 1.34},
+    {"cam_right", "poster.print", 935, 2.27, 4.20},
+    {"cam_right", "room.floor", 45040, 2.03, 4.78},
+    {"cam_right", "room.wall_east", 25334, 1.14, 2.55},
+    {"cam_right", "room.wall_north", 77785, 2.20, 4.79},
+    {"cam_right", "room.wall_west", 41696, 2.75, 5.91},
+};
+constexpr double kBiasMm = 1.5 * 0.06;
+constexpr double kAllRmsMm = 2.9, kAllP99Mm = 7.0, kCoverage = 0.738 - 0.01;
 
 struct Scanned {
   std::unique_ptr<SimUnit> unit;
@@ -101,20 +148,37 @@ TEST_F(EveryProjector, EveryPairDecodesTheTrueProjectorPixels) {
   }
   std::printf("%s", pairTruthTable(reports).c_str());
   int wall_south_lit = 0;
+  double fewest = 1e300, most = 0;
+  std::size_t wall_south_figures = 0;
   for (const auto& r : reports) {
     const auto& a = r.all;
     const std::string what = r.camera + " / " + r.projector;
-    if (r.projector == "wall_south") wall_south_lit += static_cast<int>(a.lit);
+    if (r.projector == "wall_south") {
+      wall_south_lit += static_cast<int>(a.lit);
+      for (const auto& f : kWallSouthFigures)
+        for (const auto& su : r.surfaces)
+          if (r.camera == f.camera && su.surface == f.surface) {
+            ++wall_south_figures;
+            EXPECT_NEAR(static_cast<double>(su.decoded), f.decoded, 0.01 * f.decoded)
+                << what << " " << su.surface;
+            EXPECT_LE(su.depth_rms_mm, 1.5 * f.depth_rms_mm) << what << " " << su.surface;
+          }
+    }
     if (a.lit < 500) continue;  // a projector this camera barely sees: nothing to judge
-    EXPECT_LT(a.code_rms_px, kCodeRmsPx) << what;
-    EXPECT_LT(static_cast<double>(a.wrong), kWrongFraction * static_cast<double>(a.lit)) << what;
-    EXPECT_LT(static_cast<double>(a.unlit), kUnlitFraction * static_cast<double>(a.decoded))
+    fewest = std::min(fewest, static_cast<double>(a.decoded));
+    most = std::max(most, static_cast<double>(a.decoded));
+    EXPECT_NEAR(a.code_rms_px, kCodeRmsPx, kCodeRmsTolerancePx) << what;
+    EXPECT_LE(static_cast<double>(a.wrong), kMaxWrong) << what;
+    EXPECT_LE(static_cast<double>(a.unlit), kUnlitFraction * static_cast<double>(a.decoded))
         << what << ": codes where the projector lights nothing";
-    EXPECT_LT(static_cast<double>(a.unlit_far), kUnlitFarFraction * static_cast<double>(a.decoded))
+    EXPECT_LE(static_cast<double>(a.unlit_far), kUnlitFarFraction * static_cast<double>(a.decoded))
         << what << ": codes where the projector lights nothing, far from the true depth";
     // The pair's own points, before fusion: one projector's depth noise, no outliers.
-    EXPECT_LT(a.depth_rms_mm, 4.0) << what;
+    EXPECT_LT(a.depth_rms_mm, kPairDepthRmsMm) << what;
   }
+  EXPECT_EQ(wall_south_figures, std::size(kWallSouthFigures));
+  EXPECT_NEAR(fewest, kFewestDecoded, 0.01 * kFewestDecoded);
+  EXPECT_NEAR(most, kMostDecoded, 0.01 * kMostDecoded);
   // wall_south lights the person's back and head for both cameras.
   EXPECT_GT(wall_south_lit, 2000);
 }
@@ -134,15 +198,26 @@ TEST_F(EveryProjector, FusedModelMeetsTheBoundsOnEverySurface) {
   bool floor = false, person = false;
   for (const auto& r : reports) {
     std::printf("%s: coverage %.3f\n", r.camera.c_str(), r.coverage());
-    EXPECT_GT(r.coverage(), kCoverage) << r.camera;
+    EXPECT_GE(r.coverage(), kCoverage) << r.camera;
+    std::size_t published = 0;
+    for (const auto& f : kFusedFigures) published += r.camera == f.camera;
+    EXPECT_EQ(r.surfaces.size(), published) << r.camera << ": surfaces not as published";
     EXPECT_LT(r.all.rms_mm, kAllRmsMm) << r.camera;
     EXPECT_LT(r.all.p99_mm, kAllP99Mm) << r.camera;
     for (const auto& su : r.surfaces) {
       const std::string what = r.camera + " " + su.surface;
       floor |= su.surface == "room.floor";
       person |= su.surface.rfind("person.", 0) == 0;
-      EXPECT_LT(su.rms_mm, kSurfaceRmsMm) << what;
-      EXPECT_LT(su.p99_mm, kSurfaceP99Mm) << what;
+      const SurfaceFigure* f = nullptr;
+      for (const auto& g : kFusedFigures)
+        if (r.camera == g.camera && su.surface == g.surface) f = &g;
+      if (!f) {
+        ADD_FAILURE() << what << ": not in docs/surface_model_runtime.md's table";
+        continue;
+      }
+      EXPECT_NEAR(static_cast<double>(su.pixels), f->pixels, 0.01 * f->pixels) << what;
+      EXPECT_LE(su.rms_mm, 1.5 * f->rms_mm) << what << ": published " << f->rms_mm;
+      EXPECT_LE(su.p99_mm, 1.5 * f->p99_mm) << what << ": published " << f->p99_mm;
       // A fusion that prefers one side (the nearer of two projectors, say) shows as a bias of a
       // few tenths of a millimetre on the surfaces two projectors share.
       if (su.pixels > 5000) {
