@@ -71,7 +71,9 @@ TEST(MotionNoise, AStillSceneFlagsAlmostNothingAndAChangeIsFlaggedWhole) {
   const vision::NoiseModel noise = vision::estimateNoise(w0, w1, b0, b1);
   cv::Mat mask;
   vision::markReferenceChange(w0, b0, w1, b1, noise, opt, mask);
-  EXPECT_LE(cv::countNonZero(mask), 5) << "false motion in a still scene";
+  // docs/surface_model_runtime.md publishes none (5 sigma over 76,800 pixels: 0.04 expected).
+  std::printf("still pair: %d false pixels\n", cv::countNonZero(mask));
+  EXPECT_EQ(cv::countNonZero(mask), 0) << "false motion in a still scene";
 
   // Something 12 sigma brighter in a 40x40 square: every pixel of it, nothing else.
   cv::Mat moved = level.clone();
@@ -86,7 +88,8 @@ TEST(MotionNoise, AStillSceneFlagsAlmostNothingAndAChangeIsFlaggedWhole) {
   cv::Mat mask2;
   vision::markReferenceChange(w0, b0, w2, b1, noise, opt, mask2);
   EXPECT_EQ(cv::countNonZero(mask2(square)), square.area());
-  EXPECT_LE(cv::countNonZero(mask2) - square.area(), 5);
+  std::printf("square: %d false pixels outside it\n", cv::countNonZero(mask2) - square.area());
+  EXPECT_EQ(cv::countNonZero(mask2) - square.area(), 0);
 }
 
 TEST(MotionNoise, CodesOutsideTheirReferencesAreFlagged) {
@@ -347,7 +350,10 @@ TEST_F(HiddenMotion, ASurfaceThatChangedBetweenSetsAndMovesDuringOneIsMasked) {
   auto unchecked = stream(true, 1e9);
   feed(unchecked);
   ASSERT_EQ(sets_.size(), 3u);
-  EXPECT_GE(decodedIn(sets_[1].col, square) - rightColumns(sets_[1].col, square), 12)
+  std::printf("no plane tested: %d wrong codes in the square\n",
+              decodedIn(sets_[1].col, square) - rightColumns(sets_[1].col, square));
+  // docs/surface_model_runtime.md publishes the 21 (what the test prevents: held at 21 / 1.5).
+  EXPECT_GE(decodedIn(sets_[1].col, square) - rightColumns(sets_[1].col, square), 14)
       << "the departing person must corrupt codes the edge-aware test guards";
   sets_.clear();
 
@@ -356,8 +362,10 @@ TEST_F(HiddenMotion, ASurfaceThatChangedBetweenSetsAndMovesDuringOneIsMasked) {
   ASSERT_EQ(sets_.size(), 3u);
   // What could still decode in the square is where the wall is dark on every plane tested
   // after the person left: there it looks like the person's black (6 pixels with the
-  // stripe-width rule before this one); the next set, still, models the wall there.
-  EXPECT_LE(decodedIn(sets_[1].col, square), 6);
+  // stripe-width rule before this one; none now, as docs/surface_model_runtime.md publishes);
+  // the next set, still, models the wall there.
+  std::printf("checked: %d pixels decoded in the square\n", decodedIn(sets_[1].col, square));
+  EXPECT_EQ(decodedIn(sets_[1].col, square), 0);
   const cv::Rect all(0, 0, cam.width, cam.height);
   EXPECT_GE(rightColumns(sets_[1].col, all), all.area() - square.area() - 2);
   // Set 2: the wall again, its references differ from set 1's, its codes agree: modelled.

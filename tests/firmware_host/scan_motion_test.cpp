@@ -12,7 +12,10 @@
 
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <memory>
+#include <string>
+#include <utility>
 
 #include "firmware_host/ground_truth/depth_truth.hpp"
 #include "firmware_host/sim_unit/sim_light_plane_capture.hpp"
@@ -26,8 +29,18 @@ namespace procam::unit {
 namespace {
 
 constexpr double kGhostMm = 50;
-constexpr double kAwayRmsMm = 2.9;  // surface_model_projectors_test's whole view
-constexpr double kAwayCoverage = 0.6;
+// docs/surface_model_runtime.md's figures (docs/figures.md maps them): with the check, none
+// (exact); 14,664 of 589,681 decoded pixels dropped during their sets and 4,119 at the end
+// (counts, within 1 %); the person walks 650 mm (within 10 mm); away from the person 0.75 of the
+// pixels modelled (within 0.01) at 2.11 mm RMS (held at surface_model_projectors_test's whole
+// view, 2.9 mm, tighter than 1.5x). Without it: 1,553 ghosts, cam_left's floor 234 mm RMS and
+// cam_right's west wall 185 mm (what the check prevents: within 1.5x either way).
+constexpr double kAwayRmsMm = 2.9;
+constexpr double kAwayCoverage = 0.75 - 0.01;
+constexpr double kDecoded = 589681, kDropped = 14664, kDroppedLater = 4119;
+constexpr double kPersonWalkedMm = 650;
+constexpr double kGhostsWithoutTheCheck = 1553;
+constexpr double kFloorWithoutTheCheckMm = 234, kWestWallWithoutTheCheckMm = 185;
 
 struct Walked {
   std::size_t ghosts = 0;      // off the truth by more than kGhostMm, outside the person
@@ -36,6 +49,8 @@ struct Walked {
   double away_rms_mm = 0;
   std::size_t dropped = 0, dropped_later = 0, decoded = 0;
   double person_moved_mm = 0;  // how far the person walked during the scan
+  std::map<std::string, double>
+      rms_mm;  // "camera surface": depth RMS against the office at the end
 };
 
 Walked scanWithThePersonWalking(bool motion) {
@@ -127,6 +142,7 @@ Walked scanWithThePersonWalking(bool motion) {
       }
     std::printf("motion check %s, %s: %zu points more than %.0f mm off outside the person\n",
                 motion ? "on" : "off", rep->camera.c_str(), ghosts, kGhostMm);
+    for (const auto& s : rep->surfaces) w.rms_mm[rep->camera + " " + s.surface] = s.rms_mm;
     for (const auto& s : rep->surfaces)
       std::printf("  %-18s %7zu px  mean %7.2f  RMS %7.2f  p99 %7.2f mm\n", s.surface.c_str(),
                   s.pixels, s.mean_mm, s.rms_mm, s.p99_mm);
@@ -175,14 +191,26 @@ TEST(ScanMotion, APersonWalkingThroughTheScanLeavesNoGhost) {
   const Walked off = scanWithThePersonWalking(false);
   // The walk is real: the person crossed the room, and without the check the model keeps them.
   EXPECT_GT(off.person_moved_mm, 300);
-  EXPECT_GT(off.ghosts, 1000u) << "the walking person must leave ghosts without the check";
+  EXPECT_GT(static_cast<double>(off.ghosts), kGhostsWithoutTheCheck / 1.5)
+      << "the walking person must leave ghosts without the check";
+  EXPECT_LT(static_cast<double>(off.ghosts), kGhostsWithoutTheCheck * 1.5);
+  for (const auto& [surface, published] :
+       {std::pair{"cam_left room.floor", kFloorWithoutTheCheckMm},
+        std::pair{"cam_right room.wall_west", kWestWallWithoutTheCheckMm}}) {
+    ASSERT_TRUE(off.rms_mm.contains(surface)) << surface;
+    EXPECT_GT(off.rms_mm.at(surface), published / 1.5) << surface;
+    EXPECT_LT(off.rms_mm.at(surface), published * 1.5) << surface;
+  }
 
   const Walked on = scanWithThePersonWalking(true);
-  EXPECT_LE(on.ghosts, 20u);
-  EXPECT_GT(on.dropped + on.dropped_later, 5000u);
+  EXPECT_EQ(on.ghosts, 0u);
+  EXPECT_NEAR(static_cast<double>(on.decoded), kDecoded, 0.01 * kDecoded);
+  EXPECT_NEAR(static_cast<double>(on.dropped), kDropped, 0.01 * kDropped);
+  EXPECT_NEAR(static_cast<double>(on.dropped_later), kDroppedLater, 0.01 * kDroppedLater);
+  EXPECT_NEAR(on.person_moved_mm, kPersonWalkedMm, 10);
   // What the check drops is the person's trail, not the office: still-office depth elsewhere.
   EXPECT_LT(on.away_rms_mm, kAwayRmsMm);
-  EXPECT_GT(static_cast<double>(on.away) / static_cast<double>(on.away_truth), kAwayCoverage);
+  EXPECT_GE(static_cast<double>(on.away) / static_cast<double>(on.away_truth), kAwayCoverage);
 }
 
 }  // namespace
