@@ -208,6 +208,10 @@ int run(int argc, char** argv) {
                        "--record-costs wrote)");
   if (!costs_file.empty() && clock_cost != sched::ClockCost::Modelled)
     return args.refuse("--costs", "to be given with --clock modelled");
+  if (simulate && mode == "timing" && args.has("--out"))
+    return args.refuse("--out", "no --out with --simulate --mode timing, which writes its figures "
+                                "to stdout (and files only through --latency-histogram and "
+                                "--record-costs)");
   if (!record_costs.empty() && (!simulate || mode == "console"))
     return args.refuse("--record-costs",
                        "to be given with --simulate and a mode that ends (not --mode console)");

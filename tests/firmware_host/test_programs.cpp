@@ -61,6 +61,67 @@ TEST(Programs, UsageErrorsExitTwoWithOneClearLine) {
   EXPECT_NE(no_file.out.find("/nonexistent/unit.yaml"), std::string::npos) << no_file.out;
 }
 
+// README.md's one exit-code rule, in every program: 0 done, 2 bad input (an unknown option, a
+// file that is not there), 1 the machine failed it (an output that cannot be written, a peer
+// that does not answer); never a signal.
+TEST(Programs, EveryProgramFollowsTheExitCodeRule) {
+  const std::string unit = (sourceDir() / "hw/units/default.yaml").string();
+  const std::string none = "/nonexistent/procam_input";
+  struct Case {
+    std::string command;
+    int code;
+    std::string phrase;
+  };
+  const std::vector<Case> cases = {
+      {"calibrate --board 9x6x20mm --captures " + none + " --layout opencv --proj 64x48 --out /tmp/c.yml",
+       2, none},
+      {"decode --layout opencv --proj 64x48 --images " + none + " --out /tmp/d", 2, none},
+      {"devices", 0, "no DLPC350"},
+      {"model --points " + none + ".tiff --out /tmp/m.ply", 2, none},
+      {"patterns --layout opencv --proj 64x48 --out /proc/procam_patterns", 1, "/proc/procam_patterns"},
+      {"plan --unit " + none + ".yaml", 2, none},
+      {"register --clouds " + none + ".ply " + none + "2.ply --out /tmp/r.ply", 2, none},
+      {"render --calib " + none + ".yml --mesh " + none + ".ply --eye 0,0,0 --scene " + none +
+           ".png --out /tmp/r",
+       2, none},
+      {"scan --calib " + none + ".yml --images /tmp --layout opencv --proj 64x48 --out /tmp/c.ply",
+       2, none},
+      {"status --connect 127.0.0.1:1", 1, "127.0.0.1:1"},
+      {"timing --period 1ms --count 10 --histogram /proc/procam_hist.txt", 1, "/proc/procam_hist.txt"},
+      {"track-send --path " + none + ".csv --to 127.0.0.1:9", 2, none},
+  };
+  for (const auto& c : cases) {
+    const auto r = runCommand("timeout -k 5 60 " + kProcam + " " + c.command);
+    EXPECT_EQ(r.exit_code, c.code) << "procam " << c.command << "\n" << r.out;
+    EXPECT_NE(r.out.find(c.phrase), std::string::npos) << "procam " << c.command << "\n" << r.out;
+  }
+  // Every program and subcommand: an unknown option is bad input, with one line and a pointer
+  // to --help.
+  for (const std::string program :
+       {kProcam + " calibrate", kProcam + " decode", kProcam + " devices", kProcam + " model",
+        kProcam + " patterns", kProcam + " plan", kProcam + " register", kProcam + " render",
+        kProcam + " scan", kProcam + " status", kProcam + " timing", kProcam + " track-send",
+        kProcamd}) {
+    const auto r = runCommand(program + " --no-such-option");
+    EXPECT_EQ(r.exit_code, 2) << program << "\n" << r.out;
+    EXPECT_NE(r.out.find("unknown option '--no-such-option'"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("--help)"), std::string::npos) << r.out;
+  }
+  // procamd: a unit file that is not there is bad input; an output folder it cannot make is the
+  // machine's; --out where the mode writes nothing is refused, not ignored.
+  auto missing = runCommand(kProcamd + " --unit " + none + ".yaml --simulate --mode timing");
+  EXPECT_EQ(missing.exit_code, 2) << missing.out;
+  auto unwritable = runCommand(kProcamd + " --unit " + unit +
+                               " --simulate --mode calibrate --out /proc/procam_out");
+  EXPECT_EQ(unwritable.exit_code, 1) << unwritable.out;
+  EXPECT_NE(unwritable.out.find("/proc/procam_out"), std::string::npos) << unwritable.out;
+  auto ignored = runCommand(kProcamd + " --unit " + unit +
+                            " --simulate --mode timing --duration 1s --out /tmp/procam_t");
+  EXPECT_EQ(ignored.exit_code, 2) << ignored.out;
+  EXPECT_NE(ignored.out.find("--out '/tmp/procam_t': expected no --out"), std::string::npos)
+      << ignored.out;
+}
+
 TEST(Programs, TimingRunsTheWakeLoopOnTheMonotonicClock) {
   auto r = runCommand(kProcam + " timing --period 1ms --count 50");
   ASSERT_EQ(r.exit_code, 0) << r.out;
