@@ -1,12 +1,18 @@
 #pragma once
-// The diagnostics console's HTTP server (issue 9), inside procamd, on cpp-httplib. It serves the
-// bundled page (assets.hpp) and the JSON API of docs/console.md, reading only the ConsoleBackend.
+// The diagnostics console's HTTP server (issues 9 and 20), inside procamd. It serves the bundled
+// page (assets.hpp) and the JSON API of docs/console.md, reading only the ConsoleBackend, over
+// HttpService (http_service.hpp: deadlines, connection caps, low-priority threads).
 //
-// Safe by default: it binds 127.0.0.1. Binding any other address needs a token; then every request
-// must carry it ("Authorization: Bearer TOKEN" or "?token=TOKEN"). Actions always need the token,
-// so with no token configured the console is read-only. Request bodies are capped (413 beyond),
-// each client address has a token-bucket rate limit (429 beyond), only the embedded assets are
-// served and nothing a request says is ever run or opened as a path.
+// Safe by default: it binds 127.0.0.1 and answers only the Host names it is reached by
+// (host_allow_list.hpp, 421 otherwise). Binding any other address needs a token; then every
+// request must carry it ("Authorization: Bearer TOKEN", or "?token=TOKEN" for reads, so the page
+// can be opened by its address). Actions always need the token, in the Authorization header only,
+// with a JSON body (Content-Type application/json): a form on another site can send neither. With
+// no token the console is read-only. Tokens are at least 16 printable ASCII characters without
+// spaces. Requests are parsed strictly (http_request_parser.hpp), bodies are capped (413), each
+// client and the whole server have token-bucket rate limits (rate_limiter.hpp, 429), only the
+// embedded assets are served and nothing a request says is ever run or opened as a path.
+#include <chrono>
 #include <cstdint>
 #include <deque>
 #include <expected>
@@ -14,14 +20,11 @@
 #include <memory>
 #include <mutex>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "firmware_host/console/console_backend.hpp"
-
-namespace httplib {
-class Server;
-}
+#include "firmware_host/console/http_service.hpp"
+#include "firmware_host/console/rate_limiter.hpp"
 
 namespace procam::console {
 
@@ -29,9 +32,20 @@ struct ServerOptions {
   std::string host = "127.0.0.1";
   int port = 8080;  // 0: any free port (port() tells which)
   std::string token;
+  std::vector<std::string> host_names;  // more names clients reach it by (the Host header)
   std::size_t max_body_bytes = 4096;
-  double rate_per_s = 50;  // sustained requests a second per client address
-  double burst = 200;      // requests a client may send at once (a page load is about 20)
+  double rate_per_s = 50;          // sustained requests a second per client address
+  double burst = 200;              // requests a client may send at once (a page load is about 20)
+  double global_rate_per_s = 200;  // sustained requests a second, every client together
+  double global_burst = 400;
+  std::size_t rate_clients = 1024;  // clients whose buckets are kept
+  std::size_t max_connections = 64;
+  std::size_t max_connections_per_client = 8;
+  std::chrono::milliseconds request_deadline{5000};  // head and body of one request
+  std::chrono::milliseconds idle_timeout{5000};      // a kept-alive connection between requests
+  int max_requests_per_connection = 100;
+  int http_threads = 4;
+  int thread_nice = 19;  // below the unit's threads (nice 0)
   std::size_t action_log = 200;
 };
 
@@ -46,10 +60,14 @@ struct ActionLogEntry {
 
 // True for 127.0.0.0/8, ::1 and "localhost".
 bool isLoopbackHost(const std::string& host);
+// What is wrong with a console token, or nothing: at least 16 printable ASCII characters, no
+// spaces (a guessable or mistyped token is refused at start-up, not discovered in the field).
+std::expected<void, std::string> checkToken(const std::string& token);
+inline constexpr std::size_t kMinTokenLength = 16;
 
 class ConsoleServer {
  public:
-  // Binds and starts serving on a thread of its own. Errors name the option and value.
+  // Binds and starts serving on threads of its own. Errors name the option and value.
   static std::expected<std::unique_ptr<ConsoleServer>, std::string> start(ConsoleBackend& backend,
                                                                           ServerOptions options);
   ~ConsoleServer();  // stops and joins
@@ -59,25 +77,26 @@ class ConsoleServer {
   int port() const { return port_; }
   const std::string& host() const { return options_.host; }
   std::vector<ActionLogEntry> actionLog() const;
+  // The HTTP threads' kernel ids (their priority is checked by the tests).
+  std::vector<pid_t> threadIds() const;
   void stop();
 
+  struct Routes;
+
  private:
-  struct RateBucket {
-    double tokens;
-    std::int64_t last_ns;
-  };
   ConsoleServer(ConsoleBackend& backend, ServerOptions options);
   void routes();
-  bool allowRate(const std::string& client);
+  HttpResponse handle(HttpRequest& req);
+  HttpResponse action(const HttpRequest& req);
   void log(ActionLogEntry entry);
 
   ConsoleBackend& backend_;
   ServerOptions options_;
-  std::unique_ptr<httplib::Server> http_;
-  std::thread thread_;
+  std::unique_ptr<Routes> routes_;
+  std::unique_ptr<HttpService> http_;
   int port_ = 0;
-  mutable std::mutex mu_;  // the rate buckets and the action log
-  std::map<std::string, RateBucket> buckets_;
+  mutable std::mutex mu_;  // the rate limiter and the action log
+  RateLimiter limiter_;
   std::deque<ActionLogEntry> log_;
 };
 

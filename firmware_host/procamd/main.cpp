@@ -7,6 +7,7 @@
 #include <array>
 #include <cstdint>
 #include <cstdio>
+#include <expected>
 #include <filesystem>
 #include <limits>
 #include <optional>
@@ -22,6 +23,8 @@
 #include "firmware_host/cli/numbers.hpp"
 #include "firmware_host/cli/output_paths.hpp"
 #include "firmware_host/cli/print_error.hpp"
+#include "firmware_host/console/console_server.hpp"
+#include "firmware_host/console/host_allow_list.hpp"
 #include "firmware_host/daemon/daemon_run.hpp"
 #include "firmware_host/daemon/hardware_run.hpp"
 #include "firmware_host/daemon/signals.hpp"
@@ -93,6 +96,7 @@ int run(int argc, char** argv) {
   std::string unit_file, mode, calib, out, histogram, console_token, board, content;
   std::string costs_file, record_costs;
   std::optional<std::string> installation;
+  std::vector<std::string> console_hosts;
   std::optional<std::array<double, 3>> look_at;
   bool simulate = false;
   std::uint64_t frames = 0, seed = 0;
@@ -158,8 +162,35 @@ int run(int argc, char** argv) {
               console, cli::hostPort(cli::PortZero::kAnyFree, "127.0.0.1:8080"),
               cli::byDefault("127.0.0.1:8080"))
       .option("--console-token", "TOKEN",
-              "--mode console, run, all: token for actions (and for any access off loopback)",
-              console_token)
+              "--mode console, run, all: token for actions (and for any access off loopback), at "
+              "least 16 printable ASCII characters without spaces",
+              console_token,
+              [](const std::string& opt,
+                 const std::string& text) -> std::expected<std::string, std::string> {
+                // The message leaves the token out: it is a secret, and may be on a screen.
+                if (auto ok = console::checkToken(text); !ok)
+                  return std::unexpected(opt + ": " + ok.error());
+                return text;
+              })
+      .option("--console-host", "NAME[,NAME]",
+              "--mode console, run, all: names the console is reached by besides its address "
+              "(the Host header; others are refused, against DNS rebinding)",
+              console_hosts,
+              [](const std::string& opt,
+                 const std::string& text) -> std::expected<std::vector<std::string>, std::string> {
+                std::vector<std::string> names;
+                std::size_t from = 0;
+                for (;;) {
+                  const std::size_t comma = std::min(text.find(',', from), text.size());
+                  names.push_back(text.substr(from, comma - from));
+                  if (!console::validHostName(names.back()))
+                    return std::unexpected(opt + " '" + text +
+                                           "': expected host names (letters, digits, '-', '.') "
+                                           "or addresses, separated by commas");
+                  if (comma == text.size()) return names;
+                  from = comma + 1;
+                }
+              })
       .option("--board", "SPEC",
               "hardware --mode calibrate: the printed chessboard, chess:COLSxROWS:MM (inner "
               "corners, square size), e.g. chess:9x6:70",
@@ -263,6 +294,7 @@ int run(int argc, char** argv) {
     copt.installation_file = *office;
     copt.listen = console;
     copt.token = console_token;
+    copt.host_names = console_hosts;
     copt.calibration_file = calib;
     copt.out_dir = out;
     copt.seed = seed;
@@ -327,7 +359,7 @@ int run(int argc, char** argv) {
   job.costs = task_costs;
   job.record_costs = record_costs;
   job.progress = progress;
-  if (args.has("--console") || args.has("--console-token")) {
+  if (args.has("--console") || args.has("--console-token") || args.has("--console-host")) {
     if (job.mode != host::JobMode::Run && job.mode != host::JobMode::All) {
       std::fprintf(stderr,
                    "procamd: --console with --mode %s: the console is served in --mode console, "
@@ -337,6 +369,7 @@ int run(int argc, char** argv) {
     }
     job.console = console;
     job.console_token = console_token;
+    job.console_host_names = console_hosts;
     return host::runJobWithConsole(job);
   }
   return host::runUnitJob(job);

@@ -18,8 +18,10 @@
 namespace procam::host {
 namespace {
 
-console::ServerOptions listenOptions(const cli::HostPort& listen, const std::string& token) {
+console::ServerOptions listenOptions(const cli::HostPort& listen, const std::string& token,
+                                     const std::vector<std::string>& host_names) {
   console::ServerOptions sopt;
+  sopt.host_names = host_names;
   sopt.host = listen.host;
   sopt.port = listen.port;
   sopt.token = token;
@@ -36,7 +38,7 @@ void printServing(const console::ConsoleServer& server, const std::string& token
 }  // namespace
 
 int runJobWithConsole(const UnitJobOptions& job) {
-  const auto sopt = listenOptions(job.console, job.console_token);
+  const auto sopt = listenOptions(job.console, job.console_token, job.console_host_names);
   // The job loads the unit again and reports a bad file the same way; the console needs its
   // names and plan before the job's first stage.
   auto desc = hw::loadUnitFile(job.unit_file);
@@ -67,7 +69,7 @@ int runJobWithConsole(const UnitJobOptions& job) {
 }
 
 int runConsoleUnit(const ConsoleRunOptions& o) {
-  const auto sopt = listenOptions(o.listen, o.token);
+  const auto sopt = listenOptions(o.listen, o.token, o.host_names);
   auto desc = hw::loadUnitFile(o.unit_file);
   if (!desc) {
     spdlog::error("{}", desc.error());

@@ -5,6 +5,7 @@
 // the office (its print is written to out_dir), so the console's calibrate action can run.
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "firmware_host/cli/endpoint.hpp"
 #include "firmware_host/sim_job/unit_job.hpp"
@@ -15,6 +16,7 @@ struct ConsoleRunOptions {
   std::string unit_file, installation_file;
   cli::HostPort listen{"127.0.0.1", 8080};  // port 0: any free port
   std::string token;                        // required off loopback; actions always need it
+  std::vector<std::string> host_names;      // --console-host: more names for the Host check
   std::string calibration_file;             // optional: lets scan run before any calibrate
   std::filesystem::path out_dir = "out";    // the calibration board's print
   std::uint64_t seed = 1;

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "firmware_host/cli/endpoint.hpp"
 #include "sched/cost_profile.hpp"
@@ -42,6 +43,7 @@ struct UnitJobOptions {
   bool progress = false;     // stage and frame progress (logging/progress.hpp)
   cli::HostPort console;     // where runJobWithConsole (console_run.hpp) serves the console
   std::string console_token;
+  std::vector<std::string> console_host_names;  // --console-host
   // The diagnostics console's backend for the job (console_run.hpp serves it): the display
   // stage hands it its run's hooks (console::JobConsole::wrap). nullptr: no console.
   console::JobConsole* live_console = nullptr;

@@ -20,3 +20,21 @@ target_compile_definitions(console_browser_test PRIVATE
 procam_add_test(NAME console_bench LABEL bench
   SOURCES ${CMAKE_CURRENT_LIST_DIR}/console_bench.cpp LIBS procam_host)
 target_compile_definitions(console_bench PRIVATE PROCAM_SOURCE_ROOT="${CMAKE_SOURCE_DIR}")
+
+# The server as a hardened service (issue 20): raw sockets against the real server over a fixed
+# backend (deadlines, connection caps, the global rate limit, Host, action auth, strict HTTP).
+procam_add_test_support(console_socket_client ${CMAKE_CURRENT_LIST_DIR}/console_socket_client.cpp)
+procam_add_test(NAME console_hardening_test LABEL unit
+  SOURCES ${CMAKE_CURRENT_LIST_DIR}/console_hardening_test.cpp
+  LIBS procam_console console_socket_client PCH console)
+target_compile_definitions(console_hardening_test PRIVATE PROCAMD_BIN="$<TARGET_FILE:procamd>")
+add_dependencies(console_hardening_test procamd)
+
+# The request parser, the rate limiter and the Host allow-list, without sockets.
+procam_add_test(NAME console_http_test LABEL unit
+  SOURCES ${CMAKE_CURRENT_LIST_DIR}/console_http_test.cpp LIBS procam_console PCH console)
+
+# The simulated unit's frame rate idle and under a request flood (a figure for docs/console.md).
+procam_add_test(NAME console_flood_bench LABEL bench
+  SOURCES ${CMAKE_CURRENT_LIST_DIR}/console_flood_bench.cpp LIBS procam_host console_socket_client)
+target_compile_definitions(console_flood_bench PRIVATE PROCAM_SOURCE_ROOT="${CMAKE_SOURCE_DIR}")

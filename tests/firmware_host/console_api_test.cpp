@@ -14,6 +14,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "firmware_host/display/display_test_patterns.hpp"
+#include "tests/firmware_host/console_static_backend.hpp"
 #include "tests/firmware_host/console_test_support.hpp"
 #include "tests/support/run_command.hpp"
 
@@ -339,27 +340,7 @@ TEST_F(ConsoleApi, ProcamStatusPrintsTheUnitInATerminal) {
   EXPECT_NE(bad.out.find("--connect 'nowhere': expected HOST:PORT"), std::string::npos) << bad.out;
 }
 
-// Servers of their own for the limits and the binding rules.
-class StaticBackend final : public ConsoleBackend {
- public:
-  ConsoleStatus status() override {
-    ConsoleStatus s;
-    s.unit = "bench";
-    s.mode = "display";
-    s.projectors = {"p"};
-    s.cameras = {"c"};
-    return s;
-  }
-  sched::SlotPlan plan() override { return {}; }
-  double frameRateHz() override { return 60; }
-  LatencyView latency() override { return {}; }
-  std::vector<TaskView> tasks() override { return {}; }
-  std::vector<CounterSample> counters() override { return {}; }
-  std::vector<ResidualView> residuals() override { return {}; }
-  std::optional<std::string> image(ImageKind, int) override { return std::nullopt; }
-  std::expected<void, std::string> action(const ActionRequest&) override { return {}; }
-};
-
+// Servers of their own for the limits and the binding rules (more: console_hardening_test).
 TEST(ConsoleServerRules, RateLimitAnswers429) {
   StaticBackend b;
   ServerOptions o;
@@ -385,7 +366,7 @@ TEST(ConsoleServerRules, OffLoopbackNeedsATokenForEverything) {
   auto refused = ConsoleServer::start(b, o);
   ASSERT_FALSE(refused);
   EXPECT_NE(refused.error().find("bind address '0.0.0.0'"), std::string::npos) << refused.error();
-  o.token = "short";
+  o.token = "short-token";  // under 16 characters
   EXPECT_FALSE(ConsoleServer::start(b, o));
   o.token = "a-long-enough-token";
   auto s = ConsoleServer::start(b, o);

@@ -59,6 +59,8 @@ void BM_StatusOverLoopback(benchmark::State& state) {
   o.port = 0;
   o.rate_per_s = 1e9;
   o.burst = 1e9;
+  o.global_rate_per_s = 1e9;
+  o.global_burst = 1e9;
   auto server = ConsoleServer::start(*unit, o);
   if (!server) std::abort();
   httplib::Client c("127.0.0.1", (*server)->port());

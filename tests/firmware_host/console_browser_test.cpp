@@ -20,7 +20,7 @@ namespace procam::console {
 namespace {
 
 namespace fs = std::filesystem;
-constexpr const char* kToken = "browser-token-7";
+constexpr const char* kToken = "browser-token-0007";
 
 std::string findChromium() {
   for (const char* p : {"/usr/bin/chromium", "/usr/bin/chromium-browser", "/usr/bin/google-chrome"})

@@ -22,7 +22,7 @@
 
 namespace procam::console {
 
-inline constexpr const char* kToken = "field-token-42";
+inline constexpr const char* kToken = "field-token-0042-x";
 
 // Waits for a condition of the running simulation; the bound only guards against a hang (the
 // wait ends as soon as the condition holds). Generous: under the sanitizers (Debug) the
