@@ -204,6 +204,8 @@ std::expected<std::unique_ptr<ConsoleServer>, std::string> ConsoleServer::start(
   h.max_requests_per_connection = o.max_requests_per_connection;
   h.worker_threads = o.http_threads;
   h.thread_nice = o.thread_nice;
+  h.cpu_share = o.cpu_share;
+  h.cpu_burst = o.cpu_burst;
   ConsoleServer* self = s.get();
   auto http = HttpService::start(
       h, [self](HttpRequest& req) { return self->handle(req); }, errorAnswer);

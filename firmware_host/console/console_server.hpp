@@ -45,7 +45,9 @@ struct ServerOptions {
   std::chrono::milliseconds idle_timeout{5000};      // a kept-alive connection between requests
   int max_requests_per_connection = 100;
   int http_threads = 4;
-  int thread_nice = 19;  // below the unit's threads (nice 0)
+  double cpu_share = 0.1;  // CPU seconds a second the HTTP threads may use (503 beyond)
+  double cpu_burst = 0.5;  // CPU seconds at once (a page load)
+  int thread_nice = 19;    // below the unit's threads (nice 0)
   std::size_t action_log = 200;
 };
 

@@ -53,19 +53,31 @@ CounterSample counterSample(const sched::ExecutiveStats& s, double t_s, std::uin
   return c;
 }
 
-ExecutiveConsoleFeed::ExecutiveConsoleFeed(FeedOptions options) : options_(options) {
+ExecutiveConsoleFeed::ExecutiveConsoleFeed(FeedOptions options)
+    : options_(options), latest_(std::make_shared<const sched::ExecutiveStats>()) {
   if (options_.history == 0) options_.history = 1;
 }
 
 void ExecutiveConsoleFeed::update(const sched::ExecutiveStats& stats, sched::TimePoint now,
                                   std::uint64_t usb_errors) {
+  // The copy is made, and the previous snapshot freed, outside the lock.
+  std::shared_ptr<const sched::ExecutiveStats> next =
+      std::make_shared<const sched::ExecutiveStats>(stats);
+  const CounterSample sample =
+      counterSample(stats, static_cast<double>(sched::toNanos(now)) / 1e9, usb_errors);
+  {
+    std::lock_guard lock(mu_);
+    has_data_ = true;
+    last_ = now;
+    latest_.swap(next);
+    history_.push_back(sample);
+    while (history_.size() > options_.history) history_.pop_front();
+  }
+}
+
+std::shared_ptr<const sched::ExecutiveStats> ExecutiveConsoleFeed::snapshot() const {
   std::lock_guard lock(mu_);
-  has_data_ = true;
-  last_ = now;
-  latest_ = stats;
-  history_.push_back(
-      counterSample(stats, static_cast<double>(sched::toNanos(now)) / 1e9, usb_errors));
-  while (history_.size() > options_.history) history_.pop_front();
+  return latest_;
 }
 
 bool ExecutiveConsoleFeed::hasData() const {
@@ -74,8 +86,7 @@ bool ExecutiveConsoleFeed::hasData() const {
 }
 
 std::int64_t ExecutiveConsoleFeed::frames() const {
-  std::lock_guard lock(mu_);
-  return latest_.frames;
+  return snapshot()->frames;
 }
 
 double ExecutiveConsoleFeed::uptimeS() const {
@@ -85,18 +96,15 @@ double ExecutiveConsoleFeed::uptimeS() const {
 }
 
 sched::ExecutiveStats ExecutiveConsoleFeed::latest() const {
-  std::lock_guard lock(mu_);
-  return latest_;
+  return *snapshot();
 }
 
 LatencyView ExecutiveConsoleFeed::latency() const {
-  std::lock_guard lock(mu_);
-  return latencyView(latest_.wake);
+  return latencyView(snapshot()->wake);
 }
 
 std::vector<TaskView> ExecutiveConsoleFeed::tasks() const {
-  std::lock_guard lock(mu_);
-  return taskViews(latest_.tasks);
+  return taskViews(snapshot()->tasks);
 }
 
 std::vector<CounterSample> ExecutiveConsoleFeed::counters() const {

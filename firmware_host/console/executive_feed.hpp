@@ -6,6 +6,7 @@
 // executive: the executive's own statistics path stays its lock-free ring (I10).
 #include <cstdint>
 #include <deque>
+#include <memory>
 #include <mutex>
 #include <vector>
 
@@ -37,11 +38,16 @@ class ExecutiveConsoleFeed {
   std::vector<CounterSample> counters() const;
 
  private:
+  std::shared_ptr<const sched::ExecutiveStats> snapshot() const;
+
   FeedOptions options_;
   mutable std::mutex mu_;
   bool has_data_ = false;
   sched::TimePoint last_{};
-  sched::ExecutiveStats latest_;
+  // A snapshot shared with readers: they take the pointer under the lock and read it after, so
+  // the unit's diagnostics task never waits on an HTTP thread's copy (the HTTP threads run at a
+  // low priority and may be preempted while they read).
+  std::shared_ptr<const sched::ExecutiveStats> latest_;
   std::deque<CounterSample> history_;
 };
 

@@ -24,10 +24,17 @@
 #include <thread>
 #include <unordered_map>
 
+#include "firmware_host/console/cpu_budget.hpp"
+
 namespace procam::console {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+std::int64_t nowNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch())
+      .count();
+}
 
 std::string serialize(const HttpResponse& r, bool head_only, bool close) {
   std::string out = "HTTP/1.1 " + std::to_string(r.status) + " " + httpReason(r.status) + "\r\n";
@@ -144,8 +151,9 @@ struct HttpService::Impl {
   HttpHandler handler;
   HttpErrorBody error_body;
   int listen_fd = -1, wake_fd = -1, port = 0;
-  std::string refusal_overall, refusal_client;  // ready-made 503s
-  std::unordered_map<int, Conn> conns;          // the I/O thread's alone
+  std::string refusal_overall, refusal_client, refusal_busy, refusal_busy_close;  // ready-made 503s
+  std::unique_ptr<CpuBudget> budget;
+  std::unordered_map<int, Conn> conns;  // the I/O thread's alone
   std::map<std::string, std::size_t> per_client;
   std::atomic<bool> stopping{false};
   std::thread io;
@@ -173,9 +181,10 @@ struct HttpService::Impl {
     [[maybe_unused]] auto n = ::write(wake_fd, &one, sizeof one);
   }
 
-  std::string errorBytes(int status, const std::string& message) {
+  std::string errorBytes(int status, const std::string& message, bool close = true) {
     HttpResponse r = error_body(status, message);
-    return serialize(r, false, true);
+    if (status == 503) r.headers.emplace_back("Retry-After", "1");
+    return serialize(r, false, close);
   }
 
   void closeConn(int fd) {
@@ -223,6 +232,10 @@ struct HttpService::Impl {
     req.remote_addr = c.address;
     ++c.served;
     const bool close = !req.keepAlive() || c.served >= options.max_requests_per_connection;
+    if (!budget->available(nowNs())) {  // over the CPU share: the refusal costs next to nothing
+      respond(c, close ? refusal_busy_close : refusal_busy, close);
+      return;
+    }
     c.phase = Phase::kBusy;
     {
       std::lock_guard lock(mu);
@@ -305,7 +318,11 @@ struct HttpService::Impl {
   void ioLoop() {
     registerThread("console-io");
     std::vector<pollfd> fds;
+    double cpu = CpuBudget::threadCpuSeconds();
     while (!stopping) {
+      const double was = cpu;
+      cpu = CpuBudget::threadCpuSeconds();
+      budget->spend(cpu - was);
       fds.clear();
       fds.push_back({wake_fd, POLLIN, 0});
       fds.push_back({listen_fd, POLLIN, 0});
@@ -368,6 +385,7 @@ struct HttpService::Impl {
         job = std::move(jobs.front());
         jobs.pop_front();
       }
+      const double cpu_before = CpuBudget::threadCpuSeconds();
       HttpResponse r;
       try {
         r = handler(job.request);
@@ -378,6 +396,7 @@ struct HttpService::Impl {
       }
       const bool close = job.close || r.close;
       std::string bytes = serialize(r, job.request.method == "HEAD", close);
+      budget->spend(CpuBudget::threadCpuSeconds() - cpu_before);
       {
         std::lock_guard lock(mu);
         done.push_back({job.fd, std::move(bytes), close});
@@ -399,10 +418,11 @@ std::expected<std::unique_ptr<HttpService>, std::string> HttpService::start(
   if (o.max_connections == 0 || o.max_connections_per_client == 0 || o.worker_threads < 1 ||
       o.max_requests_per_connection < 1 || o.request_deadline.count() <= 0 ||
       o.idle_timeout.count() <= 0 || o.write_deadline.count() <= 0 || o.thread_nice < 0 ||
-      o.thread_nice > 19)
+      o.thread_nice > 19 || !(o.cpu_share > 0) || !(o.cpu_burst > 0))
     return std::unexpected(
         "console: connection limits: expected at least one connection, client connection, worker "
-        "thread and request a connection, deadlines over 0 ms and a nice value 0 to 19");
+        "thread and request a connection, deadlines over 0 ms, a CPU share and burst over 0 and "
+        "a nice value 0 to 19");
   addrinfo hints{};
   hints.ai_family = AF_UNSPEC;
   hints.ai_socktype = SOCK_STREAM;
@@ -434,6 +454,13 @@ std::expected<std::unique_ptr<HttpService>, std::string> HttpService::start(
   impl->refusal_client =
       impl->errorBytes(503, "too many connections from this client: at most " +
                                 std::to_string(o.max_connections_per_client) + " at once");
+  // Keep-alive: a client that waits for the share to refill need not reconnect.
+  const std::string busy = "the console is busy: it answers within " +
+                           std::to_string(static_cast<int>(o.cpu_share * 100 + 0.5)) +
+                           " % of a CPU so that the unit keeps the rest; try again in a second";
+  impl->refusal_busy = impl->errorBytes(503, busy, false);
+  impl->refusal_busy_close = impl->errorBytes(503, busy, true);
+  impl->budget = std::make_unique<CpuBudget>(o.cpu_share, o.cpu_burst);
   Impl* p = impl.get();
   for (int i = 0; i < o.worker_threads; ++i) impl->workers.emplace_back([p] { p->workerLoop(); });
   impl->io = std::thread([p] { p->ioLoop(); });

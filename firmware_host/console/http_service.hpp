@@ -6,8 +6,8 @@
 // byte (a byte every few seconds no longer keeps it alive), each kept-alive connection an idle
 // limit and a request count, and connections are capped per client and overall: beyond a cap a
 // connection gets a ready-made 503 and is closed, at the cost of one accept and one send. The
-// threads run at a low priority (nice) so that a flood of requests takes CPU from the console and
-// not from the unit.
+// threads run at a low priority (nice) and within a CPU share (cpu_budget.hpp), so that a flood
+// of requests takes CPU from the console and not from the unit.
 #include <sys/types.h>
 
 #include <chrono>
@@ -44,6 +44,10 @@ struct HttpServiceOptions {
   std::chrono::milliseconds write_deadline{10000};  // for a whole response
   int max_requests_per_connection = 100;
   int worker_threads = 4;
+  // The CPU the console may use (cpu_budget.hpp): CPU seconds a second on average and at once;
+  // beyond, requests get 503 until the share has refilled.
+  double cpu_share = 0.1;
+  double cpu_burst = 0.5;
   int thread_nice = 19;  // the I/O and worker threads' nice value (0 to 19)
 };
 

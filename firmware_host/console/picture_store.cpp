@@ -15,16 +15,23 @@ std::expected<void, std::string> PictureStore::publish(ImageKind kind, int index
     return std::unexpected(what + ": image of type " + cv::typeToString(image.type()) + " " +
                            std::to_string(image.cols) + "x" + std::to_string(image.rows) +
                            ": expected a non-empty CV_8UC1, CV_16UC1, CV_8UC3 or CV_32FC1");
-  std::lock_guard lock(mu_);
-  png_[{kind, index}] = std::move(*bytes);
-  return {};
+  auto shared = std::make_shared<const std::string>(std::move(*bytes));
+  {
+    std::lock_guard lock(mu_);
+    png_[{kind, index}].swap(shared);
+  }
+  return {};  // the previous picture, if any, is freed here
 }
 
 std::optional<std::string> PictureStore::png(ImageKind kind, int index) const {
-  std::lock_guard lock(mu_);
-  auto it = png_.find({kind, index});
-  if (it == png_.end()) return std::nullopt;
-  return it->second;
+  std::shared_ptr<const std::string> bytes;
+  {
+    std::lock_guard lock(mu_);
+    auto it = png_.find({kind, index});
+    if (it == png_.end()) return std::nullopt;
+    bytes = it->second;
+  }
+  return *bytes;
 }
 
 void PictureStore::setResiduals(std::vector<ResidualView> views) {

@@ -5,6 +5,7 @@
 // the unit nothing but a copy under this store's own mutex.
 #include <expected>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -28,7 +29,9 @@ class PictureStore {
 
  private:
   mutable std::mutex mu_;
-  std::map<std::pair<ImageKind, int>, std::string> png_;
+  // Shared, so a reader copies the bytes after the lock and a publisher frees the old ones after
+  // it: neither holds the lock for a copy (the HTTP threads run at a low priority).
+  std::map<std::pair<ImageKind, int>, std::shared_ptr<const std::string>> png_;
   std::vector<ResidualView> residuals_;
 };
 

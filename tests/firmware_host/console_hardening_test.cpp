@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "firmware_host/console/console_server.hpp"
+#include "firmware_host/console/cpu_budget.hpp"
 #include "tests/firmware_host/console_socket_client.hpp"
 #include "tests/firmware_host/console_static_backend.hpp"
 #include "tests/support/run_command.hpp"
@@ -333,6 +334,56 @@ TEST_F(Hardened, HttpIsParsedStrictly) {
   EXPECT_TRUE(head.starts_with("HTTP/1.1 200 OK\r\n")) << head;
   EXPECT_TRUE(head.ends_with("\r\n\r\n")) << head;
   EXPECT_EQ(head.find("Content-Length: 0\r\n"), std::string::npos) << head;
+}
+
+// A backend whose status costs 20 ms of CPU (as /api/plan costs the default unit about 16).
+class CostlyBackend final : public ConsoleBackend {
+ public:
+  ConsoleStatus status() override {
+    const double t0 = CpuBudget::threadCpuSeconds();
+    volatile double x = 0;
+    while (CpuBudget::threadCpuSeconds() - t0 < 0.02) x = x + 1;
+    return inner_.status();
+  }
+  sched::SlotPlan plan() override { return {}; }
+  double frameRateHz() override { return 60; }
+  LatencyView latency() override { return {}; }
+  std::vector<TaskView> tasks() override { return {}; }
+  std::vector<CounterSample> counters() override { return {}; }
+  std::vector<ResidualView> residuals() override { return {}; }
+  std::optional<std::string> image(ImageKind, int) override { return std::nullopt; }
+  std::expected<void, std::string> action(const ActionRequest&) override { return {}; }
+
+ private:
+  StaticBackend inner_;
+};
+
+TEST(HardenedCpu, RequestsBeyondTheCpuShareGetAReadyMade503) {
+  CostlyBackend b;
+  ServerOptions o;
+  o.port = 0;
+  o.cpu_share = 0.001;  // a millisecond a second: nothing refills during the test
+  o.cpu_burst = 0.05;   // two or three 20 ms answers
+  auto s = ConsoleServer::start(b, o);
+  ASSERT_TRUE(s) << s.error();
+  const int port = (*s)->port();
+  const int fd = connectFrom(port);
+  int ok = 0, busy = 0;
+  for (int i = 0; i < 10; ++i) {
+    ASSERT_TRUE(sendAll(fd, getRequest(port, "/api/status")));
+    const auto a = readAnswer(fd);
+    ok += a.status == 200;
+    if (a.status == 503) {
+      ++busy;
+      EXPECT_NE(a.body.find("the console is busy"), std::string::npos) << a.body;
+      EXPECT_NE(a.head.find("Retry-After: 1"), std::string::npos) << a.head;
+      EXPECT_NE(a.head.find("Connection: keep-alive"), std::string::npos) << a.head;
+    }
+  }
+  ::close(fd);
+  EXPECT_GE(ok, 2);
+  EXPECT_LE(ok, 4);  // the burst, and the answer that overdrew it
+  EXPECT_EQ(ok + busy, 10);
 }
 
 // The HTTP threads run below the unit (nice 0): a flood takes CPU from them, not from the frames.

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include "firmware_host/console/cpu_budget.hpp"
 #include "firmware_host/console/host_allow_list.hpp"
 #include "firmware_host/console/http_request_parser.hpp"
 #include "firmware_host/console/http_service.hpp"
@@ -136,6 +137,22 @@ TEST(RateLimiter, AFullTableKeepsThrottledClientsAndDropsRefilledOnes) {
   EXPECT_EQ(r.allow("e", 2 * kSecond), RateLimiter::Verdict::kAllowed);
   EXPECT_EQ(r.clients(), 4u);
   EXPECT_EQ(r.allow("a", 2 * kSecond), RateLimiter::Verdict::kAllowed);
+}
+
+TEST(CpuBudget, SpentCpuIsPaidBackAtTheShare) {
+  CpuBudget b(0.1, 0.5);  // a tenth of a CPU, half a CPU second at once
+  EXPECT_TRUE(b.available(0));
+  b.spend(0.7);  // an answer may cost more than was left: the debt is paid first
+  EXPECT_FALSE(b.available(0));
+  EXPECT_FALSE(b.available(kSecond));  // 0.1 back: still 0.1 owed
+  EXPECT_TRUE(b.available(3 * kSecond));
+  EXPECT_TRUE(b.available(100 * kSecond));
+  b.spend(0.5);  // refilled to the burst, not beyond
+  EXPECT_FALSE(b.available(100 * kSecond));
+  const double t0 = CpuBudget::threadCpuSeconds();
+  volatile double x = 0;
+  while (CpuBudget::threadCpuSeconds() - t0 < 0.002) x = x + 1;  // the clock counts this thread
+  EXPECT_GE(CpuBudget::threadCpuSeconds() - t0, 0.002);
 }
 
 TEST(HostAllowList, LoopbackNamesTheGivenOnesAndThePort) {
