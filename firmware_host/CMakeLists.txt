@@ -55,7 +55,7 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/console/embed_assets.cmake)
 find_package(spdlog CONFIG REQUIRED)
 pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 procam_add_library(procam_logging ${CMAKE_CURRENT_SOURCE_DIR}/logging PCH std)
-target_link_libraries(procam_logging PUBLIC spdlog::spdlog PRIVATE PkgConfig::SYSTEMD procam_vision)
+target_link_libraries(procam_logging PUBLIC spdlog::spdlog PRIVATE PkgConfig::SYSTEMD)
 
 # The daemon: what every mode shares (output folder, report, signals, the scan of projectors)
 # and hardware mode over the real drivers.

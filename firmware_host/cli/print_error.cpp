@@ -11,4 +11,8 @@ void printError(const std::string& program, const std::string& message) {
   std::fwrite(line.data(), 1, line.size(), stderr);
 }
 
+std::string printableMessage(std::string_view message) {
+  return vision::printable(message);
+}
+
 }  // namespace procam::cli

@@ -59,23 +59,23 @@ Output stderrOutput() {
 }
 
 std::shared_ptr<spdlog::logger> makeLogger(const std::string& program, Output output,
-                                           std::FILE* out) {
+                                           std::FILE* out, MessageFilter filter) {
   spdlog::sink_ptr sink;
   if (output == Output::Journal)
     // The message alone: the journal keeps the identifier, priority and time in fields of
     // their own.
     sink = std::make_shared<spdlog::sinks::systemd_sink_mt>(program, false);
   else
-    sink = std::make_shared<StderrSink>(out, output == Output::Terminal);
+    sink = std::make_shared<StderrSink>(out, output == Output::Terminal, filter);
   auto logger = std::make_shared<spdlog::logger>(program, std::move(sink));
   logger->set_level(spdlog::level::info);
   return logger;
 }
 
-std::expected<void, std::string> setupLogging(const std::string& program) {
+std::expected<void, std::string> setupLogging(const std::string& program, MessageFilter filter) {
   const char* env = std::getenv("PROCAM_LOG_LEVEL");
   const auto level = parseLevel(env != nullptr ? env : "");
-  auto logger = makeLogger(program, stderrOutput());
+  auto logger = makeLogger(program, stderrOutput(), stderr, filter);
   logger->set_level(level.value_or(spdlog::level::info));
   spdlog::set_default_logger(std::move(logger));
   if (!level) return std::unexpected(level.error());

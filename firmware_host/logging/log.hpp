@@ -15,6 +15,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include "firmware_host/logging/stderr_sink.hpp"
+
 namespace procam::logging {
 
 enum class Output {
@@ -39,12 +41,14 @@ Output stderrOutput();
 
 // A logger named after the program (the prefix of each line, the journal's SYSLOG_IDENTIFIER),
 // at level info. Terminal and Pipe write to `out`; Journal ignores it.
+// `filter` rewrites each message on a terminal or a pipe (stderr_sink.hpp).
 std::shared_ptr<spdlog::logger> makeLogger(const std::string& program, Output output,
-                                           std::FILE* out = stderr);
+                                           std::FILE* out = stderr, MessageFilter filter = nullptr);
 
 // Once per program, before anything logs: makes the default logger for stderrOutput() at the
 // level of PROCAM_LOG_LEVEL. A bad level still sets the logger up (at info), so the caller can
 // log the returned message and exit.
-std::expected<void, std::string> setupLogging(const std::string& program);
+std::expected<void, std::string> setupLogging(const std::string& program,
+                                              MessageFilter filter = nullptr);
 
 }  // namespace procam::logging

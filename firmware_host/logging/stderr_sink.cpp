@@ -2,8 +2,6 @@
 
 #include <string>
 
-#include "vision/printable_text.hpp"
-
 namespace procam::logging {
 namespace {
 
@@ -57,7 +55,10 @@ void StderrSink::sink_it_(const spdlog::details::log_msg& msg) {
   std::string line(msg.logger_name.data(), msg.logger_name.size());
   line += ": ";
   line += levelPrefix(msg.level, text);
-  line += vision::printable(text);  // messages quote values from files and peers
+  if (filter_ != nullptr)
+    line += filter_(text);
+  else
+    line += text;
   line += '\n';
   put(out_, line);
   std::fflush(out_);

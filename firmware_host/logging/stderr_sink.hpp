@@ -7,15 +7,23 @@
 // nothing draws one, so no escape code is ever written there.
 #include <cstdio>
 #include <mutex>
+#include <string>
 #include <string_view>
 
 #include <spdlog/sinks/base_sink.h>
 
 namespace procam::logging {
 
+// What a program passes to rewrite each message: procamd passes cli::printableMessage, as
+// messages quote values from files and peers that must not drive the terminal. This library
+// includes nothing of procam's, so the caller supplies it.
+using MessageFilter = std::string (*)(std::string_view);
+
 class StderrSink final : public spdlog::sinks::base_sink<std::mutex> {
  public:
-  StderrSink(std::FILE* out, bool terminal) : out_(out), terminal_(terminal) {}
+  // `filter`, when given, rewrites each message before it is written.
+  StderrSink(std::FILE* out, bool terminal, MessageFilter filter = nullptr)
+      : out_(out), terminal_(terminal), filter_(filter) {}
 
   bool terminal() const { return terminal_; }
   // Terminal only: `line` in place of the progress line shown (the cursor stays after it).
@@ -31,6 +39,7 @@ class StderrSink final : public spdlog::sinks::base_sink<std::mutex> {
  private:
   std::FILE* out_;
   const bool terminal_;
+  const MessageFilter filter_;
   bool progress_shown_ = false;
 };
 

@@ -240,9 +240,10 @@ int run(int argc, char** argv) {
   if (!costs_file.empty() && clock_cost != sched::ClockCost::Modelled)
     return args.refuse("--costs", "to be given with --clock modelled");
   if (simulate && mode == "timing" && args.has("--out"))
-    return args.refuse("--out", "no --out with --simulate --mode timing, which writes its figures "
-                                "to stdout (and files only through --latency-histogram and "
-                                "--record-costs)");
+    return args.refuse("--out",
+                       "no --out with --simulate --mode timing, which writes its figures "
+                       "to stdout (and files only through --latency-histogram and "
+                       "--record-costs)");
   if (!record_costs.empty() && (!simulate || mode == "console"))
     return args.refuse("--record-costs",
                        "to be given with --simulate and a mode that ends (not --mode console)");
@@ -267,7 +268,7 @@ int run(int argc, char** argv) {
   }
   // The log the jobs below write to (docs/ARCHITECTURE.md, "Logging"); the option messages
   // above and below stay the parser's own stderr lines.
-  if (auto logged = logging::setupLogging("procamd"); !logged) {
+  if (auto logged = logging::setupLogging("procamd", cli::printableMessage); !logged) {
     spdlog::error("{}", logged.error());
     return cli::kExitBadInput;
   }

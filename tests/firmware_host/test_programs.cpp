@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "tests/support/run_command.hpp"
+#include "tests/support/temp_dir.hpp"
 #include "tests/support/test_paths.hpp"
 
 namespace procam::test {
@@ -73,12 +74,14 @@ TEST(Programs, EveryProgramFollowsTheExitCodeRule) {
     std::string phrase;
   };
   const std::vector<Case> cases = {
-      {"calibrate --board 9x6x20mm --captures " + none + " --layout opencv --proj 64x48 --out /tmp/c.yml",
+      {"calibrate --board 9x6x20mm --captures " + none +
+           " --layout opencv --proj 64x48 --out /tmp/c.yml",
        2, none},
       {"decode --layout opencv --proj 64x48 --images " + none + " --out /tmp/d", 2, none},
       {"devices", 0, "no DLPC350"},
       {"model --points " + none + ".tiff --out /tmp/m.ply", 2, none},
-      {"patterns --layout opencv --proj 64x48 --out /proc/procam_patterns", 1, "/proc/procam_patterns"},
+      {"patterns --layout opencv --proj 64x48 --out /proc/procam_patterns", 1,
+       "/proc/procam_patterns"},
       {"plan --unit " + none + ".yaml", 2, none},
       {"register --clouds " + none + ".ply " + none + "2.ply --out /tmp/r.ply", 2, none},
       {"render --calib " + none + ".yml --mesh " + none + ".ply --eye 0,0,0 --scene " + none +
@@ -87,7 +90,8 @@ TEST(Programs, EveryProgramFollowsTheExitCodeRule) {
       {"scan --calib " + none + ".yml --images /tmp --layout opencv --proj 64x48 --out /tmp/c.ply",
        2, none},
       {"status --connect 127.0.0.1:1", 1, "127.0.0.1:1"},
-      {"timing --period 1ms --count 10 --histogram /proc/procam_hist.txt", 1, "/proc/procam_hist.txt"},
+      {"timing --period 1ms --count 10 --histogram /proc/procam_hist.txt", 1,
+       "/proc/procam_hist.txt"},
       {"track-send --path " + none + ".csv --to 127.0.0.1:9", 2, none},
   };
   for (const auto& c : cases) {
@@ -164,9 +168,9 @@ TEST(Programs, DaemonRunsTheExecutiveInRealTime) {
 // calibration written, and nothing saying "done". A second signal ends the process at once
 // (128 + its number).
 TEST(Programs, DaemonStopsOnASignalAndSaysWhere) {
-  const auto dir = std::filesystem::temp_directory_path() / "procam_programs_signal";
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
+  // A folder of this run's own: two runs of the suite on one machine must not share it.
+  const TempDir temp;
+  const auto& dir = temp.path();
   const std::string unit = (sourceDir() / "hw/units/default.yaml").string();
   // The shell starts the job, waits for `line` in its output, then sends `signals`.
   auto stopWith = [&](const std::string& name, const std::string& signals,
@@ -207,7 +211,6 @@ TEST(Programs, DaemonStopsOnASignalAndSaysWhere) {
   EXPECT_NE(scan.out.find("planes of projector wall_east"), std::string::npos) << scan.out;
   EXPECT_TRUE(std::filesystem::exists(dir / "scan" / "calibration.yml"));
   EXPECT_FALSE(std::filesystem::exists(dir / "scan" / "model.ply"));
-  std::filesystem::remove_all(dir);
 }
 
 TEST(Programs, DaemonRunsTenSimulatedSecondsOnTheDefaultUnit) {
