@@ -44,6 +44,8 @@ std::expected<DecodePlan, std::string> DecodePlan::make(const CodeSpec& spec,
         if (plan.black >= 0) return twice("black");
         plan.black = index;
         continue;
+      case FrameRole::kSkip:
+        continue;
       case FrameRole::kPattern:
       case FrameRole::kComplement:
         break;

@@ -50,7 +50,7 @@ class Stream {
     int slots = 0;
     for (std::size_t i = 0; i < frames; ++i) {
       const FrameTag& f = plan_.frames[i];
-      if (slot_of_[i] >= 0) continue;
+      if (slot_of_[i] >= 0 || f.role == FrameRole::kSkip) continue;
       if (plan_.options.subpixel || f.role == FrameRole::kWhite || f.role == FrameRole::kBlack) {
         slot_of_[i] = slots++;
         continue;
@@ -97,6 +97,7 @@ class Stream {
                              ") given twice in one set, expected each frame once");
     have_[index] = true;
     const FrameTag& f = plan_.frames[index];
+    if (f.role == FrameRole::kSkip) return {};  // counted, never read
     // A complement the chosen decision does not use (threshold decisions) is only counted.
     if (f.role == FrameRole::kComplement && source(f).decision == BitDecision::kThreshold)
       return {};
@@ -141,6 +142,8 @@ class Stream {
             break;
           case FrameRole::kBlack:
             frames.black = slot(i);
+            break;
+          case FrameRole::kSkip:
             break;
           case FrameRole::kPattern:
             frames.pattern[a][b] = slot(i);

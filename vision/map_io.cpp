@@ -1,9 +1,12 @@
 #include "vision/map_io.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cctype>
 #include <fstream>
+#include <mutex>
 #include <system_error>
+#include <thread>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -115,21 +118,42 @@ std::expected<cv::Mat, std::string> readCapture(const fs::path& file) {
 }
 
 std::expected<std::vector<cv::Mat>, std::string> readCaptures(
-    std::span<const fs::path> files,
-    const std::function<void(std::size_t, std::size_t)>& progress) {
+    std::span<const fs::path> files, const std::function<void(std::size_t, std::size_t)>& progress,
+    unsigned threads) {
+  std::vector<std::expected<cv::Mat, std::string>> read(files.size(), cv::Mat());
+  if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
+  threads = static_cast<unsigned>(std::min<std::size_t>(threads, files.size()));
+  // Workers take the next file from a shared counter, so a slow file does not hold up a fixed
+  // share; each result goes to its own index, so the order does not depend on who read what.
+  std::atomic<std::size_t> next{0};
+  std::mutex progress_mutex;
+  std::size_t done = 0;
+  auto work = [&] {
+    for (std::size_t i = next++; i < files.size(); i = next++) {
+      read[i] = readCapture(files[i]);
+      if (progress) {
+        const std::lock_guard lock(progress_mutex);
+        progress(++done, files.size());
+      }
+    }
+  };
+  {
+    std::vector<std::jthread> pool;
+    for (unsigned t = 1; t < threads; ++t) pool.emplace_back(work);
+    work();
+  }  // joined here
   std::vector<cv::Mat> out;
   out.reserve(files.size());
   for (std::size_t i = 0; i < files.size(); ++i) {
-    auto img = readCapture(files[i]);
-    if (!img) return std::unexpected(img.error());
-    if (!out.empty() && (img->size() != out.front().size() || img->depth() != out.front().depth()))
-      return std::unexpected(files[i].string() + ": " + std::to_string(img->cols) + "x" +
-                             std::to_string(img->rows) + " " + depthName(img->depth()) +
+    if (!read[i]) return std::unexpected(read[i].error());
+    const cv::Mat& img = *read[i];
+    if (!out.empty() && (img.size() != out.front().size() || img.depth() != out.front().depth()))
+      return std::unexpected(files[i].string() + ": " + std::to_string(img.cols) + "x" +
+                             std::to_string(img.rows) + " " + depthName(img.depth()) +
                              ", expected " + std::to_string(out.front().cols) + "x" +
                              std::to_string(out.front().rows) + " " +
                              depthName(out.front().depth()) + " like " + files[0].string());
-    out.push_back(std::move(*img));
-    if (progress) progress(i + 1, files.size());
+    out.push_back(std::move(*read[i]));
   }
   return out;
 }

@@ -24,10 +24,14 @@ std::expected<std::vector<std::filesystem::path>, std::string> listImages(
 // One capture as one channel of 8 or 16 bits (colour is converted to grey).
 std::expected<cv::Mat, std::string> readCapture(const std::filesystem::path& file);
 
-// Captures that must all have the same size and depth; progress(done, total) after each.
+// Captures that must all have the same size and depth; progress(done, total) after each (called
+// from one thread at a time, `done` counting up). PNG decoding is most of a folder's time (70 %
+// of `procam decode` on the shared sample), so the files are decoded on `threads` threads (0:
+// one per core, std::thread::hardware_concurrency): the images, their order and the message of a
+// failure (the first failing file in order) are the same for every thread count.
 std::expected<std::vector<cv::Mat>, std::string> readCaptures(
     std::span<const std::filesystem::path> files,
-    const std::function<void(std::size_t, std::size_t)>& progress = {});
+    const std::function<void(std::size_t, std::size_t)>& progress = {}, unsigned threads = 0);
 
 // A per-pixel float map (CV_32FC1), as written by writeOutputs.
 std::expected<cv::Mat, std::string> readMap(const std::filesystem::path& file);

@@ -52,12 +52,13 @@ std::string_view expandPreset(std::string_view text) {
   return text;
 }
 
-enum class AxisForm { kPairs, kPlain, kSplit };
+enum class AxisForm { kPairs, kPlain, kSplit, kPairsSkip };
 
 void appendAxis(std::vector<FrameTag>& out, Axis axis, int bits, AxisForm form) {
   for (int b = bits - 1; b >= 0; --b) {
     out.push_back({FrameRole::kPattern, axis, b});
     if (form == AxisForm::kPairs) out.push_back({FrameRole::kComplement, axis, b});
+    if (form == AxisForm::kPairsSkip) out.push_back({FrameRole::kSkip, Axis::kCols, 0});
   }
   if (form == AxisForm::kSplit)
     for (int b = bits - 1; b >= 0; --b) out.push_back({FrameRole::kComplement, axis, b});
@@ -76,6 +77,10 @@ std::expected<void, std::string> parseItem(std::string_view item, const CodeSpec
     out.push_back({FrameRole::kBlack, Axis::kCols, 0});
     return {};
   }
+  if (item == "skip") {
+    out.push_back({FrameRole::kSkip, Axis::kCols, 0});
+    return {};
+  }
   for (const Axis axis : {Axis::kCols, Axis::kRows}) {
     const std::string_view group = axis == Axis::kCols ? "cols" : "rows";
     const std::string_view single = axis == Axis::kCols ? "col" : "row";
@@ -87,9 +92,12 @@ std::expected<void, std::string> parseItem(std::string_view item, const CodeSpec
         form = AxisForm::kPlain;
       } else if (rest == ":split") {
         form = AxisForm::kSplit;
+      } else if (rest == ":pairs-skip") {
+        form = AxisForm::kPairsSkip;
       } else if (!rest.empty() && rest != ":pairs") {
         return bad("expected " + std::string(group) + ", " + std::string(group) + ":pairs, " +
-                   std::string(group) + ":plain or " + std::string(group) + ":split");
+                   std::string(group) + ":plain, " + std::string(group) + ":split or " +
+                   std::string(group) + ":pairs-skip");
       }
       if (code.present) appendAxis(out, axis, code.bits, form);
       return {};
@@ -112,15 +120,16 @@ std::expected<void, std::string> parseItem(std::string_view item, const CodeSpec
     }
   }
   return bad(
-      "expected white, black, cols[:pairs|:plain|:split], rows[...], col<k>[~], "
-      "row<k>[~] or a preset name");
+      "expected white, black, skip, cols[:pairs|:plain|:split|:pairs-skip], rows[...], "
+      "col<k>[~], row<k>[~] or a preset name");
 }
 
 std::expected<void, std::string> checkComplete(const std::vector<FrameTag>& frames,
                                                const CodeSpec& spec) {
+  // Skipped frames may repeat: they stand for no frame of the code.
   for (std::size_t i = 0; i < frames.size(); ++i)
     for (std::size_t j = 0; j < i; ++j)
-      if (frames[i] == frames[j])
+      if (frames[i].role != FrameRole::kSkip && frames[i] == frames[j])
         return std::unexpected("layout: frame " + std::to_string(i) + " (" + frameName(frames[i]) +
                                ") repeats frame " + std::to_string(j) +
                                ", expected each frame once");
@@ -172,8 +181,10 @@ std::string withoutComplements(std::string_view text) {
   for (auto item : splitItems(expandPreset(text))) {
     if (item.ends_with('~')) continue;
     std::string s(item);
-    if (s == "cols" || s == "cols:pairs" || s == "cols:split") s = "cols:plain";
-    if (s == "rows" || s == "rows:pairs" || s == "rows:split") s = "rows:plain";
+    if (s == "cols" || s == "cols:pairs" || s == "cols:split" || s == "cols:pairs-skip")
+      s = "cols:plain";
+    if (s == "rows" || s == "rows:pairs" || s == "rows:split" || s == "rows:pairs-skip")
+      s = "rows:plain";
     if (!out.empty()) out += ',';
     out += s;
   }
@@ -186,6 +197,8 @@ std::string frameName(const FrameTag& tag) {
       return "white";
     case FrameRole::kBlack:
       return "black";
+    case FrameRole::kSkip:
+      return "skip";
     case FrameRole::kPattern:
     case FrameRole::kComplement:
       break;
@@ -290,6 +303,7 @@ std::vector<cv::Mat> renderSequence(const CodeSpec& spec, std::span<const FrameT
         out.emplace_back(size, CV_8U, cv::Scalar(255));
         break;
       case FrameRole::kBlack:
+      case FrameRole::kSkip:  // projected dark: nothing is measured in it
         out.emplace_back(size, CV_8U, cv::Scalar(0));
         break;
       case FrameRole::kPattern:

@@ -10,6 +10,9 @@
 //   cols:split              all column patterns (MSB first), then all their complements
 //   col<k>, col<k>~         one column bit k (0 = least significant), pattern or complement
 //   rows..., row<k>...      the same for rows
+//   cols:pairs-skip         every column bit as pattern then complement, the complement frame
+//                           skipped (a set with complements decoded as a plain code)
+//   skip                    one frame that is not used (a repeated frame, a settling frame)
 // Axis items for an axis the code does not have are left out, so presets also fit one-axis codes.
 #include <cstdint>
 #include <expected>
@@ -24,7 +27,9 @@
 
 namespace procam::vision {
 
-enum class FrameRole { kPattern, kComplement, kWhite, kBlack };
+// kSkip: a frame of the folder (or sequence) that decoding does not use; it still counts in the
+// order, so the frames after it keep their places.
+enum class FrameRole { kPattern, kComplement, kWhite, kBlack, kSkip };
 
 struct FrameTag {
   FrameRole role = FrameRole::kPattern;
@@ -50,7 +55,7 @@ std::expected<std::vector<FrameTag>, std::string> parseLayout(std::string_view t
 // Turns pattern/complement pairs into patterns only (for --no-complement).
 std::string withoutComplements(std::string_view items);
 
-// "col9", "col9~", "white", ...
+// "col9", "col9~", "white", "skip", ...
 std::string frameName(const FrameTag& tag);
 
 // A sequence description file (OpenCV FileStorage YAML or XML):

@@ -1,8 +1,9 @@
 #pragma once
-// The structured-light code options that `procam decode`, `procam calibrate` and `procam scan`
-// share: --layout (a preset, an item list or a sequence file), --proj, --step, --codes, --bits,
-// --axes (and decode's --centred), read and combined with a sequence file the same way, so the
-// three programs accept the same words.
+// The structured-light decoding options that `procam decode`, `procam calibrate` and `procam scan`
+// share: the code (--layout: a preset, an item list or a sequence file; --proj, --step, --codes,
+// --axes, --bits, --centred), read and combined with a sequence file the same way, and the bit
+// decisions (--subpixel, --decision, --black-threshold, --white-threshold, --relative-margin).
+// Declared once here, so a folder that needs a threshold in decode needs the same words in scan.
 #include <expected>
 #include <optional>
 #include <string>
@@ -13,6 +14,7 @@
 #include "firmware_host/cli/args.hpp"
 #include "firmware_host/cli/numbers.hpp"
 #include "vision/code_pattern.hpp"
+#include "vision/decoder.hpp"
 #include "vision/sequence_layout.hpp"
 
 namespace procam::cli {
@@ -27,7 +29,6 @@ struct CodeArgs {
   bool centred = false;
 };
 
-// The parsers of --step and --bits, for decode, which declares the options with its own help.
 ValueParser<int> stepParser();  // 1 to 65536
 ValueParser<int> bitsParser();  // 1 to 16
 
@@ -36,8 +37,14 @@ struct CodeOptions {
   std::vector<vision::FrameTag> frames;
 };
 
-// Declares the options on `args` into `into` (--layout required; --axes only where `with_axes`).
-void declareCodeOptions(ArgParser& args, CodeArgs& into, bool with_axes);
+// Declares every decoding option on `args`, into `code` and `options` (--layout required; the
+// defaults are DecodeOptions' own, which `procam decode --help` shows).
+void declareDecodeOptions(ArgParser& args, CodeArgs& code, vision::DecodeOptions& options);
+
+// "decision auto, black threshold 40, white threshold 5, relative margin 0": the thresholds a
+// run used, for its printed summary.
+std::string decisionWords(const vision::DecodeOptions& options);
+const char* decisionName(vision::BitDecision decision);
 
 // The code and frame order; the message names the option, the value and what was expected.
 std::expected<CodeOptions, std::string> codeFromArgs(const CodeArgs& given);

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include <opencv2/calib3d.hpp>
+#include <opencv2/core/persistence.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -305,6 +306,78 @@ TEST_F(CalibCliTest, ScanRefusesImagesOfAnotherSize) {
   fs::remove_all(small);
   expectBadInput(r, "640x512");
   EXPECT_NE(r.out.find("1280x1024"), std::string::npos) << r.out;
+}
+
+// The numbers a calibration used and reached, beside it, in YAML that OpenCV reads back.
+TEST_F(CalibCliTest, CalibrateWritesItsNumbersBesideTheCalibration) {
+  ASSERT_EQ(calibrate_.exit_code, 0) << calibrate_.out;
+  cv::FileStorage fs((root_ / "calib.calibrate.yml").string(), cv::FileStorage::READ);
+  ASSERT_TRUE(fs.isOpened()) << calibrate_.out;
+  EXPECT_EQ(static_cast<std::string>(fs["command"]), "calibrate");
+  EXPECT_EQ(static_cast<int>(fs["views"]), 5);
+  EXPECT_EQ(static_cast<int>(fs["step"]), 2);
+  EXPECT_EQ(static_cast<int>(fs["bits_cols"]), 10);
+  EXPECT_EQ(static_cast<std::string>(fs["decision"]), "auto");
+  EXPECT_EQ(static_cast<double>(fs["black_threshold"]), 40.0);
+  const auto rig = readRigCalibration(root_ / "calib.yml");
+  ASSERT_TRUE(rig) << rig.error();
+  EXPECT_EQ(static_cast<double>(fs["joint_rms_px"]), rig->joint_rms_px);
+  for (int v = 0; v < 5; ++v) {
+    const double f = fs["valid_fraction_" + std::to_string(v)];
+    EXPECT_GT(f, 0.05) << v;
+    EXPECT_LT(f, 1.0) << v;
+  }
+}
+
+// A column-only code (the LightCrafter rig's white, black and column bits; here the sample's
+// column patterns, with the complements and the row frames skipped by the layout) triangulates
+// by columns without being told, takes decode's threshold options, and writes what it used
+// beside the cloud. Asking for ray-ray on it is refused, naming what the code has.
+TEST_F(CalibCliTest, ScanOfAColumnOnlyCodePicksItsAxisAndWritesItsNumbers) {
+  std::string layout = "cols:pairs-skip";
+  for (int i = 0; i < 20; ++i) layout += ",skip";
+  layout += ",white,black";
+  const std::string args = " --calib " + (sample_ / "calibration_result.xml").string() +
+                           " --images " + capture(1) + " --layout " + layout +
+                           " --axes cols --bits 10 --proj 2048x1536 --step 2 "
+                           "--black-threshold 30 --white-threshold 8";
+  const auto r = procam("scan" + args + " --out " + out("c.ply") + " --depth " + out("d.tiff"));
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("triangulated cols"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("black threshold 30, white threshold 8"), std::string::npos) << r.out;
+  cv::FileStorage fs(out("c.scan.yml"), cv::FileStorage::READ);
+  ASSERT_TRUE(fs.isOpened()) << r.out;
+  EXPECT_EQ(static_cast<std::string>(fs["triangulate"]), "cols");
+  EXPECT_EQ(static_cast<std::string>(fs["layout"]), layout);
+  EXPECT_EQ(static_cast<int>(fs["frames"]), 42);
+  EXPECT_EQ(static_cast<int>(fs["bits_cols"]), 10);
+  EXPECT_EQ(static_cast<int>(fs["bits_rows"]), 0);
+  EXPECT_EQ(static_cast<int>(fs["step"]), 2);
+  EXPECT_EQ(static_cast<double>(fs["black_threshold"]), 30.0);
+  EXPECT_EQ(static_cast<double>(fs["white_threshold"]), 8.0);
+  EXPECT_EQ(static_cast<std::string>(fs["decision"]), "auto");
+  EXPECT_TRUE(fs["median_ray_gap_mm"].empty());  // no ray gap without a second axis
+  for (const char* t : {"read_ms", "decode_ms", "triangulation_ms", "total_ms"})
+    EXPECT_GT(static_cast<double>(fs[t]), 0.0) << t;
+  // The depth map holds as many points as the summary counts, on the board 2.8-3.9 m away.
+  auto depth = readMap(out("d.tiff"));
+  ASSERT_TRUE(depth) << depth.error();
+  std::vector<float> z;
+  for (auto it = depth->begin<float>(); it != depth->end<float>(); ++it)
+    if (std::isfinite(*it)) z.push_back(*it);
+  EXPECT_EQ(static_cast<int>(z.size()), static_cast<int>(fs["points"]));
+  EXPECT_EQ(static_cast<int>(fs["valid_pixels"]), static_cast<int>(z.size()));
+  ASSERT_GT(z.size(), depth->total() / 10);
+  std::nth_element(z.begin(), z.begin() + z.size() / 2, z.end());
+  EXPECT_GT(z[z.size() / 2], 2800.0f);
+  EXPECT_LT(z[z.size() / 2], 3900.0f);
+
+  fs::remove_all(root_ / "out");
+  fs::create_directories(root_ / "out");
+  const auto both = procam("scan" + args + " --triangulate both --out " + out("c.ply"));
+  expectBadInput(both, "--triangulate both needs columns and rows, but the code has only columns");
+  EXPECT_NE(both.out.find("expected --triangulate cols"), std::string::npos) << both.out;
+  EXPECT_TRUE(filesIn(root_ / "out").empty());
 }
 
 TEST_F(CalibCliTest, ScanRefusesABrokenCalibrationAndBadOptions) {

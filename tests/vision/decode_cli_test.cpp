@@ -11,6 +11,7 @@
 #include <iterator>
 #include <string>
 
+#include <opencv2/core/persistence.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "vision/code_pattern.hpp"
@@ -107,6 +108,40 @@ TEST_F(CliTest, PatternsThenDecodeRoundTrip) {
     EXPECT_TRUE(bytesOf(root_ / "maps2" / f) == first) << f << " differs from the preset's";
     EXPECT_TRUE(bytesOf(root_ / "maps3" / f) == first) << f << " differs with --subpixel";
   }
+}
+
+// The set with complements decoded as a plain code (the complements skipped by the layout) gives
+// the same maps on the generated patterns, and decode.yml records every number the run used.
+TEST_F(CliTest, SkippedComplementsAndTheSummaryFile) {
+  const Outcome pairs =
+      run("decode --images " + dir("pat") + " --layout refs-pairs --proj 64x32 --out " + dir("a"));
+  ASSERT_EQ(pairs.code, 0) << pairs.output;
+  const Outcome plain = run("decode --images " + dir("pat") +
+                            " --layout white,black,cols:pairs-skip,rows:pairs-skip --proj 64x32 "
+                            "--black-threshold 12 --white-threshold 3 --relative-margin 0.25 "
+                            "--out " +
+                            dir("b"));
+  ASSERT_EQ(plain.code, 0) << plain.output;
+  EXPECT_NE(plain.output.find("black threshold 12, white threshold 3, relative margin 0.25"),
+            std::string::npos)
+      << plain.output;
+  for (const char* f : {"col.tiff", "row.tiff", "mask.png"})
+    EXPECT_TRUE(bytesOf(root_ / "a" / f) == bytesOf(root_ / "b" / f)) << f;
+  cv::FileStorage fs((root_ / "b" / "decode.yml").string(), cv::FileStorage::READ);
+  ASSERT_TRUE(fs.isOpened());
+  EXPECT_EQ(static_cast<std::string>(fs["command"]), "decode");
+  EXPECT_EQ(static_cast<std::string>(fs["layout"]), "white,black,cols:pairs-skip,rows:pairs-skip");
+  EXPECT_EQ(static_cast<int>(fs["frames"]), 24);
+  EXPECT_EQ(static_cast<int>(fs["proj_width"]), 64);
+  EXPECT_EQ(static_cast<int>(fs["bits_cols"]), 6);
+  EXPECT_EQ(static_cast<int>(fs["bits_rows"]), 5);
+  EXPECT_EQ(static_cast<int>(fs["step"]), 1);
+  EXPECT_EQ(static_cast<double>(fs["black_threshold"]), 12.0);
+  EXPECT_EQ(static_cast<double>(fs["white_threshold"]), 3.0);
+  EXPECT_EQ(static_cast<double>(fs["relative_margin"]), 0.25);
+  EXPECT_EQ(static_cast<double>(fs["valid_fraction"]), 1.0);
+  EXPECT_EQ(static_cast<int>(fs["valid_pixels"]), 64 * 32);
+  EXPECT_GE(static_cast<double>(fs["total_ms"]), static_cast<double>(fs["decode_ms"]));
 }
 
 TEST_F(CliTest, BadInputNamesTheProblemAndWritesNothing) {

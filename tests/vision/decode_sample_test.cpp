@@ -3,6 +3,8 @@
 // sub-pixel decoding fits the chessboard plate better than integer decoding.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -92,6 +94,88 @@ TEST(Sample, PresetReproducesTheShippedPatternsByteForByte) {
     cv::Mat down;
     cv::resize(wide[i], down, {1024, 768}, 0, 0, cv::INTER_NEAREST);
     EXPECT_EQ(cv::countNonZero(down != generated[i]), 0) << i;
+  }
+}
+
+// readCaptures decodes the files on several threads: the images and their order must be what one
+// thread reads, and progress must count up once per file.
+TEST(Sample, ParallelReadingGivesTheSequentialImages) {
+  const auto dir = sampleDir();
+  PROCAM_SKIP_WITHOUT(dir, "shared sample data not found");
+  auto files = listImages(*dir / "capture_2");
+  ASSERT_TRUE(files) << files.error();
+  auto one = readCaptures(*files, {}, 1);
+  ASSERT_TRUE(one) << one.error();
+  for (const unsigned threads : {0u, 3u, 8u}) {
+    std::vector<std::size_t> seen;
+    auto many = readCaptures(
+        *files,
+        [&](std::size_t done, std::size_t total) {
+          EXPECT_EQ(total, files->size());
+          seen.push_back(done);
+        },
+        threads);
+    ASSERT_TRUE(many) << many.error();
+    ASSERT_EQ(many->size(), one->size());
+    for (std::size_t i = 0; i < one->size(); ++i) {
+      ASSERT_EQ((*many)[i].type(), (*one)[i].type()) << i;
+      ASSERT_EQ((*many)[i].size(), (*one)[i].size()) << i;
+      EXPECT_EQ(cv::norm((*many)[i], (*one)[i], cv::NORM_INF), 0.0) << "image " << i;
+    }
+    ASSERT_EQ(seen.size(), files->size());
+    for (std::size_t i = 0; i < seen.size(); ++i) EXPECT_EQ(seen[i], i + 1);
+  }
+  // A damaged file is named whatever the thread count: the first one in order.
+  const fs::path broken = fs::temp_directory_path() / ("procam_read_" + std::to_string(::getpid()));
+  fs::remove_all(broken);
+  fs::create_directories(broken);
+  std::vector<fs::path> copies;
+  for (std::size_t i = 0; i < 6; ++i) {
+    copies.push_back(broken / ("f" + std::to_string(i) + ".png"));
+    fs::copy_file((*files)[i], copies.back());
+  }
+  fs::resize_file(copies[4], 50);
+  fs::resize_file(copies[2], 50);
+  for (const unsigned threads : {1u, 4u}) {
+    auto r = readCaptures(copies, {}, threads);
+    ASSERT_FALSE(r);
+    EXPECT_NE(r.error().find("f2.png"), std::string::npos) << r.error();
+  }
+  fs::remove_all(broken);
+}
+
+// The set with complements read as a plain code through the layout's skip items: the same maps as
+// decoding only the pattern and reference frames with a plain layout, batch and streaming alike.
+TEST(Sample, SkippedComplementsDecodeAsThePlainCode) {
+  const auto dir = sampleDir();
+  PROCAM_SKIP_WITHOUT(dir, "shared sample data not found");
+  const CodeSpec spec = patternSpec();
+  const auto skipping = parseLayout("cols:pairs-skip,rows:pairs-skip,white,black", spec);
+  ASSERT_TRUE(skipping) << skipping.error();
+  const auto plain = parseLayout("cols:plain,rows:plain,white,black", spec);
+  ASSERT_TRUE(plain) << plain.error();
+  const auto& captures = poseCaptures(*dir, 3);
+  ASSERT_EQ(captures.size(), 42u);
+  std::vector<cv::Mat> kept;
+  for (std::size_t i = 0; i < captures.size(); ++i)
+    if ((*skipping)[i].role != FrameRole::kSkip) kept.push_back(captures[i]);
+  ASSERT_EQ(kept.size(), plain->size());
+  auto expected = decode(spec, *plain, kept, openCvThresholds());
+  ASSERT_TRUE(expected) << expected.error();
+  auto skipped = decode(spec, *skipping, captures, openCvThresholds());
+  ASSERT_TRUE(skipped) << skipped.error();
+  auto stream =
+      StreamingDecoder::create(spec, *skipping, captures.front().size(), CV_8U, openCvThresholds());
+  ASSERT_TRUE(stream) << stream.error();
+  for (std::size_t i = captures.size(); i-- > 0;) ASSERT_TRUE(stream->add(i, captures[i]));
+  DecodeResult streamed;
+  ASSERT_TRUE(stream->finish(streamed));
+  // The threshold decisions find a good part of the plate (and differ from the complement ones).
+  EXPECT_GT(expected->validFraction(), 0.05);
+  for (const DecodeResult* r : {&*skipped, &streamed}) {
+    EXPECT_EQ(cv::norm(r->mask, expected->mask, cv::NORM_INF), 0.0);
+    for (const auto& [ours, ref] : {std::pair{&r->col, &expected->col}, {&r->row, &expected->row}})
+      EXPECT_EQ(cv::countNonZero((*ours != *ref) & (*ours == *ours)), 0);
   }
 }
 

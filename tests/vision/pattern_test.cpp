@@ -102,6 +102,34 @@ TEST(Layout, ItemsSplitAndSingleFrames) {
   EXPECT_EQ(withoutComplements("opencv"), "cols:plain,rows:plain,white,black");
 }
 
+// A skipped frame keeps its place in the order and stands for nothing; skips may repeat, and
+// cols:pairs-skip reads a set with complements as the plain code.
+TEST(Layout, SkipItemsKeepTheirPlaces) {
+  const CodeSpec s = spec({.proj_width = 8, .proj_height = 4});
+  auto f = parseLayout("white, skip, black, cols:pairs-skip, skip, rows:plain", s);
+  ASSERT_TRUE(f) << f.error();
+  ASSERT_EQ(f->size(), 2u + 1 + 6 + 1 + 2);
+  EXPECT_EQ((*f)[1].role, FrameRole::kSkip);
+  EXPECT_EQ((*f)[2].role, FrameRole::kBlack);
+  EXPECT_EQ((*f)[3], (FrameTag{FrameRole::kPattern, Axis::kCols, 2}));
+  EXPECT_EQ((*f)[4].role, FrameRole::kSkip);
+  EXPECT_EQ((*f)[5], (FrameTag{FrameRole::kPattern, Axis::kCols, 1}));
+  EXPECT_EQ((*f)[8].role, FrameRole::kSkip);
+  EXPECT_EQ((*f)[9].role, FrameRole::kSkip);
+  EXPECT_EQ((*f)[10], (FrameTag{FrameRole::kPattern, Axis::kRows, 1}));
+  EXPECT_EQ(frameName((*f)[1]), "skip");
+  // Without references a skipped complement leaves the bit undecidable.
+  auto undecidable = parseLayout("cols:pairs-skip,rows", s);
+  ASSERT_FALSE(undecidable);
+  EXPECT_NE(undecidable.error().find("no complement"), std::string::npos) << undecidable.error();
+  EXPECT_FALSE(parseLayout("white,black,cols:pairs-skipped,rows", s));
+  EXPECT_EQ(withoutComplements("cols:pairs-skip,rows,white,black"),
+            "cols:plain,rows:plain,white,black");
+  // Projected, a skipped frame is dark.
+  const auto planes = renderSequence(s, *f);
+  EXPECT_EQ(cv::countNonZero(planes[1]), 0);
+}
+
 TEST(Layout, RefusesIncompleteOrRepeatedFrames) {
   const CodeSpec s = spec({.proj_width = 8, .proj_height = 4});
   auto missing_bit = parseLayout("cols,row1,row1~", s);

@@ -1,6 +1,7 @@
 // procam calibrate: calibrates a camera and a projector together from structured-light captures
 // of a calibration board (one folder per board pose), and writes the rig as OpenCV FileStorage
-// YAML. The method is in docs/calibration.md; nothing is written unless everything succeeds.
+// YAML, with every number the run used beside it (<out>.calibrate.yml). The method is in
+// docs/calibration.md; nothing is written unless everything succeeds.
 #include <unistd.h>
 
 #include <cctype>
@@ -19,6 +20,7 @@
 #include "firmware_host/cli/numbers.hpp"
 #include "firmware_host/cli/output_paths.hpp"
 #include "firmware_host/cli/print_error.hpp"
+#include "firmware_host/cli/run_summary.hpp"
 #include "sched/monotonic_clock.hpp"
 #include "vision/calib_board.hpp"
 #include "vision/calib_camera.hpp"
@@ -114,16 +116,15 @@ int runCalibrate(int argc, char** argv) {
   std::string first_dir, board_text, out_text;
   std::optional<std::string> report;
   cli::CodeArgs code_args;
-  bool subpixel = false;
+  vision::DecodeOptions options;
   int sample = 8;
   args.option("--captures", "DIR", "capture folder of the first pose; more folders may follow",
               first_dir, cli::required())
       .positional("DIR", "capture folders of further poses")
       .option("--board", "SPEC", "board: chess|circles|acircles:COLSxROWS:MM, e.g. chess:9x7:75",
               board_text, cli::required());
-  cli::declareCodeOptions(args, code_args, false);
-  args.flag("--subpixel", "decode with sub-pixel refinement (more accurate projector)", subpixel)
-      .option("--sample", "N", "use every Nth camera pixel on the board", sample, cli::whole(1, 64),
+  cli::declareDecodeOptions(args, code_args, options);
+  args.option("--sample", "N", "use every Nth camera pixel on the board", sample, cli::whole(1, 64),
               cli::byDefault("8"))
       .option("--report", "DIR", "also write one PNG per view: coverage and corner residuals",
               report)
@@ -144,6 +145,7 @@ int runCalibrate(int argc, char** argv) {
   auto board = vision::parseBoardSpec(board_text);
   if (!board) return fail(cli::kExitBadInput, board.error());
   const fs::path out = out_text;
+  const fs::path summary_path = cli::summaryBeside(out, "calibrate");
   std::error_code ec;
   if (!out.parent_path().empty() && !fs::is_directory(out.parent_path(), ec))
     return fail(cli::kExitBadInput, out.parent_path().string() + ": no such folder for --out");
@@ -166,18 +168,17 @@ int runCalibrate(int argc, char** argv) {
     std::vector<cli::PathArg> inputs = {{"--layout", code_args.layout}};
     for (const auto& d : dirs)
       if (auto listed = vision::listImages(d)) addInputs(inputs, "--captures", *listed);
-    if (auto clash = cli::overlappingPaths({{"--out", out}}, inputs))
+    if (auto clash = cli::overlappingPaths({{"--out", out}, {"--out", summary_path}}, inputs))
       return fail(cli::kExitBadInput, *clash);
     // OpenCV's FileStorage picks the syntax from the extension.
     if (auto wrong = cli::wrongExtension({"--out", out}, {".yml", ".yaml", ".xml", ".json"},
                                          "an OpenCV FileStorage calibration"))
       return fail(cli::kExitBadInput, *wrong);
   }
-  vision::DecodeOptions options;
-  options.subpixel = subpixel;
   std::vector<vision::BoardDetection> detections;
   std::vector<vision::DecodedView> decoded;
   std::vector<cv::Mat> whites;  // for --report
+  std::vector<double> valid_fractions;
   cv::Size size;
   for (std::size_t d = 0; d < dirs.size(); ++d) {
     progressBar("decoding", d, dirs.size());
@@ -205,6 +206,7 @@ int runCalibrate(int argc, char** argv) {
     if (grey.depth() != CV_8U) grey.convertTo(grey, CV_8U, 1.0 / 257);
     detections.push_back(vision::detectBoard(*board, grey, name));
     decoded.push_back({name, maps->col, maps->row});
+    valid_fractions.push_back(maps->validFraction());
     if (report_dir) whites.push_back(grey);
   }
   progressBar("decoding", dirs.size(), dirs.size());
@@ -267,10 +269,26 @@ int runCalibrate(int argc, char** argv) {
   }
   if (auto w = vision::writeRigCalibration(outputs.stage(out), R); !w)
     return fail(cli::kExitFailure, outputs.inTargetsWords(w.error()) + "; nothing written");
+  // Every number the run used, beside the calibration (in place with it or not at all).
+  cli::RunSummary summary("calibrate");
+  summary.add("board", board_text).add("views", static_cast<int>(dirs.size()));
+  summary.add("width", size.width).add("height", size.height).add("sample", sample);
+  summary.addDecoding(code_args, *code, options);
+  for (std::size_t d = 0; d < valid_fractions.size(); ++d)
+    summary.add("valid_fraction_" + std::to_string(d), valid_fractions[d]);
+  summary.add("camera_rms_px", R.camera_rms_px)
+      .add("projector_rms_px", R.projector_rms_px)
+      .add("joint_rms_px", R.joint_rms_px)
+      .add("joint_iterations", rig->joint_iterations)
+      .add("total_s",
+           static_cast<double>(sched::toNanos(clock.now()) - sched::toNanos(start)) * 1e-9);
+  if (auto w = summary.stage(outputs, summary_path); !w)
+    return fail(cli::kExitFailure, w.error() + "; nothing written");
   if (auto w = outputs.commit(); !w) return fail(cli::kExitFailure, w.error());
   if (report_dir)
     std::printf("wrote %zu view reports to %s\n", report_count, report_dir->string().c_str());
-  std::printf("wrote %s in %.1f s\n", out.string().c_str(),
+  std::printf("decoding: %s\n", cli::decisionWords(options).c_str());
+  std::printf("wrote %s and %s in %.1f s\n", out.string().c_str(), summary_path.string().c_str(),
               static_cast<double>(sched::toNanos(clock.now()) - sched::toNanos(start)) * 1e-9);
   return cli::kExitOk;
 }

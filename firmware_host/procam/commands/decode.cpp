@@ -1,6 +1,7 @@
 // procam decode: decodes a folder of structured-light captures into per-pixel projector
 // coordinates (col.tiff, row.tiff), a validity mask (mask.png) and a confidence map
-// (confidence.tiff), and prints a summary. Nothing is written unless everything succeeds.
+// (confidence.tiff), and prints a summary, also written as decode.yml (every number the run used).
+// Nothing is written unless everything succeeds.
 #include <unistd.h>
 
 #include <cstdio>
@@ -16,6 +17,7 @@
 #include "firmware_host/cli/output_paths.hpp"
 #include "firmware_host/cli/pixel_size.hpp"
 #include "firmware_host/cli/print_error.hpp"
+#include "firmware_host/cli/run_summary.hpp"
 #include "sched/monotonic_clock.hpp"
 #include "vision/code_pattern.hpp"
 #include "vision/decoder.hpp"
@@ -49,39 +51,10 @@ int runDecode(int argc, char** argv) {
   std::string images, out;
   cli::CodeArgs code;
   vision::DecodeOptions options;
-  const auto level = cli::decimal(0, 65535, "a number from 0 to 65535");
   args.option("--images", "DIR", "folder of captures (8- or 16-bit images)", images,
-              cli::required())
-      .option("--layout", "PRESET|FILE",
-              "frame order: a preset, an item list, or a sequence file (sequence.yaml written "
-              "by procam patterns, which also gives the code)",
-              code.layout, cli::required())
-      .option("--proj", "WxH", "projector size in pixels (required unless the layout file has it)",
-              code.proj, cli::pixelSize())
-      .option("--step", "S", "projector pixels per stripe (default 1)", code.step,
-              cli::stepParser())
-      .option("--codes", "gray|binary", "code family (default gray)", code.family,
-              vision::parseFamily)
-      .option("--axes", "cols,rows", "coded axes (default cols,rows)", code.axes, vision::parseAxes)
-      .option("--bits", "N", "bits per axis (default: the fewest that cover it)", code.bits,
-              cli::bitsParser())
-      .flag("--centred", "the code is centred on the projector", code.centred)
-      .flag("--subpixel", "refine coordinates within the stripe (docs/decoding.md)",
-            options.subpixel)
-      .option("--decision", "MODE", "bit decisions: auto, complement, threshold or both",
-              options.decision,
-              cli::oneOf<vision::BitDecision>({{"auto", vision::BitDecision::kAuto},
-                                               {"complement", vision::BitDecision::kComplement},
-                                               {"threshold", vision::BitDecision::kThreshold},
-                                               {"both", vision::BitDecision::kBoth}}),
-              cli::byDefault("auto"))
-      .option("--black-threshold", "L", "shadow: white - black must exceed L levels",
-              options.shadow_threshold, level, cli::byDefault("40"))
-      .option("--white-threshold", "L", "every bit's margin must reach L levels",
-              options.min_margin, level, cli::byDefault("5"))
-      .option("--relative-margin", "F", "and F times white - black", options.min_relative_margin,
-              cli::decimal(0, 1, "a number from 0 to 1"), cli::byDefault("0"))
-      .option("--out", "DIR", "output folder (created if missing)", out, cli::required());
+              cli::required());
+  cli::declareDecodeOptions(args, code, options);
+  args.option("--out", "DIR", "output folder (created if missing)", out, cli::required());
   if (auto rc = args.parse(argc, argv)) return *rc;
   auto fail = [&](const std::string& msg) {
     procam::cli::printError(argv[0], msg);
@@ -103,7 +76,7 @@ int runDecode(int argc, char** argv) {
     std::vector<cli::PathArg> inputs = {{"--layout", code.layout}};
     addInputs(inputs, "--images", *files);
     std::vector<cli::PathArg> written;
-    for (const char* name : {"col.tiff", "row.tiff", "mask.png", "confidence.tiff"})
+    for (const char* name : {"col.tiff", "row.tiff", "mask.png", "confidence.tiff", "decode.yml"})
       written.push_back({"--out", fs::path(out) / name});
     if (auto clash = cli::overlappingPaths(written, inputs)) return fail(*clash);
   }
@@ -120,21 +93,32 @@ int runDecode(int argc, char** argv) {
   if (!maps) return fail(maps.error());
   const double decode_ms = millisSince(clock, decode_start);
 
+  const cv::Size size = captures->front().size();
+  cli::RunSummary summary("decode");
+  summary.add("images", images).add("width", size.width).add("height", size.height);
+  summary.addDecoding(code, *decoded_code, options);
+  summary.add("valid_fraction", maps->validFraction())
+      .add("valid_pixels", cv::countNonZero(maps->mask))
+      .add("read_ms", read_ms)
+      .add("decode_ms", decode_ms)
+      .add("total_ms", millisSince(clock, start));
   std::vector<vision::OutputImage> outputs;
   if (!maps->col.empty()) outputs.push_back({"col.tiff", maps->col, {}});
   if (!maps->row.empty()) outputs.push_back({"row.tiff", maps->row, {}});
   outputs.push_back({"mask.png", maps->mask, {}});
   outputs.push_back({"confidence.tiff", maps->confidence, {}});
+  // Every number this run used, beside the maps it describes (written with them or not at all).
+  outputs.push_back({"decode.yml", {}, summary.yaml()});
   auto written = vision::writeOutputs(out, outputs);
   if (!written) {
     procam::cli::printError(argv[0], written.error());
     return cli::kExitFailure;
   }
-  const cv::Size size = captures->front().size();
   std::printf("decoded %zu captures of %dx%d (%s, %d+%d bits, step %d%s)\n", captures->size(),
               size.width, size.height, vision::familyName(spec->family()),
               spec->axis(vision::Axis::kCols).bits, spec->axis(vision::Axis::kRows).bits,
               spec->params().step, options.subpixel ? ", sub-pixel" : "");
+  std::printf("%s\n", cli::decisionWords(options).c_str());
   std::printf("valid: %.2f%% of pixels (%d)\n", 100.0 * maps->validFraction(),
               cv::countNonZero(maps->mask));
   std::printf("time: read %.1f ms, decode %.1f ms, total %.1f ms\n", read_ms, decode_ms,
