@@ -30,9 +30,23 @@ std::expected<void, std::string> decodeBands(const DecodePlan& plan,
   const int band_rows = static_cast<int>(std::max<std::size_t>(1, kBandPixels / width));
   const std::size_t band = width * static_cast<std::size_t>(band_rows);
 
-  std::vector<T> range(plan.hasReferences() ? band : 0), margin(band);
-  std::vector<kernels::Wide<T>> sum(plan.need_sum ? band : 0);
-  std::vector<std::uint8_t> code[kAxisCount][2];
+  // The band state lives as long as the thread: a unit or a bench decoding set after set
+  // allocates it once (the fused path keeps its state in registers and needs none). resize()
+  // keeps the capacity, so a smaller set after a larger one allocates nothing either.
+  struct Workspace {
+    std::vector<T> range, margin;
+    std::vector<kernels::Wide<T>> sum;
+    std::vector<std::uint8_t> code[kAxisCount][2];
+    detail::FinishScratch scratch;
+  };
+  thread_local Workspace ws;
+  std::vector<T>& range = ws.range;
+  std::vector<T>& margin = ws.margin;
+  std::vector<kernels::Wide<T>>& sum = ws.sum;
+  auto& code = ws.code;
+  range.resize(plan.hasReferences() ? band : 0);
+  margin.resize(band);
+  sum.resize(plan.need_sum ? band : 0);
   detail::StatePlanes<T> state;
   state.range = range.empty() ? nullptr : range.data();
   state.sum = sum.empty() ? nullptr : sum.data();
@@ -44,7 +58,7 @@ std::expected<void, std::string> decodeBands(const DecodePlan& plan,
       state.code[a][static_cast<std::size_t>(p)] = code[a][p].data();
     }
   }
-  detail::FinishScratch scratch;
+  detail::FinishScratch& scratch = ws.scratch;
   scratch.reserve(band);
   detail::prepareResult(plan, size, out);
 
