@@ -15,10 +15,16 @@ namespace procam::vision {
 namespace {
 
 constexpr float kNaNf = std::numeric_limits<float>::quiet_NaN();
-// Single-axis fixed-point steps: at most this many, stopping once the guess of the undecoded
-// coordinate moves by less than kSingleAxisConverged projector pixels.
-constexpr int kSingleAxisSteps = 30;
-constexpr double kSingleAxisConverged = 1e-4;
+// Single-axis Newton steps on the depth: at most this many, stopping after a step below
+// kSingleAxisConverged of the depth. Newton converges quadratically: after a step s the error is
+// about s^2 f'' / (2 f'), with f'' / f' of the order of 1 / depth for a lens (the projected
+// coordinate bends over the depth, not over millimetres), so a step of 1e-7 of the depth (0.5 um
+// at 5 m) leaves ~1e-14 of it, far below the float the point is stored in (6e-8).
+constexpr int kSingleAxisSteps = 50;
+constexpr double kSingleAxisConverged = 1e-7;
+// A solution whose undecoded coordinate lies this far outside the projector image was not lit by
+// it (a lens model folding over outside its field); within it, the rounding of a border pixel.
+constexpr double kSingleAxisOutside = 0.5;
 // Largest interpolation error of the projector grid, in normalised units: at 5 m with a 75 mm
 // baseline, 1e-8 is 3 um of depth (the table's budget is 10 um); a few times float's rounding of
 // the displacement c.
@@ -105,6 +111,52 @@ struct Displacement {
     const float rad = r2 * (a1 + r2 * (a2 + r2 * a3)) / (1.0f + r2 * (k4 + r2 * (k5 + r2 * k6)));
     cx = x * rad + (tp1 * x * y + p2 * (r2 + 2.0f * x * x));
     cy = y * rad + (p1 * (r2 + 2.0f * y * y) + tp2 * x * y);
+  }
+};
+
+// One coordinate of OpenCV's lens model (k1..k6, p1, p2) at an undistorted normalised point, and
+// its gradient: what a single-axis Newton step needs (camera_model.cpp's distortWithJacobian,
+// one row of it).
+struct LensRow {
+  double k1, k2, k3, k4, k5, k6, p1, p2;
+  bool cols, rational;
+  explicit LensRow(const CameraModel& m, bool columns)
+      : k1(m.dist[0]),
+        k2(m.dist[1]),
+        k3(m.dist[4]),
+        k4(m.dist[5]),
+        k5(m.dist[6]),
+        k6(m.dist[7]),
+        p1(m.dist[2]),
+        p2(m.dist[3]),
+        cols(columns),
+        rational(m.dist[5] != 0 || m.dist[6] != 0 || m.dist[7] != 0) {}
+  // d = the distorted coordinate, (gx, gy) its derivatives by x and y, e the other coordinate
+  // (distorted). Divisions are the cost of a step; without k4..k6 the model's denominator is 1
+  // and there is none.
+  void operator()(double x, double y, double& d, double& gx, double& gy, double& e) const {
+    const double r2 = x * x + y * y;
+    const double num = 1 + r2 * (k1 + r2 * (k2 + r2 * k3));
+    const double dnum = k1 + r2 * (2 * k2 + 3 * k3 * r2);
+    double kr = num, dkr = dnum;  // kr and d kr / d r2
+    if (rational) {
+      const double den = 1 + r2 * (k4 + r2 * (k5 + r2 * k6));
+      const double dden = k4 + r2 * (2 * k5 + 3 * k6 * r2);
+      const double iden = 1.0 / den;
+      kr = num * iden;
+      dkr = (dnum - kr * dden) * iden;
+    }
+    const double dx = x * kr + 2 * p1 * x * y + p2 * (r2 + 2 * x * x);
+    const double dy = y * kr + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y;
+    if (cols) {
+      d = dx, e = dy;
+      gx = kr + 2 * x * x * dkr + 2 * p1 * y + 6 * p2 * x;
+      gy = 2 * x * y * dkr + 2 * p1 * x + 2 * p2 * y;
+    } else {
+      d = dy, e = dx;
+      gx = 2 * x * y * dkr + 2 * p1 * x + 2 * p2 * y;
+      gy = kr + 2 * y * y * dkr + 6 * p1 * y + 2 * p2 * x;
+    }
   }
 };
 
@@ -527,43 +579,61 @@ cv::Vec3f TriangulationTable::pixel(std::size_t i, float c_col, float c_row, Tri
   }
   double rx, ry;
   cameraRay(i, rx, ry);
+  if (gap) *gap = kNaNf;
+  return rayPlane(rx, ry, axis == TriangulationAxis::kColumns ? c_col : c_row,
+                  axis == TriangulationAxis::kColumns);
+}
+
+cv::Vec3f TriangulationTable::rayPlane(double rx, double ry, float decoded, bool cols) const {
+  const cv::Vec3f invalid(kNaNf, kNaNf, kNaNf);
+  const double c = decoded;
+  const double c_max = double(cols ? proj_size_.width - 1 : proj_size_.height - 1);
+  if (!(c >= 0 && c <= c_max)) return invalid;  // written so that NaN fails too
+  // The camera ray's direction in the projector frame; the point at depth t is t a + T there.
   const double ax = R_(0, 0) * rx + R_(0, 1) * ry + R_(0, 2);
   const double ay = R_(1, 0) * rx + R_(1, 1) * ry + R_(1, 2);
   const double az = R_(2, 0) * rx + R_(2, 1) * ry + R_(2, 2);
   const double Tx = T_[0], Ty = T_[1], Tz = T_[2];
-  const bool cols = axis == TriangulationAxis::kColumns;
-  const double c = cols ? c_col : c_row;
   const double ak = cols ? ax : ay, Tk = cols ? Tx : Ty;
-  const double other_max = double(cols ? proj_size_.height - 1 : proj_size_.width - 1);
-  // The undecoded coordinate: start at the principal point (or the image centre when that lies
-  // outside the image), then refine along the pixel's epipolar line.
-  double other = cols ? pcy_ : pcx_;
-  if (!(other >= 0 && other <= other_max)) other = 0.5 * other_max;
-  // Fixed-point steps until the guess moves by less than kSingleAxisConverged (a mild lens needs
-  // two or three; a strong one up to a dozen).
-  int steps = proj_distorted_ ? kSingleAxisSteps : 0;
-  double t = std::numeric_limits<double>::quiet_NaN();
-  for (int s = 0; s <= steps; ++s) {
-    double qx, qy;
-    const bool ok =
-        cols ? undistortProjector(c, other, qx, qy) : undistortProjector(other, c, qx, qy);
-    if (!ok) {
-      t = std::numeric_limits<double>::quiet_NaN();
-      break;
+  const double f = cols ? pfx_ : pfy_, cc = cols ? pcx_ : pcy_;
+  // The plane through the projector centre and the decoded column (row) of a pinhole projector:
+  // one division, and the answer where the projector has no distortion.
+  const double n = (c - cc) / f;
+  const double den = ak - n * az;
+  if (!(std::abs(den) >= 1e-12)) return invalid;
+  double t = (n * Tz - Tk) / den;
+  double px = t * ax + Tx, py = t * ay + Ty, pz = t * az + Tz;
+  // The undecoded coordinate, normalised (distorted by the last Newton step's lens evaluation,
+  // within a step of the solution: only compared with the image's edge).
+  double other = (cols ? py : px) / pz;
+  if (proj_distorted_) {
+    // The decoded coordinate lies on a curved surface: Newton's method on the depth, with the
+    // lens's analytic gradient (Triangulator::rayPlane takes the same steps with a numerical
+    // one). From the pinhole plane it converges in three or four steps; each pixel's steps depend
+    // on that pixel alone, so full and sparse updates give the same bits.
+    const LensRow lens(projector_, cols);
+    bool converged = false;
+    for (int s = 0; s < kSingleAxisSteps && !converged; ++s) {
+      if (!(pz > 0)) return invalid;
+      const double iz = 1.0 / pz, x = px * iz, y = py * iz;
+      double d, gx, gy;
+      lens(x, y, d, gx, gy, other);
+      // d x / d t and d y / d t of the projected point.
+      const double dx = (ax - x * az) * iz, dy = (ay - y * az) * iz;
+      const double slope = f * (gx * dx + gy * dy);
+      if (!(std::abs(slope) > 0)) return invalid;
+      const double step = (f * d + cc - c) / slope;
+      t -= step;
+      converged = std::abs(step) < kSingleAxisConverged * std::max(1.0, std::abs(t));
+      px = t * ax + Tx, py = t * ay + Ty, pz = t * az + Tz;
     }
-    const double q = cols ? qx : qy;
-    t = (q * Tz - Tk) / (ak - q * az);
-    if (s == steps) break;
-    // Where this point lands in the projector image, distorted: the next guess of `other`.
-    const double pz = t * az + Tz;
-    const cv::Point2d d = projector_.normalizedToPixel({(t * ax + Tx) / pz, (t * ay + Ty) / pz});
-    const double next = std::clamp(cols ? d.y : d.x, 0.0, other_max);
-    const bool converged = std::abs(next - other) < kSingleAxisConverged;
-    other = next;
-    if (converged) steps = s + 1;  // one more step with the converged guess
+    if (!converged || !(pz > 0)) return invalid;
   }
-  if (gap) *gap = kNaNf;
-  if (!(t > 0) || !(t * az + Tz > 0)) return {kNaNf, kNaNf, kNaNf};
+  if (!(t > 0) || !(pz > 0)) return invalid;
+  // The undecoded coordinate must fall on the projector image (it lit the point).
+  other = (cols ? pfy_ : pfx_) * other + (cols ? pcy_ : pcx_);
+  const double other_max = double(cols ? proj_size_.height - 1 : proj_size_.width - 1);
+  if (!(other >= -kSingleAxisOutside && other <= other_max + kSingleAxisOutside)) return invalid;
   return cv::Vec3f(static_cast<float>(t * rx), static_cast<float>(t * ry), static_cast<float>(t));
 }
 
@@ -616,10 +686,20 @@ std::expected<void, std::string> TriangulationTable::triangulate(const cv::Mat& 
               g ? g + i : nullptr, q);
     return {};
   }
-  const float* c = axis == TriangulationAxis::kColumns ? col.ptr<float>() : nullptr;
-  const float* r = axis == TriangulationAxis::kRows ? row.ptr<float>() : nullptr;
-  for (std::size_t i = 0; i < n; ++i)
-    out[i] = pixel(i, c ? c[i] : kNaNf, r ? r[i] : kNaNf, axis, nullptr);
+  // Ray-plane: the camera ray as cameraRay() forms it (the same bits as a sparse update), with
+  // the linear parts per column and per row computed once, not a division and a modulo a pixel.
+  const bool cols = axis == TriangulationAxis::kColumns;
+  const float* decoded = cols ? col.ptr<float>() : row.ptr<float>();
+  const std::size_t W = static_cast<std::size_t>(cam_size_.width);
+  std::vector<double> lin_x(W);
+  for (std::size_t x = 0; x < W; ++x) lin_x[x] = (double(x) - ccx_) / cfx_;
+  for (std::size_t y = 0, i = 0; y < static_cast<std::size_t>(cam_size_.height); ++y) {
+    const double lin_y = (double(y) - ccy_) / cfy_;
+    for (std::size_t x = 0; x < W; ++x, ++i)
+      out[i] = std::isnan(decoded[i])
+                   ? cv::Vec3f(kNaNf, kNaNf, kNaNf)
+                   : rayPlane(lin_x[x] + cdx_[i], lin_y + cdy_[i], decoded[i], cols);
+  }
   return {};
 }
 

@@ -9,8 +9,9 @@
 // Projector distortion is removed with vector arithmetic and a small grid that stays in cache:
 // one fixed-point step of the inverse lens model, plus a bilinear residual (see
 // buildProjectorGrid), within 1e-8 of the exact inverse where the lens allows a grid of at least
-// one pixel a cell. A single decoded axis under projector distortion needs the other coordinate,
-// which is found by fixed-point steps along the pixel's epipolar line until they converge.
+// one pixel a cell. A single decoded axis under projector distortion is solved by Newton's method
+// on the depth along the camera ray, with the lens model's analytic gradient (three or four
+// steps from the pinhole plane), and no grid.
 #include <cstddef>
 #include <cstdint>
 #include <expected>
@@ -95,6 +96,8 @@ class TriangulationTable {
   // The list in image-row order (stable within a row).
   std::vector<std::int32_t> sortedByRow(std::span<const std::int32_t> pixels) const;
   cv::Vec3f pixel(std::size_t i, float col, float row, TriangulationAxis axis, float* gap) const;
+  // Ray-plane for the camera ray (rx, ry, 1) and a decoded column (cols) or row; NaN invalid.
+  cv::Vec3f rayPlane(double rx, double ry, float decoded, bool cols) const;
   // Undistorted normalised projector point of a distorted projector pixel; false outside.
   bool undistortProjector(double px, double py, double& xn, double& yn) const;
   // Fills the projector grid; false where the lens model does not invert.

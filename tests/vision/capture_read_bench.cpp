@@ -7,7 +7,9 @@
 //                          found libspng)
 //   BM_DecodePose          procam decode() of the read pose
 //   BM_OpenCvGetProjPixel  OpenCV contrib GrayCodePattern::getProjPixel over every pixel
-// Without the shared datasets the benchmarks report an error and time nothing.
+// Reading is timed in wall time (UseRealTime): the parallel read's work is on other threads, which
+// the calling thread's CPU time does not see. Without the shared datasets the benchmarks report
+// an error and time nothing.
 #include <benchmark/benchmark.h>
 
 #include <fstream>
@@ -76,12 +78,12 @@ void readBench(benchmark::State& state, unsigned threads) {
 void BM_ReadPoseOneThread(benchmark::State& state) {
   readBench(state, 1);
 }
-BENCHMARK(BM_ReadPoseOneThread)->Unit(benchmark::kMillisecond)->Repetitions(5);
+BENCHMARK(BM_ReadPoseOneThread)->Unit(benchmark::kMillisecond)->Repetitions(5)->UseRealTime();
 
 void BM_ReadPoseParallel(benchmark::State& state) {
   readBench(state, 0);
 }
-BENCHMARK(BM_ReadPoseParallel)->Unit(benchmark::kMillisecond)->Repetitions(5);
+BENCHMARK(BM_ReadPoseParallel)->Unit(benchmark::kMillisecond)->Repetitions(5)->UseRealTime();
 
 #if PROCAM_BENCH_SPNG
 // The file's bytes as readCapture has them (read whole, then decoded), into 8-bit grey.
@@ -114,7 +116,7 @@ void BM_ReadPoseSpng(benchmark::State& state) {
     }
   }
 }
-BENCHMARK(BM_ReadPoseSpng)->Unit(benchmark::kMillisecond)->Repetitions(5);
+BENCHMARK(BM_ReadPoseSpng)->Unit(benchmark::kMillisecond)->Repetitions(5)->UseRealTime();
 #endif
 
 void BM_DecodePose(benchmark::State& state) {

@@ -176,7 +176,7 @@ TEST(Triangulation, TableMatchesExactAcrossWorkingVolume) {
   const ProCamRig rig = test::syntheticRig();
   expectTableMatchesExact(
       rig, 3,
-      {.ray_ray_generic = 0.0009, .ray_ray_avx2 = 0.0012, .columns = 0.0007, .rows = 0.0010});
+      {.ray_ray_generic = 0.0009, .ray_ray_avx2 = 0.0012, .columns = 0.0003, .rows = 0.0003});
   // For this lens the projector grid is coarse enough to stay in cache (8-pixel cells, 127 KB,
   // where a per-pixel table would be 8 MB).
   auto table = TriangulationTable::build(rig);
@@ -186,9 +186,10 @@ TEST(Triangulation, TableMatchesExactAcrossWorkingVolume) {
 
 // A strong projector lens (barrel distortion of a wide-angle lens, tangential terms, and the
 // rational model's k4..k6): the undistortion grid (which refines itself down to one pixel for
-// such a lens) must still hold the table to its published figures. Rows alone are left out: on this
-// rig the rows' fixed-point search along the epipolar line fails on ~2% of pixels (a known limit,
-// see docs/calibration.md); columns and ray-ray are what scans use.
+// such a lens) must still hold the table to its published figures (the single-axis paths use no
+// grid: Newton's method on the depth). Rows alone are left out: on this rig the table or the exact
+// solver finds no row solution on ~2% of pixels (1,638 of 81,126 with the Newton rows; a known
+// limit, see docs/calibration.md); columns and ray-ray are what scans use.
 TEST(Triangulation, TableMatchesExactWithStrongRationalProjectorLens) {
   ProCamRig rig = test::syntheticRig();
   rig.projector.dist = {-0.25, 0.15, 0.001, -0.0015, -0.03, 0.05, -0.02, 0.01};
@@ -196,7 +197,7 @@ TEST(Triangulation, TableMatchesExactWithStrongRationalProjectorLens) {
   expectTableMatchesExact(rig, 7,
                           {.ray_ray_generic = 0.0023,
                            .ray_ray_avx2 = 0.0021,
-                           .columns = 0.0020,
+                           .columns = 0.0003,
                            .rows = std::numeric_limits<double>::quiet_NaN()});
 }
 
