@@ -1,6 +1,7 @@
 #include "vision/subpixel.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -62,8 +63,8 @@ class Refiner {
     const auto a = static_cast<std::size_t>(axis);
     for (int b = 0; b < code_.bits; ++b) {
       const auto bi = static_cast<std::size_t>(b);
-      diffs_.push_back(
-          {&frames.pattern[a][bi], &frames.complement[a][bi], &frames.white, &frames.black});
+      diffs_[bi] = {&frames.pattern[a][bi], &frames.complement[a][bi], &frames.white,
+                    &frames.black};
     }
   }
 
@@ -169,10 +170,21 @@ class Refiner {
   bool gray_;
   cv::Mat& map_;
   float radius_;
-  std::vector<BitDiff<T>> diffs_;
-  std::vector<int> codes_;
-  std::vector<int> segment_;
-  std::vector<Edge> edges_;
+  // A bit's frames: at most 16 (CodeSpec's limit), so no allocation.
+  std::array<BitDiff<T>, 16> diffs_{};
+  // Per-line scratch, kept by the thread between calls: a decoder refining set after set
+  // allocates it once (assign() and clear() keep the capacity).
+  struct Scratch {
+    std::vector<int> codes, segment;
+    std::vector<Edge> edges;
+  };
+  static Scratch& scratch() {
+    thread_local Scratch s;
+    return s;
+  }
+  std::vector<int>& codes_ = scratch().codes;
+  std::vector<int>& segment_ = scratch().segment;
+  std::vector<Edge>& edges_ = scratch().edges;
 };
 
 // Stripes are crossed most often along the direction the map changes most.

@@ -22,9 +22,6 @@ constexpr float kNaNf = std::numeric_limits<float>::quiet_NaN();
 // at 5 m) leaves ~1e-14 of it, far below the float the point is stored in (6e-8).
 constexpr int kSingleAxisSteps = 50;
 constexpr double kSingleAxisConverged = 1e-7;
-// A solution whose undecoded coordinate lies this far outside the projector image was not lit by
-// it (a lens model folding over outside its field); within it, the rounding of a border pixel.
-constexpr double kSingleAxisOutside = 0.5;
 // Largest interpolation error of the projector grid, in normalised units: at 5 m with a 75 mm
 // baseline, 1e-8 is 3 um of depth (the table's budget is 10 um); a few times float's rounding of
 // the displacement c.
@@ -131,10 +128,9 @@ struct LensRow {
         p2(m.dist[3]),
         cols(columns),
         rational(m.dist[5] != 0 || m.dist[6] != 0 || m.dist[7] != 0) {}
-  // d = the distorted coordinate, (gx, gy) its derivatives by x and y, e the other coordinate
-  // (distorted). Divisions are the cost of a step; without k4..k6 the model's denominator is 1
-  // and there is none.
-  void operator()(double x, double y, double& d, double& gx, double& gy, double& e) const {
+  // d = the distorted coordinate, (gx, gy) its derivatives by x and y. Divisions are the cost of
+  // a step; without k4..k6 the model's denominator is 1 and there is none.
+  void operator()(double x, double y, double& d, double& gx, double& gy) const {
     const double r2 = x * x + y * y;
     const double num = 1 + r2 * (k1 + r2 * (k2 + r2 * k3));
     const double dnum = k1 + r2 * (2 * k2 + 3 * k3 * r2);
@@ -146,14 +142,12 @@ struct LensRow {
       kr = num * iden;
       dkr = (dnum - kr * dden) * iden;
     }
-    const double dx = x * kr + 2 * p1 * x * y + p2 * (r2 + 2 * x * x);
-    const double dy = y * kr + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y;
     if (cols) {
-      d = dx, e = dy;
+      d = x * kr + 2 * p1 * x * y + p2 * (r2 + 2 * x * x);
       gx = kr + 2 * x * x * dkr + 2 * p1 * y + 6 * p2 * x;
       gy = 2 * x * y * dkr + 2 * p1 * x + 2 * p2 * y;
     } else {
-      d = dy, e = dx;
+      d = y * kr + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y;
       gx = 2 * x * y * dkr + 2 * p1 * x + 2 * p2 * y;
       gy = kr + 2 * y * y * dkr + 6 * p1 * y + 2 * p2 * x;
     }
@@ -603,9 +597,6 @@ cv::Vec3f TriangulationTable::rayPlane(double rx, double ry, float decoded, bool
   if (!(std::abs(den) >= 1e-12)) return invalid;
   double t = (n * Tz - Tk) / den;
   double px = t * ax + Tx, py = t * ay + Ty, pz = t * az + Tz;
-  // The undecoded coordinate, normalised (distorted by the last Newton step's lens evaluation,
-  // within a step of the solution: only compared with the image's edge).
-  double other = (cols ? py : px) / pz;
   if (proj_distorted_) {
     // The decoded coordinate lies on a curved surface: Newton's method on the depth, with the
     // lens's analytic gradient (Triangulator::rayPlane takes the same steps with a numerical
@@ -617,7 +608,7 @@ cv::Vec3f TriangulationTable::rayPlane(double rx, double ry, float decoded, bool
       if (!(pz > 0)) return invalid;
       const double iz = 1.0 / pz, x = px * iz, y = py * iz;
       double d, gx, gy;
-      lens(x, y, d, gx, gy, other);
+      lens(x, y, d, gx, gy);
       // d x / d t and d y / d t of the projected point.
       const double dx = (ax - x * az) * iz, dy = (ay - y * az) * iz;
       const double slope = f * (gx * dx + gy * dy);
@@ -629,11 +620,9 @@ cv::Vec3f TriangulationTable::rayPlane(double rx, double ry, float decoded, bool
     }
     if (!converged || !(pz > 0)) return invalid;
   }
+  // The undecoded coordinate is not checked against the projector image, as the exact solver does
+  // not check it: with calibration error a lit point can project a few pixels outside.
   if (!(t > 0) || !(pz > 0)) return invalid;
-  // The undecoded coordinate must fall on the projector image (it lit the point).
-  other = (cols ? pfy_ : pfx_) * other + (cols ? pcy_ : pcx_);
-  const double other_max = double(cols ? proj_size_.height - 1 : proj_size_.width - 1);
-  if (!(other >= -kSingleAxisOutside && other <= other_max + kSingleAxisOutside)) return invalid;
   return cv::Vec3f(static_cast<float>(t * rx), static_cast<float>(t * ry), static_cast<float>(t));
 }
 

@@ -366,7 +366,9 @@ TEST_F(CalibCliTest, ScanOfAColumnOnlyCodePicksItsAxisAndWritesItsNumbers) {
   for (auto it = depth->begin<float>(); it != depth->end<float>(); ++it)
     if (std::isfinite(*it)) z.push_back(*it);
   EXPECT_EQ(static_cast<int>(z.size()), static_cast<int>(fs["points"]));
-  EXPECT_EQ(static_cast<int>(fs["valid_pixels"]), static_cast<int>(z.size()));
+  // Every decoded pixel but the few whose ray meets its column's surface behind a device.
+  EXPECT_GE(static_cast<int>(fs["valid_pixels"]), static_cast<int>(z.size()));
+  EXPECT_GT(static_cast<double>(z.size()), 0.99 * static_cast<int>(fs["valid_pixels"]));
   ASSERT_GT(z.size(), depth->total() / 10);
   std::nth_element(z.begin(), z.begin() + z.size() / 2, z.end());
   EXPECT_GT(z[z.size() / 2], 2800.0f);

@@ -46,8 +46,8 @@ int runDecode(int argc, char** argv) {
   cli::ArgParser args(argv[0],
                       "Decodes a folder of structured-light captures (in layout order, by "
                       "natural file-name order) into col.tiff and row.tiff (32-bit float "
-                      "projector pixels at the stripe centre, NaN where invalid), mask.png and "
-                      "confidence.tiff.");
+                      "projector pixels at the stripe centre, NaN where invalid), mask.png, "
+                      "confidence.tiff and decode.yml (every number the run used).");
   std::string images, out;
   cli::CodeArgs code;
   vision::DecodeOptions options;
