@@ -18,10 +18,12 @@ constexpr float kNaNf = std::numeric_limits<float>::quiet_NaN();
 // Single-axis Newton steps on the depth: at most this many, stopping after a step below
 // kSingleAxisConverged of the depth. Newton converges quadratically: after a step s the error is
 // about s^2 f'' / (2 f'), with f'' / f' of the order of 1 / depth for a lens (the projected
-// coordinate bends over the depth, not over millimetres), so a step of 1e-7 of the depth (0.5 um
-// at 5 m) leaves ~1e-14 of it, far below the float the point is stored in (6e-8).
+// coordinate bends over the depth, not over millimetres), so a step of 1e-5 of the depth (0.05 mm
+// at 5 m) leaves ~1e-10 of it (0.5 nm), under the float the point is stored in (6e-8); the
+// table-vs-exact figures (0.0003 mm, the float rounding) are the same as with a 1e-7 stop, one
+// step fewer for most pixels.
 constexpr int kSingleAxisSteps = 50;
-constexpr double kSingleAxisConverged = 1e-7;
+constexpr double kSingleAxisConverged = 1e-5;
 // Largest interpolation error of the projector grid, in normalised units: at 5 m with a 75 mm
 // baseline, 1e-8 is 3 um of depth (the table's budget is 10 um); a few times float's rounding of
 // the displacement c.
