@@ -23,6 +23,9 @@ constexpr float kNaNf = std::numeric_limits<float>::quiet_NaN();
 // table-vs-exact figures (0.0003 mm, the float rounding) are the same as with a 1e-7 stop, one
 // step fewer for most pixels.
 constexpr int kSingleAxisSteps = 50;
+// Pixels whose single-axis steps run side by side, and the steps they all take together.
+constexpr std::size_t kPlaneLanes = 8;
+constexpr int kSingleAxisLaneSteps = 2;
 constexpr double kSingleAxisConverged = 1e-5;
 // Largest interpolation error of the projector grid, in normalised units: at 5 m with a 75 mm
 // baseline, 1e-8 is 3 um of depth (the table's budget is 10 um); a few times float's rounding of
@@ -581,51 +584,74 @@ cv::Vec3f TriangulationTable::pixel(std::size_t i, float c_col, float c_row, Tri
 }
 
 cv::Vec3f TriangulationTable::rayPlane(double rx, double ry, float decoded, bool cols) const {
-  const cv::Vec3f invalid(kNaNf, kNaNf, kNaNf);
-  const double c = decoded;
+  cv::Vec3f out;
+  rayPlaneLanes(1, &rx, &ry, &decoded, cols, &out);
+  return out;
+}
+
+void TriangulationTable::rayPlaneLanes(std::size_t n, const double* rx, const double* ry,
+                                       const float* decoded, bool cols, cv::Vec3f* out) const {
+  // Every lane's arithmetic depends on that lane alone, and the same operations run whatever the
+  // lane count, so a pixel gets the same bits in a full pass (kPlaneLanes at a time), a sparse
+  // update and point() (one at a time). The lanes exist for the divider: one pixel's Newton steps
+  // are a chain of dependent divisions (about 14 cycles each), while independent pixels' ones
+  // overlap in its pipeline.
+  double ax[kPlaneLanes], ay[kPlaneLanes], az[kPlaneLanes], t[kPlaneLanes], c[kPlaneLanes];
+  bool ok[kPlaneLanes], converged[kPlaneLanes];
   const double c_max = double(cols ? proj_size_.width - 1 : proj_size_.height - 1);
-  if (!(c >= 0 && c <= c_max)) return invalid;  // written so that NaN fails too
-  // The camera ray's direction in the projector frame; the point at depth t is t a + T there.
-  const double ax = R_(0, 0) * rx + R_(0, 1) * ry + R_(0, 2);
-  const double ay = R_(1, 0) * rx + R_(1, 1) * ry + R_(1, 2);
-  const double az = R_(2, 0) * rx + R_(2, 1) * ry + R_(2, 2);
   const double Tx = T_[0], Ty = T_[1], Tz = T_[2];
-  const double ak = cols ? ax : ay, Tk = cols ? Tx : Ty;
   const double f = cols ? pfx_ : pfy_, cc = cols ? pcx_ : pcy_;
-  // The plane through the projector centre and the decoded column (row) of a pinhole projector:
-  // one division, and the answer where the projector has no distortion.
-  const double n = (c - cc) / f;
-  const double den = ak - n * az;
-  if (!(std::abs(den) >= 1e-12)) return invalid;
-  double t = (n * Tz - Tk) / den;
-  double px = t * ax + Tx, py = t * ay + Ty, pz = t * az + Tz;
+  const double Tk = cols ? Tx : Ty;
+  for (std::size_t k = 0; k < n; ++k) {
+    c[k] = decoded[k];
+    // The camera ray's direction in the projector frame; the point at depth t is t a + T there.
+    ax[k] = R_(0, 0) * rx[k] + R_(0, 1) * ry[k] + R_(0, 2);
+    ay[k] = R_(1, 0) * rx[k] + R_(1, 1) * ry[k] + R_(1, 2);
+    az[k] = R_(2, 0) * rx[k] + R_(2, 1) * ry[k] + R_(2, 2);
+    // The plane through the projector centre and the decoded column (row) of a pinhole
+    // projector: one division, and the answer where the projector has no distortion.
+    const double nk = (c[k] - cc) / f;
+    const double den = (cols ? ax[k] : ay[k]) - nk * az[k];
+    ok[k] = c[k] >= 0 && c[k] <= c_max && std::abs(den) >= 1e-12;  // NaN fails too
+    t[k] = ok[k] ? (nk * Tz - Tk) / den : 0.0;
+    converged[k] = !proj_distorted_;
+  }
   if (proj_distorted_) {
     // The decoded coordinate lies on a curved surface: Newton's method on the depth, with the
     // lens's analytic gradient (Triangulator::rayPlane takes the same steps with a numerical
-    // one). From the pinhole plane it converges in three or four steps; each pixel's steps depend
-    // on that pixel alone, so full and sparse updates give the same bits.
+    // one). From the pinhole plane it converges in two or three steps.
     const LensRow lens(projector_, cols);
-    bool converged = false;
-    for (int s = 0; s < kSingleAxisSteps && !converged; ++s) {
-      if (!(pz > 0)) return invalid;
-      const double iz = 1.0 / pz, x = px * iz, y = py * iz;
+    auto step = [&](std::size_t k) {
+      const double pz = t[k] * az[k] + Tz;
+      const double iz = 1.0 / pz;
+      const double x = (t[k] * ax[k] + Tx) * iz, y = (t[k] * ay[k] + Ty) * iz;
       double d, gx, gy;
       lens(x, y, d, gx, gy);
       // d x / d t and d y / d t of the projected point.
-      const double dx = (ax - x * az) * iz, dy = (ay - y * az) * iz;
+      const double dx = (ax[k] - x * az[k]) * iz, dy = (ay[k] - y * az[k]) * iz;
       const double slope = f * (gx * dx + gy * dy);
-      if (!(std::abs(slope) > 0)) return invalid;
-      const double step = (f * d + cc - c) / slope;
-      t -= step;
-      converged = std::abs(step) < kSingleAxisConverged * std::max(1.0, std::abs(t));
-      px = t * ax + Tx, py = t * ay + Ty, pz = t * az + Tz;
-    }
-    if (!converged || !(pz > 0)) return invalid;
+      // Behind the projector or on a fold of the lens model: no solution (as the exact solver).
+      ok[k] = ok[k] && pz > 0 && std::abs(slope) > 0;
+      const double s = ok[k] ? (f * d + cc - c[k]) / slope : 0.0;
+      t[k] -= s;
+      converged[k] = std::abs(s) < kSingleAxisConverged * std::max(1.0, std::abs(t[k]));
+    };
+    // The steps nearly every pixel needs, for all lanes at once; then each lane to convergence.
+    for (int s = 0; s < kSingleAxisLaneSteps; ++s)
+      for (std::size_t k = 0; k < n; ++k) step(k);
+    for (std::size_t k = 0; k < n; ++k)
+      for (int s = kSingleAxisLaneSteps; s < kSingleAxisSteps && ok[k] && !converged[k]; ++s)
+        step(k);
   }
-  // The undecoded coordinate is not checked against the projector image, as the exact solver does
-  // not check it: with calibration error a lit point can project a few pixels outside.
-  if (!(t > 0) || !(pz > 0)) return invalid;
-  return cv::Vec3f(static_cast<float>(t * rx), static_cast<float>(t * ry), static_cast<float>(t));
+  const cv::Vec3f invalid(kNaNf, kNaNf, kNaNf);
+  for (std::size_t k = 0; k < n; ++k) {
+    // The undecoded coordinate is not checked against the projector image, as the exact solver
+    // does not check it: with calibration error a lit point can project a few pixels outside.
+    const bool valid = ok[k] && converged[k] && t[k] > 0 && t[k] * az[k] + Tz > 0;
+    out[k] = valid ? cv::Vec3f(static_cast<float>(t[k] * rx[k]), static_cast<float>(t[k] * ry[k]),
+                               static_cast<float>(t[k]))
+                   : invalid;
+  }
 }
 
 std::expected<void, std::string> TriangulationTable::checkInputs(const cv::Mat& col,
@@ -684,13 +710,32 @@ std::expected<void, std::string> TriangulationTable::triangulate(const cv::Mat& 
   const std::size_t W = static_cast<std::size_t>(cam_size_.width);
   std::vector<double> lin_x(W);
   for (std::size_t x = 0; x < W; ++x) lin_x[x] = (double(x) - ccx_) / cfx_;
+  // Decoded pixels are packed kPlaneLanes at a time (undecoded ones are NaN at once).
+  double rx[kPlaneLanes], ry[kPlaneLanes];
+  float dec[kPlaneLanes];
+  std::size_t at[kPlaneLanes];
+  cv::Vec3f pts[kPlaneLanes];
+  std::size_t m = 0;
+  auto flush = [&] {
+    rayPlaneLanes(m, rx, ry, dec, cols, pts);
+    for (std::size_t k = 0; k < m; ++k) out[at[k]] = pts[k];
+    m = 0;
+  };
   for (std::size_t y = 0, i = 0; y < static_cast<std::size_t>(cam_size_.height); ++y) {
     const double lin_y = (double(y) - ccy_) / cfy_;
-    for (std::size_t x = 0; x < W; ++x, ++i)
-      out[i] = std::isnan(decoded[i])
-                   ? cv::Vec3f(kNaNf, kNaNf, kNaNf)
-                   : rayPlane(lin_x[x] + cdx_[i], lin_y + cdy_[i], decoded[i], cols);
+    for (std::size_t x = 0; x < W; ++x, ++i) {
+      if (std::isnan(decoded[i])) {
+        out[i] = cv::Vec3f(kNaNf, kNaNf, kNaNf);
+        continue;
+      }
+      rx[m] = lin_x[x] + cdx_[i];
+      ry[m] = lin_y + cdy_[i];
+      dec[m] = decoded[i];
+      at[m++] = i;
+      if (m == kPlaneLanes) flush();
+    }
   }
+  if (m > 0) flush();
   return {};
 }
 

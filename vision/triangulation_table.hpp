@@ -98,6 +98,9 @@ class TriangulationTable {
   cv::Vec3f pixel(std::size_t i, float col, float row, TriangulationAxis axis, float* gap) const;
   // Ray-plane for the camera ray (rx, ry, 1) and a decoded column (cols) or row; NaN invalid.
   cv::Vec3f rayPlane(double rx, double ry, float decoded, bool cols) const;
+  // The same for n <= 8 pixels side by side (bit for bit what rayPlane gives each).
+  void rayPlaneLanes(std::size_t n, const double* rx, const double* ry, const float* decoded,
+                     bool cols, cv::Vec3f* out) const;
   // Undistorted normalised projector point of a distorted projector pixel; false outside.
   bool undistortProjector(double px, double py, double& xn, double& yn) const;
   // Fills the projector grid; false where the lens model does not invert.
