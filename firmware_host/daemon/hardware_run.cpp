@@ -76,7 +76,7 @@ int scanOrRun(const HardwareRunOptions& o, unit::HardwareUnit& hu, std::int64_t 
   auto out = OutputDir::open(o.out_dir);
   if (!out) {
     spdlog::error("--out: {}", out.error());
-    return cli::kExitBadInput;
+    return OutputDir::openFailureCode(o.out_dir);
   }
   const hw::UnitDescription& u = hu.unit();
   if (o.mode == "run")
@@ -344,7 +344,7 @@ int runHardware(const HardwareRunOptions& o, const unit::HardwareDevices& device
     auto out = OutputDir::open(o.out_dir);
     if (!out) {
       spdlog::error("--out: {}", out.error());
-      return cli::kExitBadInput;
+      return OutputDir::openFailureCode(o.out_dir);
     }
     if (o.mode == "calibrate") return calibrateMode(o, **hu, *out);
     return calibratedMode(o, **hu, clock, *calib, *out);

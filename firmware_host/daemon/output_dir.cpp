@@ -1,10 +1,12 @@
 #include "firmware_host/daemon/output_dir.hpp"
-#include "vision/opencv_error.hpp"
 
 #include <fstream>
 #include <system_error>
 
 #include <opencv2/imgcodecs.hpp>
+
+#include "firmware_host/cli/args.hpp"
+#include "vision/opencv_error.hpp"
 
 namespace procam::host {
 
@@ -15,6 +17,13 @@ std::expected<OutputDir, std::string> OutputDir::open(const std::filesystem::pat
     return std::unexpected(dir.string() + ": cannot create the output folder: " +
                            (ec ? ec.message() : std::string("not a folder")));
   return OutputDir(dir);
+}
+
+int OutputDir::openFailureCode(const std::filesystem::path& dir) {
+  std::error_code ec;
+  return std::filesystem::exists(dir, ec) && !std::filesystem::is_directory(dir, ec)
+             ? cli::kExitBadInput
+             : cli::kExitFailure;
 }
 
 std::expected<void, std::string> OutputDir::writeText(std::string_view name,

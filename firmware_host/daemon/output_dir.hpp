@@ -15,6 +15,9 @@ namespace procam::host {
 class OutputDir {
  public:
   static std::expected<OutputDir, std::string> open(const std::filesystem::path& dir);
+  // The exit code of a failed open() (README's rule): 2 when `dir` names a file that is not a
+  // folder (the user's input), 1 when the folder could not be made (the machine's).
+  static int openFailureCode(const std::filesystem::path& dir);
 
   const std::filesystem::path& path() const { return dir_; }
   std::expected<void, std::string> writeText(std::string_view name, std::string_view text) const;

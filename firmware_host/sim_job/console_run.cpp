@@ -93,7 +93,7 @@ int runConsoleUnit(const ConsoleRunOptions& o) {
   auto out = OutputDir::open(o.out_dir);
   if (!out) {
     spdlog::error("--out: {}", out.error());
-    return cli::kExitBadInput;
+    return OutputDir::openFailureCode(o.out_dir);
   }
   // The technician's board, parked out of sight until a calibration asks for it.
   unit::SimChessboard board;

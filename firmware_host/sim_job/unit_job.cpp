@@ -127,7 +127,7 @@ int runUnitJob(const UnitJobOptions& o) {
   auto out = OutputDir::open(o.out_dir);
   if (!out) {
     spdlog::error("--out: {}", out.error());
-    return cli::kExitBadInput;
+    return OutputDir::openFailureCode(o.out_dir);
   }
   JobContext c{.options = o,
                .out = *out,

@@ -74,7 +74,7 @@ TEST(Programs, EveryProgramFollowsTheExitCodeRule) {
     std::string phrase;
   };
   const std::vector<Case> cases = {
-      {"calibrate --board 9x6x20mm --captures " + none +
+      {"calibrate --board chess:9x7:75 --captures " + none +
            " --layout opencv --proj 64x48 --out /tmp/c.yml",
        2, none},
       {"decode --layout opencv --proj 64x48 --images " + none + " --out /tmp/d", 2, none},
@@ -101,7 +101,7 @@ TEST(Programs, EveryProgramFollowsTheExitCodeRule) {
   }
   // Every program and subcommand: an unknown option is bad input, with one line and a pointer
   // to --help.
-  for (const std::string program :
+  for (const std::string& program :
        {kProcam + " calibrate", kProcam + " decode", kProcam + " devices", kProcam + " model",
         kProcam + " patterns", kProcam + " plan", kProcam + " register", kProcam + " render",
         kProcam + " scan", kProcam + " status", kProcam + " timing", kProcam + " track-send",
