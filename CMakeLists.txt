@@ -34,6 +34,19 @@ if(PROCAM_SANITIZE)
   add_link_options(-fsanitize=${PROCAM_SANITIZE})
 endif()
 
+# Clang with GCC 12's standard library: libstdc++'s <expected> (used throughout) is declared only
+# when __cpp_concepts >= 202002L. Clang 16 implements what it needs (P0848, conditionally trivial
+# special members) but still reports 201907L; clang 14 and 15 do not, and cannot build procam.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  if(CMAKE_CXX_COMPILER_VERSION VERSION_LESS 16)
+    message(FATAL_ERROR "clang ${CMAKE_CXX_COMPILER_VERSION}: procam needs clang 16 or newer "
+                        "(std::expected from libstdc++; Debian 12: clang-16)")
+  endif()
+  if(CMAKE_CXX_COMPILER_VERSION VERSION_LESS 19)
+    add_compile_options(-D__cpp_concepts=202002L -Wno-macro-redefined)
+  endif()
+endif()
+
 # LLVM's linker when installed (Debian's lld, in scripts/packages.txt): about a hundred programs
 # link the same static libraries, and lld links one of the larger tests in 0.35 s against
 # 1.35 s for GNU ld (measured, 2-vCPU VM).

@@ -78,8 +78,9 @@ function(procam_add_library target folder)
       set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
       # GCC 12 inlines across the joined files and reports impossible std::string sizes there
       # (the same false -Wstringop-overflow as the release build's, CMakeLists.txt).
-      target_compile_options(${target} PRIVATE -Wno-subobject-linkage
-                             $<$<CXX_COMPILER_ID:GNU>:-Wno-error=stringop-overflow>)
+      # Both are GCC's own flags (clang has neither warning and reports the flags as unknown).
+      target_compile_options(${target} PRIVATE
+                             "$<$<CXX_COMPILER_ID:GNU>:-Wno-subobject-linkage;-Wno-error=stringop-overflow>")
     endif()
     set(PROCAM_LIB_SCOPE PUBLIC PARENT_SCOPE)
   else()
