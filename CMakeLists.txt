@@ -47,6 +47,17 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   endif()
 endif()
 
+# libFuzzer harnesses (tests/fuzz, docs/limits.md "Fuzzing"): every library is instrumented for
+# coverage here, the harnesses link libFuzzer's main. The fuzz preset sets this with clang and
+# the sanitizers.
+option(PROCAM_FUZZ "Build the libFuzzer harnesses in tests/fuzz (clang)" OFF)
+if(PROCAM_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "PROCAM_FUZZ needs clang (libFuzzer): cmake --preset fuzz")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 # LLVM's linker when installed (Debian's lld, in scripts/packages.txt): about a hundred programs
 # link the same static libraries, and lld links one of the larger tests in 0.35 s against
 # 1.35 s for GNU ld (measured, 2-vCPU VM).
@@ -93,3 +104,6 @@ add_subdirectory(render)
 add_subdirectory(hw)
 add_subdirectory(firmware_host)
 add_subdirectory(tests)
+if(PROCAM_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()

@@ -3,7 +3,7 @@ PRESET ?= default
 BUILD  := build/$(PRESET)
 JOBS   ?= $(shell nproc)
 
-.PHONY: deps build demo check release asan bench format clean
+.PHONY: deps build demo check release asan fuzz bench format clean
 
 deps:
 	scripts/install-deps
@@ -23,6 +23,14 @@ check: build
 
 asan:
 	$(MAKE) check PRESET=asan
+
+# The libFuzzer harnesses (tests/fuzz; docs/limits.md, "Fuzzing"): clang 16 with ASan and UBSan,
+# each harness FUZZ_TIME seconds on its seed corpus, one after another; fails on any finding.
+FUZZ_TIME ?= 60
+fuzz: deps
+	cmake --preset fuzz
+	cmake --build --preset fuzz -j $(JOBS)
+	FUZZ_TIME=$(FUZZ_TIME) scripts/fuzz
 
 release: deps
 	cmake --preset release

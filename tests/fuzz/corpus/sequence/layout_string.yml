@@ -1,0 +1,5 @@
+%YAML:1.0
+---
+layout: "refs-pairs"
+proj_width: 1920
+proj_height: 1080
