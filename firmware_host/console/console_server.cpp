@@ -20,12 +20,15 @@ namespace {
 
 using nlohmann::json;
 
+// Messages quote what the request said (a URL-decoded path piece may be any bytes): bytes that
+// are not UTF-8 are sent as U+FFFD, where the strict dump would throw and turn a client's 400
+// into a 500.
 HttpResponse jsonAnswer(const json& body, int status = 200) {
   HttpResponse r;
   r.status = status;
   r.content_type = "application/json";
   r.headers = {{"Cache-Control", "no-store"}, {"X-Content-Type-Options", "nosniff"}};
-  r.body = body.dump();
+  r.body = body.dump(-1, ' ', false, json::error_handler_t::replace);
   return r;
 }
 

@@ -173,6 +173,12 @@ TEST_F(ConsoleApi, BadImageRequestsAreClear400s) {
             "image capture index '2': expected a camera number 0 to 1");
   EXPECT_EQ(get("/api/image/blend/abc", 400)["error"],
             "image blend index 'abc': expected a projector number 0 to 4");
+  // Found by fuzz_console_http: a kind or index that decodes to bytes that are not UTF-8 was
+  // quoted into the message, whose JSON could not be written (500 "internal error").
+  EXPECT_EQ(get("/api/image/%FF/0", 400)["error"],
+            "image kind '\uFFFD': expected capture, columns, depth, coverage, blend or view");
+  EXPECT_EQ(get("/api/image/capture/%C3", 400)["error"],
+            "image capture index '\uFFFD': expected a camera number 0 to 1");
 }
 
 TEST_F(ConsoleApi, PageAndAssetsAreServedAndNothingElse) {
