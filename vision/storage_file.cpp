@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <stdexcept>
 #include <string_view>
 
 #include "vision/input_limits.hpp"
@@ -85,6 +86,11 @@ std::expected<cv::FileStorage, std::string> openStorageText(const std::string& t
   } catch (const cv::Exception& e) {
     return fail(lineOf(e.msg), std::string(syntaxName(*format)) + " syntax: not well-formed",
                 expected);
+  } catch (const std::logic_error&) {
+    // OpenCV 4.6's YAML parser builds a string of negative length from a key-less entry in a
+    // flow map ("m: { a: 1, : d }") and std::string throws length_error (found by
+    // fuzz_calibration): the same malformed file, without a line.
+    return fail(0, std::string(syntaxName(*format)) + " syntax: not well-formed", expected);
   }
 }
 
