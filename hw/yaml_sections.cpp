@@ -1,6 +1,12 @@
 #include "hw/yaml_sections.hpp"
 
 #include <filesystem>
+#include <optional>
+#include <sstream>
+#include <vector>
+
+#include <yaml-cpp/eventhandler.h>
+#include <yaml-cpp/parser.h>
 
 #include "vision/input_file.hpp"
 #include "vision/input_limits.hpp"
@@ -38,6 +44,43 @@ std::string resolveIn(const std::string& folder, const std::string& path) {
   return (file_name ? folders / name : folders).string();
 }
 
+namespace {
+
+// Where each document of a stream starts; the rest of the events are not needed.
+class DocumentStarts : public YAML::EventHandler {
+ public:
+  std::vector<YAML::Mark> starts;
+  void OnDocumentStart(const YAML::Mark& mark) override { starts.push_back(mark); }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                  YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
+
+// yaml-cpp 0.7 loops forever on a document whose first token is ',' (", x", or "---" then ","):
+// it returns an empty document without taking the token, again and again, so LoadAll never
+// returns and fills memory (found by fuzz_unit). The stream's documents are walked first; two
+// that start at the same place are that loop, and the place is returned.
+std::optional<YAML::Mark> stalledDocument(const std::string& text) {
+  std::istringstream in(text);
+  YAML::Parser parser(in);
+  DocumentStarts docs;
+  while (parser.HandleNextDocument(docs)) {
+    const std::size_t n = docs.starts.size();
+    if (n >= 2 && docs.starts[n - 1].pos == docs.starts[n - 2].pos) return docs.starts[n - 1];
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
 void parseDocument(const std::string& text, Diagnostics& diag, const std::string& empty_expected,
                    const std::string& readable_expected,
                    const std::function<void(MapReader&)>& read) {
@@ -50,6 +93,11 @@ void parseDocument(const std::string& text, Diagnostics& diag, const std::string
     return;
   }
   try {
+    if (const auto stall = stalledDocument(text)) {
+      diag.add(*stall, "YAML syntax (column " + std::to_string(stall->column + 1) + ")",
+               "',' outside a flow list or map", "well-formed YAML");
+      return;
+    }
     const std::vector<YAML::Node> docs = YAML::LoadAll(text);
     if (docs.empty() || (docs.size() == 1 && docs[0].IsNull())) {
       diag.addAt(1, "document", "empty", empty_expected);
