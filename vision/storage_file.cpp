@@ -94,6 +94,22 @@ std::expected<cv::FileStorage, std::string> openStorageText(const std::string& t
   }
 }
 
+bool readMatrix(const cv::FileNode& node, cv::Mat& out) {
+  out.release();
+  if (!node.isMap() || !node["rows"].isInt() || !node["cols"].isInt()) return false;
+  const long long rows = static_cast<int>(node["rows"]), cols = static_cast<int>(node["cols"]);
+  const cv::FileNode data = node["data"];
+  const long long values = data.isSeq() ? static_cast<long long>(data.size()) : 0;
+  if (rows < 0 || cols < 0 || rows * cols > values) return false;
+  try {
+    node >> out;
+  } catch (const cv::Exception&) {
+    out.release();
+    return false;
+  }
+  return true;
+}
+
 std::expected<cv::FileStorage, std::string> openStorageFile(const std::filesystem::path& path,
                                                             InputKind kind,
                                                             const std::string& expected) {

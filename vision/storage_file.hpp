@@ -28,4 +28,11 @@ std::expected<cv::FileStorage, std::string> openStorageText(const std::string& t
                                                             const std::string& name,
                                                             const std::string& expected);
 
+// An "!!opencv-matrix" node into `out`. OpenCV allocates what the node's rows and cols claim
+// before it counts the data (a 1 KiB calibration claiming 65536 x 32768 doubles asked for
+// 16 GiB; found by fuzz_calibration), so the claim is checked first: rows and cols not negative
+// and no more elements than the node holds values. False, with `out` empty, when the node is not
+// such a matrix or OpenCV refuses it.
+bool readMatrix(const cv::FileNode& node, cv::Mat& out);
+
 }  // namespace procam::vision

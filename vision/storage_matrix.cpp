@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "vision/calib_format.hpp"
+#include "vision/storage_file.hpp"
 
 namespace procam::vision {
 namespace {
@@ -31,11 +32,7 @@ std::string elementTypeName(int depth) {
 
 std::expected<cv::Mat, std::string> readRealMatrix(const cv::FileNode& node) {
   cv::Mat m;
-  try {
-    node >> m;
-  } catch (const cv::Exception&) {
-    m.release();
-  }
+  if (!readMatrix(node, m)) m.release();  // its claimed size checked before OpenCV allocates
   if (m.empty())
     return std::unexpected(
         "is not a matrix, expected an opencv-matrix with rows, cols, dt and data");
