@@ -117,6 +117,19 @@ Result readFloats(const tinygltf::Model& model, int index, int components,
 std::expected<std::vector<std::uint32_t>, std::string> readIndices(const tinygltf::Model& model,
                                                                    int index,
                                                                    const std::string& what) {
+  // glTF 2.0 allows no other index types. A float or signed index, or a normalized one, would
+  // reach the conversion to unsigned below as NaN, negative or fractional (undefined behaviour
+  // for NaN and out-of-range values; found by fuzz_gltf).
+  if (index >= 0 && index < static_cast<int>(model.accessors.size())) {
+    const tinygltf::Accessor& a = model.accessors[static_cast<std::size_t>(index)];
+    const bool unsigned_type = a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE ||
+                               a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ||
+                               a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
+    if (!unsigned_type || a.normalized)
+      return std::unexpected(what + ": accessor " + std::to_string(index) + " component type " +
+                             std::to_string(a.componentType) + (a.normalized ? " normalized" : "") +
+                             ", expected unsigned byte, short or int indices, not normalized");
+  }
   if (index >= 0 && index < static_cast<int>(model.accessors.size()) &&
       model.accessors[static_cast<std::size_t>(index)].componentType ==
           TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT) {
