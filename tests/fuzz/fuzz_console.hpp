@@ -57,8 +57,14 @@ inline int consolePort() {
     console::ServerOptions o;
     o.port = 0;
     o.token = kConsoleToken;
+    // Every limit that answers without reaching the routes (429, 503) lifted: the fuzzer should
+    // spend its inputs on the parser, the routes and the checks.
     o.rate_per_s = 1e12;
     o.burst = 1e12;
+    o.global_rate_per_s = 1e12;
+    o.global_burst = 1e12;
+    o.cpu_share = 1e12;
+    o.cpu_burst = 1e12;
     auto s = console::ConsoleServer::start(backend, o);
     if (!s) {
       std::fprintf(stderr, "fuzz: %s\n", s.error().c_str());
