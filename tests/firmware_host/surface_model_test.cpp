@@ -33,10 +33,13 @@
 #include "firmware_host/surface_model/surface_model.hpp"
 #include "hw/sim/installation.hpp"
 #include "hw/sim/scene.hpp"
+#include "tests/firmware_host/office_scan.hpp"
 #include "vision/ply_io.hpp"
 
 namespace procam::unit {
 namespace {
+
+using test::Office;
 
 // Models of two projectors (wall_north and the desk) in these tests: after the board's update,
 // after each recovery, the part redone and the mixed set's kept codes. Published as ranges over
@@ -87,80 +90,9 @@ struct ViewFigure {
 constexpr ViewFigure kStaticViews[] = {{"cam_left", 0.737, 1.84, 6.36},
                                        {"cam_right", 0.737, 1.84, 6.50}};
 
-std::filesystem::path sourceRoot() {
-  if (const char* s = std::getenv("PROCAM_SOURCE_DIR")) return s;
-  return std::filesystem::current_path();
-}
-
 double secondsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
-
-// The shipped office with the person standing at the start of its path: a scan spans 42 frames
-// per projector, and a walking person would smear it (change detection's job, not this test's).
-struct Office {
-  std::unique_ptr<hw::sim::OfficeWorld> world;
-  std::unique_ptr<hw::sim::LightTransport> light;
-  UnitCalibration calibration;
-  vision::CodeSpec code;
-  std::vector<vision::FrameTag> frames;
-
-  static Office make() {
-    auto inst = hw::sim::loadInstallationFile(
-        (sourceRoot() / "hw" / "installations" / "office1998.yaml").string());
-    if (!inst) throw std::runtime_error(inst.error());
-    for (auto& o : inst->objects)
-      if (o.name == "person") {
-        o.position_mm = o.path.waypoints[0].position_mm;
-        o.path = {};
-      }
-    auto world = hw::sim::OfficeWorld::create(std::move(*inst));
-    if (!world) throw std::runtime_error(world.error());
-    auto code = defaultScanCode((*world)->projector(0).model.size);
-    if (!code) throw std::runtime_error(code.error());
-    auto frames = vision::parseLayout(kFastScanLayout, *code);
-    if (!frames) throw std::runtime_error(frames.error());
-    Office o{std::move(*world), nullptr, {}, *code, *frames};
-    o.light = std::make_unique<hw::sim::LightTransport>(*o.world);
-    // The true devices stand in for the calibration engineer's result.
-    for (int c = 0; c < o.world->cameraCount(); ++c) {
-      const auto& d = o.world->camera(c);
-      o.calibration.cameras.push_back({d.name, d.model, d.world_to_device, 0.0, true});
-    }
-    for (int p = 0; p < o.world->projectorCount(); ++p) {
-      const auto& d = o.world->projector(p);
-      o.calibration.projectors.push_back({d.name, d.model, d.world_to_device, 0.0, true});
-    }
-    return o;
-  }
-
-  // Scans from `first_frame` on: the captures' noise follows the frame, so each scan of the
-  // tests has its own fixed frames and their figures do not depend on which tests ran before
-  // (a filter, a shuffle).
-  std::vector<CodeMaps> scan(const std::vector<int>& projectors, std::int64_t first_frame) {
-    SimLightPlaneCapture capture(*light, first_frame);
-    std::vector<CodeMaps> out;
-    for (int p : projectors) {
-      auto s = scanProjector(capture, p, code, frames);
-      if (!s) throw std::runtime_error(s.error());
-      for (int c = 0; c < static_cast<int>(s->cameras.size()); ++c)
-        out.push_back({c, p, s->cameras[static_cast<std::size_t>(c)].col,
-                       s->cameras[static_cast<std::size_t>(c)].row});
-    }
-    return out;
-  }
-  std::vector<int> allProjectors() const {
-    std::vector<int> v;
-    for (int p = 0; p < world->projectorCount(); ++p) v.push_back(p);
-    return v;
-  }
-
-  DepthErrorReport depth(const SurfaceModel& model, int camera) {
-    auto r = depthErrorInSimulation(*light, camera, model.worldPoints(camera));
-    if (!r) throw std::runtime_error(r.error());
-    return *r;
-  }
-};
 
 void printReport(const DepthErrorReport& r) {
   std::printf("%s: coverage %.3f, all RMS %.2f p99 %.2f mm over %zu px\n", r.camera.c_str(),
