@@ -455,9 +455,12 @@ std::expected<std::unique_ptr<HttpService>, std::string> HttpService::start(
       impl->errorBytes(503, "too many connections from this client: at most " +
                                 std::to_string(o.max_connections_per_client) + " at once");
   // Keep-alive: a client that waits for the share to refill need not reconnect.
-  const std::string busy = "the console is busy: it answers within " +
-                           std::to_string(static_cast<int>(o.cpu_share * 100 + 0.5)) +
-                           " % of a CPU so that the unit keeps the rest; try again in a second";
+  const std::string busy =
+      "the console is busy: it answers within " +
+      // Clamped: a share set far above the machine (tests lift it) must
+      // not overflow the int the message prints.
+      std::to_string(static_cast<int>(std::clamp(o.cpu_share * 100 + 0.5, 0.0, 1e6))) +
+      " % of a CPU so that the unit keeps the rest; try again in a second";
   impl->refusal_busy = impl->errorBytes(503, busy, false);
   impl->refusal_busy_close = impl->errorBytes(503, busy, true);
   impl->budget = std::make_unique<CpuBudget>(o.cpu_share, o.cpu_burst);

@@ -63,8 +63,8 @@ inline int consolePort() {
     o.burst = 1e12;
     o.global_rate_per_s = 1e12;
     o.global_burst = 1e12;
-    o.cpu_share = 1e12;
-    o.cpu_burst = 1e12;
+    o.cpu_share = 1e6;  // a million CPUs: never empty
+    o.cpu_burst = 1e6;
     auto s = console::ConsoleServer::start(backend, o);
     if (!s) {
       std::fprintf(stderr, "fuzz: %s\n", s.error().c_str());
@@ -75,9 +75,15 @@ inline int consolePort() {
   return server->port();
 }
 
-// The server's whole answer to `request` on a fresh connection.
-inline std::string exchange(const std::string& request) {
+// The server's whole answer to `request` on a fresh connection. "{HOST}" in the request stands
+// for the console's own address and port (the Host check refuses any other, and the port is
+// chosen at start), so seeds and mutations get past it and reach the routes.
+inline std::string exchange(std::string request) {
   const int port = consolePort();
+  const std::string self = "127.0.0.1:" + std::to_string(port);
+  for (auto at = request.find("{HOST}"); at != std::string::npos;
+       at = request.find("{HOST}", at + self.size()))
+    request.replace(at, 6, self);
   const int fd = socket(AF_INET, SOCK_STREAM, 0);
   if (fd < 0) std::abort();
   // The server's own read and write timeouts are 5 s: 20 s without a byte is a hang.

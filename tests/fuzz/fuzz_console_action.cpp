@@ -10,7 +10,7 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string body(reinterpret_cast<const char*>(data), size);
   const std::string request =
-      std::string("POST /api/action HTTP/1.1\r\nHost: fuzz\r\n") + "Authorization: Bearer " +
+      std::string("POST /api/action HTTP/1.1\r\nHost: {HOST}\r\n") + "Authorization: Bearer " +
       procam::fuzz::kConsoleToken +
       "\r\nContent-Type: application/json\r\nContent-Length: " + std::to_string(body.size()) +
       "\r\nConnection: close\r\n\r\n" + body;
