@@ -137,6 +137,16 @@ TEST(DisplayRenderTask, DrawsOnTheWorkerAndPresentHandsOverTheInlineFrames) {
 // llvmpipe) takes frames of unit time, and its picture is packed only from the frame its drawing
 // ended on: the redraw latency is several frames. On the free clock the same drawing costs nothing
 // and is packed from the next frame on.
+// The sanitizer build (Debug, instrumented) runs several times slower than the build the unit's
+// target stands for: the charged clock scales its CPU time back (the unit file's target
+// cpu_scale), so the render task's budget binds as on the target and not on the instrumentation
+// (under ASan at scale 1, 6 of 41 frames were not packed in time).
+#if defined(__SANITIZE_ADDRESS__)
+constexpr double kCpuScale = 0.1;
+#else
+constexpr double kCpuScale = 1.0;
+#endif
+
 std::vector<std::int64_t> redrawLatencies(sched::ClockCost cost) {
   std::string why;
   render::EglContext* ctx = test::sharedContext(&why);
@@ -147,7 +157,7 @@ std::vector<std::int64_t> redrawLatencies(sched::ClockCost cost) {
   }
   SimUnitOptions uopt;
   uopt.captures = false;
-  uopt.clock = {cost, 1.0, 1.0};
+  uopt.clock = {cost, kCpuScale, 1.0};
   auto unit = SimUnit::create(test::repoPath("hw/units/default.yaml"),
                               test::repoPath("hw/installations/office1998.yaml"), uopt);
   EXPECT_TRUE(unit) << unit.error();
